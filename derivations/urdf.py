@@ -1,0 +1,131 @@
+"""Write the LittleDog URDF (``wbj/assets/littledog.urdf``) from the numbers in :mod:`wbj.model`.
+
+The URDF is generated, not hand-written, so that the kinematic and inertial numbers exist in one
+place only. Every link carries its real ``<inertial>`` (PyBullet gives a link without one a mass of
+1 kg). Collision shapes: a box for the body, a cylinder for each upper leg and a sphere of radius
+``FOOT_RADIUS`` at each foot point; the lower leg has no other collision shape, so any contact that
+is not on a lower-leg link is a non-foot contact. Visual shapes are simple primitives for the
+TinyRenderer snapshots.
+"""
+
+from __future__ import annotations
+
+import math
+
+from wbj import model
+
+BODY_BOX = (0.24, 0.10, 0.05)  # [m] visual and collision box of the body
+LEG_RADIUS = 0.008  # [m] visual cylinder / collision cylinder radius of the leg links
+
+
+def _v(xyz) -> str:
+    return " ".join(f"{float(x):.6g}" for x in xyz)
+
+
+def _inertial(inertia: model.LinkInertia) -> str:
+    ixx, iyy, izz = inertia.inertia_diag
+    return (
+        "    <inertial>\n"
+        f'      <origin xyz="{_v(inertia.com)}" rpy="0 0 0"/>\n'
+        f'      <mass value="{inertia.mass:.6g}"/>\n'
+        f'      <inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/>\n'
+        "    </inertial>\n"
+    )
+
+
+def _segment(start, end, material: str, collide: bool, shrink: float = 0.0) -> str:
+    """A cylinder from ``start`` to ``end`` (in the x-z plane of the link frame)."""
+    dx, dz = end[0] - start[0], end[2] - start[2]
+    length = math.hypot(dx, dz) - shrink
+    mid = [start[0] + dx / 2, start[1], start[2] + dz / 2]
+    pitch = math.atan2(dx, dz)
+    origin = f'<origin xyz="{_v(mid)}" rpy="0 {pitch:.6g} 0"/>'
+    out = (
+        "    <visual>\n"
+        f"      {origin}\n"
+        f'      <geometry><cylinder radius="{LEG_RADIUS}" length="{length:.6g}"/></geometry>\n'
+        f'      <material name="{material}"/>\n'
+        "    </visual>\n"
+    )
+    if collide:
+        out += (
+            "    <collision>\n"
+            f"      {origin}\n"
+            f'      <geometry><cylinder radius="{LEG_RADIUS}" length="{length:.6g}"/></geometry>\n'
+            "    </collision>\n"
+        )
+    return out
+
+
+def _joint(name: str, parent: str, child: str, origin, axis, lim, effort: float) -> str:
+    return (
+        f'  <joint name="{name}" type="revolute">\n'
+        f'    <parent link="{parent}"/>\n'
+        f'    <child link="{child}"/>\n'
+        f'    <origin xyz="{_v(origin)}" rpy="0 0 0"/>\n'
+        f'    <axis xyz="{_v(axis)}"/>\n'
+        f'    <limit lower="{lim[0]:.6g}" upper="{lim[1]:.6g}" effort="{effort:.6g}" '
+        f'velocity="{model.VELOCITY_LIMIT:.6g}"/>\n'
+        "  </joint>\n"
+    )
+
+
+def urdf_text() -> str:
+    """The URDF as a string; deterministic."""
+    body = model.BODY_INERTIA
+    parts = [
+        '<?xml version="1.0"?>\n',
+        "<!-- LittleDog, written by derivations/urdf.py from wbj/model.py. Do not edit:\n",
+        "     run `python -m derivations` instead. SI units; body frame x forward, y left, z up. -->\n",
+        '<robot name="littledog">\n',
+        '  <material name="body"><color rgba="0.55 0.55 0.6 1"/></material>\n',
+        '  <material name="leg"><color rgba="0.25 0.25 0.28 1"/></material>\n',
+        '  <material name="foot"><color rgba="0.1 0.1 0.1 1"/></material>\n',
+        '  <link name="body">\n',
+        _inertial(body),
+        "    <visual>\n",
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n',
+        f'      <geometry><box size="{_v(BODY_BOX)}"/></geometry>\n',
+        '      <material name="body"/>\n',
+        "    </visual>\n",
+        "    <collision>\n",
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n',
+        f'      <geometry><box size="{_v(BODY_BOX)}"/></geometry>\n',
+        "    </collision>\n",
+        "  </link>\n",
+    ]
+    for k, leg in enumerate(model.LEGS):
+        lower, upper = model.JOINT_LOWER, model.JOINT_UPPER
+        lim = [(lower[3 * k + j], upper[3 * k + j]) for j in range(3)]
+        effort = model.TORQUE_LIMIT[3 * k : 3 * k + 3]
+        foot = model.FOOT_POINT_LOWER[leg]
+        parts += [
+            f'  <link name="{leg}_hip">\n',
+            _inertial(model.hip_inertia(leg)),
+            "  </link>\n",
+            f'  <link name="{leg}_upper_leg">\n',
+            _inertial(model.UPPER_LEG_INERTIA),
+            _segment((0, 0, 0), model.KNEE_ORIGIN_UPPER, "leg", collide=True, shrink=0.02),
+            "  </link>\n",
+            f'  <link name="{leg}_lower_leg">\n',
+            _inertial(model.LOWER_LEG_INERTIA),
+            _segment((0, 0, 0), foot, "leg", collide=False),
+            "    <visual>\n",
+            f'      <origin xyz="{_v(foot)}" rpy="0 0 0"/>\n',
+            f'      <geometry><sphere radius="{model.FOOT_RADIUS:.6g}"/></geometry>\n',
+            '      <material name="foot"/>\n',
+            "    </visual>\n",
+            "    <collision>\n",
+            f'      <origin xyz="{_v(foot)}" rpy="0 0 0"/>\n',
+            f'      <geometry><sphere radius="{model.FOOT_RADIUS:.6g}"/></geometry>\n',
+            "    </collision>\n",
+            "  </link>\n",
+            _joint(f"{leg}_hip_roll", "body", f"{leg}_hip",
+                   model.HIP_ROLL_ORIGIN_BODY[leg], (1, 0, 0), lim[0], effort[0]),
+            _joint(f"{leg}_hip_pitch", f"{leg}_hip", f"{leg}_upper_leg",
+                   model.HIP_PITCH_ORIGIN_HIP[leg], (0, 1, 0), lim[1], effort[1]),
+            _joint(f"{leg}_knee", f"{leg}_upper_leg", f"{leg}_lower_leg",
+                   model.KNEE_ORIGIN_UPPER, (0, 1, 0), lim[2], effort[2]),
+        ]
+    parts.append("</robot>\n")
+    return "".join(parts)
