@@ -1,0 +1,34 @@
+"""The one set of controller gains used for every controller and every case (docs/control_law.md)."""
+
+from __future__ import annotations
+
+from dataclasses import astuple, dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Gains of the task hierarchy; one instance serves all three controllers.
+
+    The order of the fields is the order of the generated functions' ``gains`` input.
+    """
+
+    K_com: float = 10.0  # [1/s] COM position feedback, x'_cmd = x'_des + K (x_des - x)
+    K_swing: float = 10.0  # [1/s] swing-foot position feedback
+    K_rot: float = 10.0  # [1/s] body-orientation feedback of partial IK
+    k_center: float = 5.0  # [1/s] workspace centering, q'_ref = -k (q_a - q_0)
+    lam: float = 5e-3  # [m] damping of the task pseudo-inverses J^T (J J^T + lam^2 I)^-1
+    d_lim: float = 0.15  # [rad] width of the zone next to a joint limit where its task is active
+    k_lim: float = 10.0  # [1/s] joint-limit task: velocity back into the free zone
+    lam_lim: float = 0.1  # [-] damping of the joint-limit task's pseudo-inverse
+
+    def as_array(self) -> np.ndarray:
+        """The gains as the (8,) vector the generated functions take."""
+        values = np.array(astuple(self), dtype=float)
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"controller gains must be finite, got {self}")
+        return values
+
+
+DEFAULT_GAINS = ControllerGains()
