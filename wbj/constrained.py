@@ -1,0 +1,126 @@
+"""Constrained kinematics of a point-foot robot: the body pose implied by fixed stance feet.
+
+The paper's Jacobians (eq. 10, 12, 14, 16) are derivatives of these functions of ``q_a`` with the
+stance feet ``FP_G,S`` held fixed in the world, so they are what the Jacobians are checked against
+by finite differences:
+
+- eq. 8 (trilateration): ``X_B`` is the point whose distances to the stance feet are the leg
+  lengths ``L_i(q_a) = ‖FP_L,i(q_a)‖`` (least squares with four feet; the root with the body above
+  the feet);
+- eq. 11: ``R_B = (FP_G,S − X_B 1ᵀ) FP_L,S⁺``, the least-squares body orientation (a rotation when
+  the configuration is consistent, a general matrix after a perturbation of ``q_a``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from wbj import kinematics, validation
+from wbj.model import LEGS, N_JOINTS
+
+
+class BodyPose(NamedTuple):
+    """Body position [m] (3,) and the least-squares orientation matrix (3, 3) of eq. 11."""
+
+    x_b: np.ndarray
+    R_b: np.ndarray
+
+
+def trilaterate(
+    feet_world: np.ndarray, lengths: np.ndarray, x_guess: np.ndarray, iterations: int = 50
+) -> np.ndarray:
+    """Eq. 8: the point at distances ``lengths`` (k,) from ``feet_world`` (k, 3), k ≥ 3.
+
+    Gauss–Newton on ``‖x − FP_G,i‖ − L_i`` from ``x_guess`` (3,) (start above the feet to get the
+    root with the body above them). Converges to machine precision near a consistent pose.
+    """
+    x = np.array(x_guess, dtype=float)
+    for _ in range(iterations):
+        diff = x - feet_world
+        dist = np.linalg.norm(diff, axis=1)
+        residual = dist - lengths
+        A = diff / dist[:, None]  # ∂L/∂X_B, eq. 9
+        step = np.linalg.lstsq(A, residual, rcond=None)[0]
+        x = x - step
+        if np.abs(step).max() < 1e-16:
+            break
+    return x
+
+
+def body_pose(
+    q_a, stance: Sequence[str], feet_world_stance: np.ndarray, x_guess: np.ndarray
+) -> BodyPose:
+    """The body pose that ``q_a`` implies with the stance feet fixed at ``feet_world_stance``.
+
+    Args:
+        q_a: joint angles (12,) [rad].
+        stance: three or four stance legs.
+        feet_world_stance: (|S|, 3) world positions of the stance feet, in ``stance`` order.
+        x_guess: (3,) starting point of the trilateration (the current body position).
+    """
+    legs = validation.stance(stance)
+    q = validation.as_array(q_a, (N_JOINTS,), "q_a")
+    G = validation.as_array(feet_world_stance, (len(legs), 3), "feet_world_stance")
+    feet_body = kinematics.feet_body(q)[[LEGS.index(leg) for leg in legs]]  # (|S|, 3)
+    lengths = np.linalg.norm(feet_body, axis=1)
+    x_b = trilaterate(G, lengths, x_guess)
+    F = feet_body.T  # FP_L,S, (3, |S|)
+    R_b = (G.T - x_b[:, None]) @ np.linalg.pinv(F)  # eq. 11 solved for R_B
+    return BodyPose(x_b, R_b)
+
+
+class ConstrainedPoints(NamedTuple):
+    """World-frame points implied by ``q_a`` with the stance feet fixed."""
+
+    x_b: np.ndarray  # (3,) COB
+    R_b: np.ndarray  # (3, 3) least-squares orientation
+    com_world: np.ndarray  # (3,) eq. 13
+    feet_world: np.ndarray  # (4, 3) eq. 1 (stance rows equal the fixed feet)
+
+
+def constrained_points(
+    q_a, stance: Sequence[str], feet_world_stance: np.ndarray, x_guess: np.ndarray
+) -> ConstrainedPoints:
+    """COB, orientation, COM and feet in the world as functions of ``q_a`` (stance feet fixed)."""
+    pose = body_pose(q_a, stance, feet_world_stance, x_guess)
+    feet = kinematics.feet_body(q_a)
+    com = kinematics.com_body(q_a)
+    return ConstrainedPoints(
+        pose.x_b, pose.R_b, pose.x_b + pose.R_b @ com, pose.x_b + feet @ pose.R_b.T
+    )
+
+
+def finite_difference_jacobians(
+    x_b, R_b, q_a, stance: Sequence[str], step: float = 1e-6
+) -> dict[str, np.ndarray]:
+    """Central-difference Jacobians (3, 12) of the constrained kinematics at a consistent pose.
+
+    Keys: ``cob``, ``angular``, ``com`` and, with three stance feet, ``swing``. The stance feet are
+    fixed where ``(x_b, R_b, q_a)`` puts them.
+    """
+    legs = validation.stance(stance)
+    x = validation.as_array(x_b, (3,), "x_b")
+    R = validation.rotation(R_b)
+    q = validation.as_array(q_a, (N_JOINTS,), "q_a")
+    feet_world = x + kinematics.feet_body(q) @ R.T
+    G = feet_world[[LEGS.index(leg) for leg in legs]]
+    swing = [LEGS.index(leg) for leg in LEGS if leg not in legs]
+    out = {k: np.zeros((3, N_JOINTS)) for k in ("cob", "angular", "com", "swing")}
+    for j in range(N_JOINTS):
+        dq = np.zeros(N_JOINTS)
+        dq[j] = step
+        plus = constrained_points(q + dq, legs, G, x)
+        minus = constrained_points(q - dq, legs, G, x)
+        out["cob"][:, j] = (plus.x_b - minus.x_b) / (2 * step)
+        out["com"][:, j] = (plus.com_world - minus.com_world) / (2 * step)
+        dR = (plus.R_b - minus.R_b) / (2 * step)
+        W = dR @ R.T
+        out["angular"][:, j] = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
+        if swing:
+            out["swing"][:, j] = (plus.feet_world[swing[0]] - minus.feet_world[swing[0]]) / (2 * step)
+    if not swing:
+        del out["swing"]
+    return out
