@@ -1,0 +1,1 @@
+"""Peer IK libraries (pink, PlaCo) on wbj's task, for the benchmark (:mod:`wbj.bench`)."""
