@@ -160,7 +160,9 @@ def cob_jacobian(R_b: np.ndarray, kin: BodyKinematics, stance: Sequence[str]) ->
     B = np.zeros((len(S), 12))
     for r, i in enumerate(S):
         B[r, 3 * i : 3 * i + 3] = kin.feet[i] / L[r]
-    left_inverse = np.linalg.solve(A.T @ A, A.T)  # (3, |S|), exact: A is tall
+    # (AᵀA)⁻¹Aᵀ, A tall with full column rank; by SVD (np.linalg.pinv) rather than the normal
+    # equations, which square A's condition number near singular stances.
+    left_inverse = np.linalg.pinv(A)  # (3, |S|)
     return left_inverse @ B @ _block_diag_legs(kin.leg_jacobians)
 
 
@@ -174,7 +176,7 @@ def rotation_derivatives(
     """
     S = _stance_indices(stance)
     F = kin.feet[S].T  # (3, |S|)
-    P = F.T @ np.linalg.inv(F @ F.T)  # (|S|, 3), exact right pseudo-inverse of FP_L,S
+    P = np.linalg.pinv(F)  # (|S|, 3) = Fᵀ (F Fᵀ)⁻¹, by SVD (F has full row rank)
     # D[:, j] = ∂FP_L,leg(j)/∂q_j, the moving foot's velocity in the body frame (3, 12), and
     # G[j] = the row of P belonging to that foot (zero when joint j is in the swing leg).
     D = np.hstack(list(kin.leg_jacobians))

@@ -61,20 +61,33 @@ class State:
         return self.swing_refs[swing[0]].copy() if swing else np.zeros(6)
 
 
+def _worst_stance_condition(robot: PinocchioLittleDog, q_a: np.ndarray) -> float:
+    feet = robot.body_kinematics(q_a).feet
+    directions = feet / np.linalg.norm(feet, axis=1)[:, None]
+    return max(float(np.linalg.cond(np.delete(directions, i, axis=0))) for i in range(4))
+
+
 def random_states(
     n: int,
     seed: int = 0,
     max_angle: float = np.deg2rad(30.0),
     spread: float = 0.5,
+    max_condition: float = 1e3,
 ) -> list[State]:
     """``n`` seeded states: joints near nominal, body rotated up to ``max_angle`` [rad], body
     0.12–0.16 m high, references a few centimetres and up to 0.1 m/s away from the nominal feet/COM.
+
+    Joint configurations where some three feet are nearly coplanar with the COB (condition number
+    of the unit leg directions, eq. 10's ``∂L/∂X_B``, above ``max_condition``) are drawn again:
+    there the Jacobians of eq. 10–16 exceed ~100 m/rad and a 1e-9 comparison measures rounding.
     """
     rng = np.random.default_rng(seed)
     robot = default_model()
     out = []
     for _ in range(n):
         q_a = random_q_a(rng, spread=spread, robot=robot)
+        while _worst_stance_condition(robot, q_a) > max_condition:
+            q_a = random_q_a(rng, spread=spread, robot=robot)
         R_b = random_rotation(rng, max_angle)
         x_b = np.array(
             [rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(0.12, 0.16)]
