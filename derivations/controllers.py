@@ -22,27 +22,25 @@ CONTROLLERS: tuple[str, ...] = ("partial-ik", "centering", "hybrid")
 N_GAINS = 9  # K_com, K_swing, K_rot, k_center, lam, sigma_sing, d_lim, k_lim, lam_lim
 
 
-def smallest_eigenvalue_sym3(m: ca.SX) -> ca.SX:
-    """Smallest eigenvalue of a symmetric 3×3 matrix, in closed form (trigonometric method)."""
-    q = (m[0, 0] + m[1, 1] + m[2, 2]) / 3
-    off = m[0, 1] ** 2 + m[0, 2] ** 2 + m[1, 2] ** 2
-    p2 = (m[0, 0] - q) ** 2 + (m[1, 1] - q) ** 2 + (m[2, 2] - q) ** 2 + 2 * off
-    p = ca.sqrt(p2 / 6 + 1e-300)  # the tiny term keeps an isotropic matrix finite
-    b = (m - q * ca.SX.eye(3)) / p
-    r = ca.fmin(ca.fmax(ca.det(b) / 2, -1), 1)
-    phi = ca.acos(r) / 3
-    return q + 2 * p * ca.cos(phi + 2 * ca.pi / 3)
+def singular_value_bound(jjt: ca.SX) -> ca.SX:
+    """``4 det(M) / tr(M)²``, a lower bound on the smallest eigenvalue of ``M = J Jᵀ`` (3×3, ⪰ 0).
+
+    With eigenvalues ``λ₁ ≤ λ₂ ≤ λ₃``: ``λ₂ λ₃ ≤ ((λ₂ + λ₃) / 2)² ≤ (tr M / 2)²``, so
+    ``det M / (tr M / 2)² ≤ λ₁ = σ_min²``. Cheaper than the eigenvalue, smooth, and zero exactly
+    at a singularity.
+    """
+    trace = jjt[0, 0] + jjt[1, 1] + jjt[2, 2]
+    return 4 * ca.det(jjt) / trace**2
 
 
 def damped_pinv(J: ca.SX, lam: ca.SX, sigma_sing: ca.SX) -> ca.SX:
     """Singularity-robust ``Jᵀ (J Jᵀ + l² I)⁻¹`` for a task Jacobian with three rows.
 
-    ``l² = lam² max(0, 1 − σ_min² / sigma_sing²)``: exact away from singularities, damped, and so
-    bounded (‖J⁺‖ ≤ 1 / (2 l)), as the smallest singular value ``σ_min`` of ``J`` goes to zero.
+    ``l² = lam² max(0, 1 − s / sigma_sing²)`` with ``s = 4 det(J Jᵀ) / tr(J Jᵀ)² ≤ σ_min²``: exact
+    away from singularities, damped and so bounded (‖J⁺‖ ≤ 1 / (2 l)) as ``J`` loses rank.
     """
     jjt = J @ J.T
-    sigma2 = smallest_eigenvalue_sym3(jjt)
-    damping2 = lam**2 * ca.fmax(0, 1 - sigma2 / sigma_sing**2)
+    damping2 = lam**2 * ca.fmax(0, 1 - singular_value_bound(jjt) / sigma_sing**2)
     return J.T @ inv3(jjt + damping2 * ca.SX.eye(3))
 
 
@@ -80,7 +78,7 @@ class TickInputs:
 
 
 TICK_INPUT_NAMES = ("x_b", "R_b", "q_a", "com_ref", "swing_ref", "R_ref", "q_0", "gains")
-TICK_OUTPUT_NAMES = ("qd_a", "com_world", "swing_world")
+TICK_OUTPUT_NAMES = ("qd_a", "com_world", "swing_world", "checksum")
 
 
 def partial_ik(
@@ -146,11 +144,13 @@ def tick(controller: str, stance: tuple[str, ...]) -> ca.Function:
             q_1 = q_ref + damped_pinv(wb.swing, lam, sigma_sing) @ (v_sw - wb.swing @ q_ref)
         qd_task = q_1 + damped_pinv(wb.com, lam, sigma_sing) @ (v_com - wb.com @ q_1)
     qd_a = joint_limit_task(inp.q_a, qd_task, g)
+    # Finite exactly when every input and output is: one number for the caller to check.
+    checksum = ca.sum1(qd_a) + sum(ca.sum1(ca.vec(x)) for x in inp.as_list())
     name = function_name("tick_" + controller.replace("-", "_"), stance)
     return ca.Function(
         name,
         inp.as_list(),
-        ca.cse([qd_a, com_world, swing_world]),
+        ca.cse([qd_a, com_world, swing_world, checksum]),
         list(TICK_INPUT_NAMES),
         list(TICK_OUTPUT_NAMES),
     )

@@ -143,7 +143,7 @@ const casadi_int* tick_partial_ik_FL_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_partial_ik_FL_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_partial_ik_FL_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_partial_ik_FL_FR_BL_BR_SZ_ARG 8
-#define tick_partial_ik_FL_FR_BL_BR_SZ_RES 3
+#define tick_partial_ik_FL_FR_BL_BR_SZ_RES 4
 #define tick_partial_ik_FL_FR_BL_BR_SZ_IW 0
 #define tick_partial_ik_FL_FR_BL_BR_SZ_W 0
 int tick_partial_ik_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -161,7 +161,7 @@ const casadi_int* tick_partial_ik_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_partial_ik_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_partial_ik_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_partial_ik_FR_BL_BR_SZ_ARG 8
-#define tick_partial_ik_FR_BL_BR_SZ_RES 3
+#define tick_partial_ik_FR_BL_BR_SZ_RES 4
 #define tick_partial_ik_FR_BL_BR_SZ_IW 0
 #define tick_partial_ik_FR_BL_BR_SZ_W 0
 int tick_partial_ik_FL_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -179,7 +179,7 @@ const casadi_int* tick_partial_ik_FL_BL_BR_sparsity_out(casadi_int i);
 int tick_partial_ik_FL_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_partial_ik_FL_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_partial_ik_FL_BL_BR_SZ_ARG 8
-#define tick_partial_ik_FL_BL_BR_SZ_RES 3
+#define tick_partial_ik_FL_BL_BR_SZ_RES 4
 #define tick_partial_ik_FL_BL_BR_SZ_IW 0
 #define tick_partial_ik_FL_BL_BR_SZ_W 0
 int tick_partial_ik_FL_FR_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -197,7 +197,7 @@ const casadi_int* tick_partial_ik_FL_FR_BR_sparsity_out(casadi_int i);
 int tick_partial_ik_FL_FR_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_partial_ik_FL_FR_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_partial_ik_FL_FR_BR_SZ_ARG 8
-#define tick_partial_ik_FL_FR_BR_SZ_RES 3
+#define tick_partial_ik_FL_FR_BR_SZ_RES 4
 #define tick_partial_ik_FL_FR_BR_SZ_IW 0
 #define tick_partial_ik_FL_FR_BR_SZ_W 0
 int tick_partial_ik_FL_FR_BL(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -215,7 +215,7 @@ const casadi_int* tick_partial_ik_FL_FR_BL_sparsity_out(casadi_int i);
 int tick_partial_ik_FL_FR_BL_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_partial_ik_FL_FR_BL_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_partial_ik_FL_FR_BL_SZ_ARG 8
-#define tick_partial_ik_FL_FR_BL_SZ_RES 3
+#define tick_partial_ik_FL_FR_BL_SZ_RES 4
 #define tick_partial_ik_FL_FR_BL_SZ_IW 0
 #define tick_partial_ik_FL_FR_BL_SZ_W 0
 int tick_centering_FL_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -233,7 +233,7 @@ const casadi_int* tick_centering_FL_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_centering_FL_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_centering_FL_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_centering_FL_FR_BL_BR_SZ_ARG 8
-#define tick_centering_FL_FR_BL_BR_SZ_RES 3
+#define tick_centering_FL_FR_BL_BR_SZ_RES 4
 #define tick_centering_FL_FR_BL_BR_SZ_IW 0
 #define tick_centering_FL_FR_BL_BR_SZ_W 0
 int tick_centering_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -251,7 +251,7 @@ const casadi_int* tick_centering_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_centering_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_centering_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_centering_FR_BL_BR_SZ_ARG 8
-#define tick_centering_FR_BL_BR_SZ_RES 3
+#define tick_centering_FR_BL_BR_SZ_RES 4
 #define tick_centering_FR_BL_BR_SZ_IW 0
 #define tick_centering_FR_BL_BR_SZ_W 0
 int tick_centering_FL_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -269,7 +269,7 @@ const casadi_int* tick_centering_FL_BL_BR_sparsity_out(casadi_int i);
 int tick_centering_FL_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_centering_FL_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_centering_FL_BL_BR_SZ_ARG 8
-#define tick_centering_FL_BL_BR_SZ_RES 3
+#define tick_centering_FL_BL_BR_SZ_RES 4
 #define tick_centering_FL_BL_BR_SZ_IW 0
 #define tick_centering_FL_BL_BR_SZ_W 0
 int tick_centering_FL_FR_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -287,7 +287,7 @@ const casadi_int* tick_centering_FL_FR_BR_sparsity_out(casadi_int i);
 int tick_centering_FL_FR_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_centering_FL_FR_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_centering_FL_FR_BR_SZ_ARG 8
-#define tick_centering_FL_FR_BR_SZ_RES 3
+#define tick_centering_FL_FR_BR_SZ_RES 4
 #define tick_centering_FL_FR_BR_SZ_IW 0
 #define tick_centering_FL_FR_BR_SZ_W 0
 int tick_centering_FL_FR_BL(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -305,7 +305,7 @@ const casadi_int* tick_centering_FL_FR_BL_sparsity_out(casadi_int i);
 int tick_centering_FL_FR_BL_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_centering_FL_FR_BL_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_centering_FL_FR_BL_SZ_ARG 8
-#define tick_centering_FL_FR_BL_SZ_RES 3
+#define tick_centering_FL_FR_BL_SZ_RES 4
 #define tick_centering_FL_FR_BL_SZ_IW 0
 #define tick_centering_FL_FR_BL_SZ_W 0
 int tick_hybrid_FL_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -323,7 +323,7 @@ const casadi_int* tick_hybrid_FL_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_hybrid_FL_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_hybrid_FL_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_hybrid_FL_FR_BL_BR_SZ_ARG 8
-#define tick_hybrid_FL_FR_BL_BR_SZ_RES 3
+#define tick_hybrid_FL_FR_BL_BR_SZ_RES 4
 #define tick_hybrid_FL_FR_BL_BR_SZ_IW 0
 #define tick_hybrid_FL_FR_BL_BR_SZ_W 0
 int tick_hybrid_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -341,7 +341,7 @@ const casadi_int* tick_hybrid_FR_BL_BR_sparsity_out(casadi_int i);
 int tick_hybrid_FR_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_hybrid_FR_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_hybrid_FR_BL_BR_SZ_ARG 8
-#define tick_hybrid_FR_BL_BR_SZ_RES 3
+#define tick_hybrid_FR_BL_BR_SZ_RES 4
 #define tick_hybrid_FR_BL_BR_SZ_IW 0
 #define tick_hybrid_FR_BL_BR_SZ_W 0
 int tick_hybrid_FL_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -359,7 +359,7 @@ const casadi_int* tick_hybrid_FL_BL_BR_sparsity_out(casadi_int i);
 int tick_hybrid_FL_BL_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_hybrid_FL_BL_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_hybrid_FL_BL_BR_SZ_ARG 8
-#define tick_hybrid_FL_BL_BR_SZ_RES 3
+#define tick_hybrid_FL_BL_BR_SZ_RES 4
 #define tick_hybrid_FL_BL_BR_SZ_IW 0
 #define tick_hybrid_FL_BL_BR_SZ_W 0
 int tick_hybrid_FL_FR_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -377,7 +377,7 @@ const casadi_int* tick_hybrid_FL_FR_BR_sparsity_out(casadi_int i);
 int tick_hybrid_FL_FR_BR_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_hybrid_FL_FR_BR_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_hybrid_FL_FR_BR_SZ_ARG 8
-#define tick_hybrid_FL_FR_BR_SZ_RES 3
+#define tick_hybrid_FL_FR_BR_SZ_RES 4
 #define tick_hybrid_FL_FR_BR_SZ_IW 0
 #define tick_hybrid_FL_FR_BR_SZ_W 0
 int tick_hybrid_FL_FR_BL(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -395,7 +395,7 @@ const casadi_int* tick_hybrid_FL_FR_BL_sparsity_out(casadi_int i);
 int tick_hybrid_FL_FR_BL_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int tick_hybrid_FL_FR_BL_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define tick_hybrid_FL_FR_BL_SZ_ARG 8
-#define tick_hybrid_FL_FR_BL_SZ_RES 3
+#define tick_hybrid_FL_FR_BL_SZ_RES 4
 #define tick_hybrid_FL_FR_BL_SZ_IW 0
 #define tick_hybrid_FL_FR_BL_SZ_W 0
 void wbj_generated_casadi_version(int* major, int* minor, int* patch);

@@ -1,0 +1,9 @@
+"""The paper's three controllers as one task hierarchy with interchangeable ``q'_ref``.
+
+See ``docs/control_law.md`` for the exact law; :func:`make_tick` gives the generated tick.
+"""
+
+from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
+from wbj.controllers.tick import CONTROLLERS, Tick, TickOutput, make_tick
+
+__all__ = ["CONTROLLERS", "DEFAULT_GAINS", "ControllerGains", "Tick", "TickOutput", "make_tick"]

@@ -1,0 +1,137 @@
+"""One controller tick through the generated code: measured state and commands in, q'_a out.
+
+The three controllers of the paper (``docs/control_law.md``):
+
+- ``"partial-ik"``: each leg as its own arm (eq. 2–3);
+- ``"centering"``: the whole-body hierarchy of eq. 17 with workspace centering as ``q'_ref``;
+- ``"hybrid"``: the same hierarchy with the partial-IK solution as ``q'_ref``.
+
+Every tick is a single call into one generated function (per controller and stance set).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from wbj import validation
+from wbj.codegen_runtime import FastFunction
+from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
+from wbj.model import N_JOINTS, Q_NOMINAL
+
+CONTROLLERS: tuple[str, ...] = ("partial-ik", "centering", "hybrid")
+
+
+class TickOutput(NamedTuple):
+    """What one tick returns (copies, safe to keep)."""
+
+    qd_a: np.ndarray  # (12,) joint velocity command [rad/s]
+    com_world: np.ndarray  # (3,) measured COM the feedback used [m]
+    swing_world: np.ndarray  # (3,) measured swing foot [m]; zeros with four stance feet
+
+
+def controller_name(controller: str) -> str:
+    """``controller`` checked against :data:`CONTROLLERS`."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; choose one of {CONTROLLERS}")
+    return controller
+
+
+class Tick:
+    """The tick of one controller for one stance set.
+
+    Args:
+        controller: ``"partial-ik"``, ``"centering"`` or ``"hybrid"``.
+        stance: three or four stance legs (the swing leg is the one left out).
+        gains: the controller gains (one set for every controller).
+        R_ref: (3, 3) desired body orientation of the partial-IK feedback (default level).
+        q_0: (12,) favoured posture of workspace centering [rad] (default nominal).
+    """
+
+    def __init__(
+        self,
+        controller: str,
+        stance: Sequence[str],
+        gains: ControllerGains = DEFAULT_GAINS,
+        R_ref=None,
+        q_0=None,
+    ) -> None:
+        self.controller = controller_name(controller)
+        self.stance = validation.stance(stance)
+        self.gains = gains
+        name = f"tick_{controller.replace('-', '_')}_{'_'.join(self.stance)}"
+        self._f = FastFunction(name)
+        (
+            self._x_b, self._R_b, self._q_a, self._com_ref, self._swing_ref,
+            self._R_ref, self._q_0, self._gains,
+        ) = self._f.inputs  # fmt: skip
+        self._R_b_matrix = self._R_b.reshape(3, 3, order="F")  # view: writes land column-major
+        self._gains[:] = gains.as_array()
+        self.set_reference(np.eye(3) if R_ref is None else R_ref, Q_NOMINAL if q_0 is None else q_0)
+
+    def set_reference(self, R_ref, q_0) -> None:
+        """Set the desired body orientation (3, 3) and the centering posture (12,) [rad]."""
+        self._R_ref.reshape(3, 3, order="F")[:] = validation.rotation(R_ref, "R_ref")
+        self._q_0[:] = validation.as_array(q_0, (N_JOINTS,), "q_0")
+
+    def __call__(
+        self, x_b, R_b, q_a, com_ref, swing_ref, R_ref=None, q_0=None
+    ) -> TickOutput:
+        """One tick.
+
+        Args:
+            x_b: (3,) measured body position, world [m].
+            R_b: (3, 3) measured world-from-body rotation.
+            q_a: (12,) measured joint angles [rad].
+            com_ref: (6,) desired COM position [m] and velocity [m/s], world.
+            swing_ref: (6,) desired swing-foot position and velocity (ignored with four feet).
+            R_ref, q_0: if given, replace the references of :meth:`set_reference` first.
+
+        Raises:
+            ValueError: an argument has the wrong shape or is not finite.
+        """
+        if not (
+            type(x_b) is np.ndarray and x_b.shape == (3,)
+            and type(R_b) is np.ndarray and R_b.shape == (3, 3)
+            and type(q_a) is np.ndarray and q_a.shape == (N_JOINTS,)
+            and type(com_ref) is np.ndarray and com_ref.shape == (6,)
+            and type(swing_ref) is np.ndarray and swing_ref.shape == (6,)
+        ):  # fmt: skip
+            x_b, R_b, q_a, com_ref, swing_ref = self._checked(x_b, R_b, q_a, com_ref, swing_ref)
+        if R_ref is not None or q_0 is not None:
+            self.set_reference(
+                self._R_ref.reshape(3, 3, order="F") if R_ref is None else R_ref,
+                self._q_0.copy() if q_0 is None else q_0,
+            )
+        self._x_b[:] = x_b
+        self._R_b_matrix[:] = R_b
+        self._q_a[:] = q_a
+        self._com_ref[:] = com_ref
+        self._swing_ref[:] = swing_ref
+        self._f()
+        outputs = self._f.outputs
+        if not math.isfinite(outputs[3][0]):
+            self._checked(x_b, R_b, q_a, com_ref, swing_ref)
+            raise ValueError("the tick produced a non-finite joint velocity from finite inputs")
+        return TickOutput(outputs[0].copy(), outputs[1].copy(), outputs[2].copy())
+
+    @staticmethod
+    def _checked(x_b, R_b, q_a, com_ref, swing_ref) -> tuple[np.ndarray, ...]:
+        """The arguments as validated float arrays; ``ValueError`` naming the first bad one."""
+        return (
+            validation.as_array(x_b, (3,), "x_b"),
+            validation.as_array(R_b, (3, 3), "R_b"),
+            validation.as_array(q_a, (N_JOINTS,), "q_a"),
+            validation.as_array(com_ref, (6,), "com_ref"),
+            validation.as_array(swing_ref, (6,), "swing_ref"),
+        )
+
+
+def make_tick(
+    controller: str, stance: Sequence[str], gains: ControllerGains = DEFAULT_GAINS, **kwargs
+) -> Tick:
+    """The :class:`Tick` of ``controller`` for ``stance``."""
+    return Tick(controller, stance, gains, **kwargs)
