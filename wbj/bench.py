@@ -1,0 +1,216 @@
+"""Benchmark: wbj's generated ticks vs the Pinocchio + numpy reference, and pink / PlaCo peers.
+
+``python -m wbj bench`` calls :func:`main`. On the same seeded states (joints near nominal inside
+the limits, body rotated up to 30°) it
+
+1. checks that wbj's tick (``wbj.controllers.make_tick``) and the reference
+   (:func:`wbj.reference.control_law.reference_tick`) agree to 1e-9 on every controller and stance
+   set — a larger difference makes the exit status 1;
+2. times one tick of each controller, wbj and reference, with three stance feet (FR swinging, as in
+   the paper's cases 2–4), each call timed alone with ``time.perf_counter_ns`` after a warm-up;
+3. times one IK step of pink (daqp) and PlaCo on the same three-stance COM + swing-foot task.
+
+The last line is ``tick_us=<wbj hybrid median> baseline_us=<reference hybrid median>
+speedup=<ratio> placo_us=<PlaCo median>`` (microseconds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from wbj.controllers.gains import ControllerGains
+from wbj.model import Q_NOMINAL, STANCE_SETS
+from wbj.reference.control_law import CONTROLLERS, reference_tick
+from wbj.reference.sampling import State, random_states
+
+STANCE = ("FL", "BL", "BR")  # three stance feet, FR swinging
+AGREEMENT_TOL = 1e-9  # [rad/s], [m]
+N_STATES = 100
+
+
+def _blas_info() -> str:
+    """numpy version and the BLAS it was built with (and OPENBLAS_CORETYPE, if set)."""
+    try:
+        cfg = np.show_config(mode="dicts")
+        blas = cfg["Build Dependencies"]["blas"]
+        name = f"{blas.get('name', '?')} {blas.get('version', '')}".strip()
+    except Exception:  # older numpy: no dict mode
+        name = "unknown"
+    core = os.environ.get("OPENBLAS_CORETYPE")
+    extra = f", OPENBLAS_CORETYPE={core}" if core else ""
+    return f"numpy {np.__version__}, BLAS {name}{extra}"
+
+
+def _make_wbj_tick(controller: str, stance: Sequence[str], gains: ControllerGains):
+    """wbj's tick, and a caller ``f(state, R_ref, q_0)`` adapting to its signature."""
+    from wbj.controllers import make_tick  # the contract API under test
+
+    tick = make_tick(controller, tuple(stance), gains=gains)
+    if hasattr(tick, "set_reference"):  # tick(x_b, R_b, q_a, com_ref, swing_ref)
+
+        def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
+            if set_ref:
+                tick.set_reference(R_ref, q_0)
+            return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance))
+
+    else:  # tick(x_b, R_b, q_a, com_ref, swing_ref, R_ref, q_0)
+
+        def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
+            return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance), R_ref, q_0)
+
+    return call
+
+
+def _reference_call(controller: str, stance: Sequence[str], gains: ControllerGains):
+    def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
+        return reference_tick(
+            controller,
+            stance,
+            st.x_b,
+            st.R_b,
+            st.q_a,
+            st.com_ref,
+            st.swing_ref(stance),
+            R_ref,
+            q_0,
+            gains,
+        )
+
+    return call
+
+
+def check_agreement(states: Sequence[State], gains: ControllerGains) -> dict[str, float]:
+    """Largest |wbj − reference| over states, per ``controller/stance`` (all five stance sets)."""
+    worst: dict[str, float] = {}
+    for controller in CONTROLLERS:
+        for stance in STANCE_SETS:
+            wbj_call = _make_wbj_tick(controller, stance, gains)
+            ref_call = _reference_call(controller, stance, gains)
+            err = 0.0
+            for st in states:
+                a = wbj_call(st, st.R_ref, st.q_0)
+                b = ref_call(st, st.R_ref, st.q_0)
+                for field in ("qd_a", "com_world", "swing_world"):
+                    diff = np.asarray(getattr(a, field)) - getattr(b, field)
+                    err = max(err, float(np.abs(diff).max()))
+            worst[f"{controller}/{'-'.join(stance)}"] = err
+    return worst
+
+
+def time_calls(call: Callable[[State], object], states: Sequence[State], n: int, warmup: int):
+    """Per-call durations [µs] of ``n`` calls cycling through ``states`` after ``warmup`` calls."""
+    for k in range(warmup):
+        call(states[k % len(states)])
+    out = np.empty(n)
+    for k in range(n):
+        st = states[k % len(states)]
+        t0 = time.perf_counter_ns()
+        call(st)
+        out[k] = time.perf_counter_ns() - t0
+    return out / 1e3
+
+
+def time_peer(peer, states: Sequence[State], n: int, warmup: int) -> np.ndarray:
+    """Per-step durations [µs] of a peer: ``setup`` (untimed) on a state, one timed ``step``."""
+    targets = [(st.com_ref[:3], st.swing_ref(STANCE)[:3]) for st in states]
+    out = np.empty(n)
+    for k in range(-warmup, n):
+        i = k % len(states)
+        st = states[i]
+        peer.setup(st.q_a, st.R_b, st.x_b, STANCE)
+        t0 = time.perf_counter_ns()
+        peer.step(*targets[i])
+        dt = time.perf_counter_ns() - t0
+        if k >= 0:
+            out[k] = dt
+    return out / 1e3
+
+
+def _row(name: str, samples: np.ndarray) -> str:
+    med, p95 = np.median(samples), np.percentile(samples, 95)
+    return f"{name:<28} {len(samples):>7d} {med:>11.1f} {p95:>11.1f}"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark; returns the exit status (1 if wbj and the reference disagree)."""
+    parser = argparse.ArgumentParser(prog="python -m wbj bench", description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="a few ticks only (for tests)")
+    parser.add_argument("--ticks", type=int, default=10_000, help="timed ticks per controller")
+    parser.add_argument("--peer-ticks", type=int, default=2_000, help="timed steps per peer")
+    parser.add_argument("--seed", type=int, default=2007)
+    args = parser.parse_args(argv)
+    n_ticks, n_peer, warmup, n_states = args.ticks, args.peer_ticks, 200, N_STATES
+    if args.quick:
+        n_ticks, n_peer, warmup, n_states = 30, 10, 5, 5
+
+    gains = ControllerGains()
+    states = random_states(n_states, seed=args.seed)
+    print(f"wbj bench: {platform.python_implementation()} {platform.python_version()}, "
+          f"{_blas_info()}, {os.cpu_count()} CPUs")  # fmt: skip
+    print(f"states: {n_states} seeded (seed {args.seed}); timed stance {'-'.join(STANCE)}; "
+          f"warm-up {warmup} calls; each call timed alone (perf_counter_ns)")  # fmt: skip
+
+    status = 0
+    try:
+        worst = check_agreement(states, gains)
+        bad = {k: v for k, v in worst.items() if not v <= AGREEMENT_TOL}
+        print(f"agreement wbj vs reference: max |diff| = {max(worst.values()):.2e} over "
+              f"{len(worst)} controller/stance pairs (tolerance {AGREEMENT_TOL:g})")  # fmt: skip
+        if bad:
+            status = 1
+            for k, v in sorted(bad.items()):
+                print(f"  DISAGREE {k}: {v:.3e}", file=sys.stderr)
+            print(f"FAIL: {len(bad)} controller/stance pairs differ by more than "
+                  f"{AGREEMENT_TOL:g}", file=sys.stderr)  # fmt: skip
+        wbj_available = True
+    except ImportError as exc:
+        print(f"FAIL: wbj.controllers.make_tick is not importable ({exc})", file=sys.stderr)
+        status, wbj_available = 1, False
+
+    R_ref, q_0 = np.eye(3), Q_NOMINAL.copy()  # fixed per run, as in a simulated case
+    results: dict[str, np.ndarray] = {}
+    for controller in CONTROLLERS:
+        if wbj_available:
+            call = _make_wbj_tick(controller, STANCE, gains)
+            call(states[0], R_ref, q_0)  # sets R_ref, q_0 once
+
+            def wbj_tick(st: State, call=call) -> object:
+                return call(st, R_ref, q_0, set_ref=False)
+
+            results[f"wbj {controller}"] = time_calls(wbj_tick, states, n_ticks, warmup)
+        ref = _reference_call(controller, STANCE, gains)
+
+        def ref_tick(st: State, ref=ref) -> object:
+            return ref(st, R_ref, q_0)
+
+        results[f"reference {controller}"] = time_calls(ref_tick, states, n_ticks, warmup)
+
+    from wbj.peers.pink_peer import PinkPeer
+    from wbj.peers.placo_peer import PlacoPeer
+
+    for peer in (PinkPeer(), PlacoPeer()):
+        results[f"{peer.name} step"] = time_peer(peer, states, n_peer, min(warmup, 50))
+
+    print(f"{'tick / step':<28} {'n':>7} {'median µs':>11} {'p95 µs':>11}")
+    for name, samples in results.items():
+        print(_row(name, samples))
+
+    nan = float("nan")
+    tick_us = float(np.median(results["wbj hybrid"])) if wbj_available else nan
+    baseline_us = float(np.median(results["reference hybrid"]))
+    placo_us = float(np.median(results["PlaCo step"]))
+    speedup = baseline_us / tick_us if wbj_available else nan
+    print(f"tick_us={tick_us:.2f} baseline_us={baseline_us:.2f} speedup={speedup:.1f} "
+          f"placo_us={placo_us:.2f}")  # fmt: skip
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
