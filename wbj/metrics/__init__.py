@@ -1,0 +1,47 @@
+"""Metrics on simulation logs: pure numpy functions, SI units, ``ValueError`` on bad input.
+
+Every metric of a run is computed on the samples up to the fall (if any) and the end of the
+commanded trajectory: see :func:`end_index` / :func:`truncate_at_fall`.
+"""
+
+from wbj.metrics.falls import (
+    MAX_LOST_CONTACT_TIME,
+    MAX_TILT,
+    MIN_STANCE_NORMAL_FORCE,
+    Fall,
+    body_tilt,
+    detect_fall,
+)
+from wbj.metrics.involvement import involvement, legs_not_in_task
+from wbj.metrics.rotation import body_rotation_rms, rotation_angle
+from wbj.metrics.slip import stance_indices, stance_slip, stance_slip_rms, stance_slip_series
+from wbj.metrics.support import polygon_centroid, stability_margin, support_polygon
+from wbj.metrics.tracking import rms_error
+from wbj.metrics.window import end_index, truncate_at_fall
+from wbj.metrics.zmp import MIN_TOTAL_NORMAL_FORCE, CenterOfPressure, center_of_pressure
+
+__all__ = [
+    "MAX_LOST_CONTACT_TIME",
+    "MAX_TILT",
+    "MIN_STANCE_NORMAL_FORCE",
+    "MIN_TOTAL_NORMAL_FORCE",
+    "CenterOfPressure",
+    "Fall",
+    "body_rotation_rms",
+    "body_tilt",
+    "center_of_pressure",
+    "detect_fall",
+    "end_index",
+    "involvement",
+    "legs_not_in_task",
+    "polygon_centroid",
+    "rms_error",
+    "rotation_angle",
+    "stability_margin",
+    "stance_indices",
+    "stance_slip",
+    "stance_slip_rms",
+    "stance_slip_series",
+    "support_polygon",
+    "truncate_at_fall",
+]

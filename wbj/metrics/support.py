@@ -1,0 +1,118 @@
+"""Support polygon (convex hull of the stance feet) and the signed stability margin."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbj.metrics._validate import as_array
+
+_COLLINEAR_TOL = 1e-12  # [m²] cross products below this count as collinear (hull vertices dropped)
+
+
+def support_polygon(points_xy: np.ndarray) -> np.ndarray:
+    """Convex hull of ground-contact points, counter-clockwise, shape (m, 2) [m].
+
+    Andrew's monotone chain. Vertices start at the lowest-x (then lowest-y) point; collinear and
+    repeated points are dropped, so ``m <= k``. Degenerate inputs give a degenerate polygon:
+    all points equal → m = 1, all collinear → m = 2 (the segment's ends); :func:`stability_margin`
+    treats those as having no interior.
+
+    Args:
+        points_xy: horizontal contact points (x, y) [m], shape (k, 2), k >= 1.
+    """
+    p = as_array(points_xy, "points_xy", (None, 2))
+    if len(p) == 0:
+        raise ValueError("support_polygon needs at least one point, got k = 0")
+    pts = np.unique(p, axis=0)  # sorted by x then y, duplicates removed
+    if len(pts) <= 2:
+        return pts.copy()
+
+    def cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+    lower: list[np.ndarray] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= _COLLINEAR_TOL:
+            lower.pop()
+        lower.append(q)
+    upper: list[np.ndarray] = []
+    for q in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= _COLLINEAR_TOL:
+            upper.pop()
+        upper.append(q)
+    hull = np.array(lower[:-1] + upper[:-1])
+    if len(hull) < 3:  # all collinear: keep the two extreme points
+        return np.array([pts[0], pts[-1]])
+    return hull
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from points p (N, 2) to each segment a[j]–b[j] (m, 2): shape (N, m)."""
+    ab = b - a  # (m, 2)
+    ap = p[:, None, :] - a[None, :, :]  # (N, m, 2)
+    denom = np.sum(ab * ab, axis=1)  # (m,)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(denom > 0, np.sum(ap * ab[None], axis=2) / np.where(denom > 0, denom, 1), 0)
+    s = np.clip(s, 0.0, 1.0)
+    closest = a[None] + s[..., None] * ab[None]
+    return np.linalg.norm(p[:, None, :] - closest, axis=2)
+
+
+def stability_margin(point: np.ndarray, polygon: np.ndarray) -> float | np.ndarray:
+    """Signed distance [m] from point(s) to the boundary of a convex polygon, positive inside.
+
+    Inside, the distance to the nearest edge (the static stability margin of a COM projection,
+    or the ZMP margin); outside, minus the distance to the nearest point of the boundary; zero on
+    the boundary. A degenerate polygon (m = 1 or 2, see :func:`support_polygon`) has no
+    interior: the margin is minus the distance to the point or segment.
+
+    Args:
+        point: (x, y) [m], shape (2,) → returns a float; or shape (N, 2) → returns shape (N,).
+        polygon: convex polygon vertices, counter-clockwise, shape (m, 2), m >= 1, as returned by
+            :func:`support_polygon`. A clockwise polygon (negative area) is refused.
+    """
+    pts = np.asarray(point, dtype=float)
+    single = pts.ndim == 1
+    p = as_array(pts[None] if single else pts, "point", (None, 2))
+    poly = as_array(polygon, "polygon", (None, 2))
+    m = len(poly)
+    if m == 0:
+        raise ValueError("polygon needs at least one vertex, got m = 0")
+    if m == 1:
+        out = -np.linalg.norm(p - poly[0], axis=1)
+    elif m == 2:
+        out = -_segment_distance(p, poly[:1], poly[1:])[:, 0]
+    else:
+        a, b = poly, np.roll(poly, -1, axis=0)
+        edge = b - a
+        if _signed_area(poly) <= 0:
+            raise ValueError("polygon must be counter-clockwise with positive area")
+        length = np.linalg.norm(edge, axis=1)
+        if np.any(length == 0):
+            raise ValueError("polygon has repeated consecutive vertices")
+        rel = p[:, None, :] - a[None]
+        line = (edge[None, :, 0] * rel[..., 1] - edge[None, :, 1] * rel[..., 0]) / length
+        inside = np.all(line >= 0.0, axis=1)
+        out = np.where(inside, line.min(axis=1), -_segment_distance(p, a, b).min(axis=1))
+    return float(out[0]) if single else out
+
+
+def _signed_area(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def polygon_centroid(polygon: np.ndarray) -> np.ndarray:
+    """Area centroid (x, y) [m], shape (2,), of a polygon (m, 2); the vertex mean if m <= 2."""
+    poly = as_array(polygon, "polygon", (None, 2))
+    if len(poly) == 0:
+        raise ValueError("polygon needs at least one vertex, got m = 0")
+    if len(poly) <= 2:
+        return poly.mean(axis=0)
+    x, y = poly[:, 0], poly[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    c = x * yn - xn * y
+    area = 0.5 * c.sum()
+    if area == 0:
+        return poly.mean(axis=0)
+    return np.array([np.sum((x + xn) * c), np.sum((y + yn) * c)]) / (6.0 * area)
