@@ -110,12 +110,31 @@ def test_ticks(controller, stance):
     gains = ControllerGains()
     tick = make_tick(controller, stance, gains=gains)
     for st in STATES:
-        args = (st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance), st.R_ref, st.q_0)
-        got = tick(*args)
-        want = cl.reference_tick(controller, stance, *args, gains=gains)
+        got = call_tick(tick, st, stance)
+        want = cl.reference_tick(
+            controller,
+            stance,
+            st.x_b,
+            st.R_b,
+            st.q_a,
+            st.com_ref,
+            st.swing_ref(stance),
+            st.R_ref,
+            st.q_0,
+            gains=gains,
+        )
         for field in ("qd_a", "com_world", "swing_world"):
             g = np.asarray(getattr(got, field))
             w = getattr(want, field)
             assert g.shape == w.shape, field
             err = float(np.abs(g - w).max())
             assert err <= TOL_TICK, f"{controller} {stance} {field}: error {err:.3e}"
+
+
+def call_tick(tick, st, stance):
+    """wbj's tick takes ``(x_b, R_b, q_a, com_ref, swing_ref)``; ``R_ref`` and ``q_0`` are set with
+    ``set_reference`` (or passed in the call by an API that takes all seven inputs)."""
+    if hasattr(tick, "set_reference"):
+        tick.set_reference(st.R_ref, st.q_0)
+        return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance))
+    return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance), st.R_ref, st.q_0)
