@@ -1,0 +1,39 @@
+"""The measured state of the simulated robot (:class:`MeasuredState`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class MeasuredState:
+    """Everything the simulation measures after a control period. SI units, world axes.
+
+    Rows of the ``(4, 3)`` arrays are in ``wbj.LEGS`` order; ``(12,)`` arrays in
+    ``wbj.model.JOINT_NAMES`` order. No entry is ever NaN. The arrays are read-only.
+    """
+
+    t: float  # [s] simulated time since the last reset
+    x_b: np.ndarray  # (3,) [m] body (COB) position in the world
+    R_b: np.ndarray  # (3, 3) world-from-body rotation
+    v_b: np.ndarray  # (3,) [m/s] body linear velocity, world axes
+    omega_b: np.ndarray  # (3,) [rad/s] body angular velocity, world axes
+    q_a: np.ndarray  # (12,) [rad] joint angles
+    qd_a: np.ndarray  # (12,) [rad/s] joint velocities
+    tau: np.ndarray  # (12,) [N m] joint torques applied during the last period
+    foot_world: np.ndarray  # (4, 3) [m] foot-sphere centres in the world
+    contact_force: np.ndarray  # (4, 3) [N] total ground force on each foot (normal + friction)
+    contact_point: np.ndarray  # (4, 3) [m] ground contact point; airborne: foot centre projected
+    in_contact: np.ndarray  # (4,) bool, foot pressed on the ground (normal force > 0)
+    non_foot_contact: bool  # any link other than a lower leg touches the ground
+
+    def __post_init__(self) -> None:
+        for name in (
+            "x_b", "R_b", "v_b", "omega_b", "q_a", "qd_a", "tau",
+            "foot_world", "contact_force", "contact_point", "in_contact",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)

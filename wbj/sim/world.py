@@ -1,0 +1,455 @@
+"""The PyBullet world: LittleDog on a flat spring-damper ground, driven by PD position servos.
+
+One :class:`World` owns one PyBullet DIRECT client, so several worlds can run in one process.
+Conventions (SI units, world axes, z up): ``q_a`` and every ``(12,)`` array follow
+``wbj.model.JOINT_NAMES``; rows of ``(4, 3)`` arrays follow ``wbj.LEGS``.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from types import TracebackType
+
+import numpy as np
+import pybullet as pb
+
+from wbj import model
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.state import MeasuredState
+
+_LEG_SLICES = tuple(model.leg_slice(leg) for leg in model.LEGS)
+_FOOT_POINT = np.array([model.FOOT_POINT_LOWER[leg] for leg in model.LEGS])  # (4, 3) [m]
+_HIGHLIGHT_RGBA = (0.9, 0.1, 0.1, 1.0)
+_GROUND_RGBA = (0.62, 0.72, 0.55, 1.0)
+
+
+def urdf_path() -> Path:
+    """Path of the LittleDog URDF shipped inside the installed ``wbj`` package."""
+    return Path(str(resources.files("wbj") / "assets" / "littledog.urdf"))
+
+
+def _quat_to_matrix(quat: tuple[float, float, float, float]) -> np.ndarray:
+    """World-from-frame rotation (3, 3) from a PyBullet quaternion ``(x, y, z, w)``."""
+    return np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
+
+
+class World:
+    """A LittleDog simulation in its own PyBullet DIRECT client.
+
+    Typical use::
+
+        with World() as world:
+            world.reset()                 # nominal posture, feet just touching the ground
+            world.settle(0.5)             # [s] let the ground spring take the load
+            for _ in range(1000):         # one 1 ms control period per step
+                s = world.state()
+                world.step(q_cmd, qd_cmd)
+
+    Servo law per joint, per period: ``tau = k (q_cmd - q) + b (qd_cmd - qd)`` clipped at the
+    torque limit; for legs whose foot is off the ground the damping term is evaluated implicitly
+    (see :class:`~wbj.sim.config.SimConfig`).
+    """
+
+    def __init__(self, config: SimConfig = DEFAULT_CONFIG, urdf: str | Path | None = None) -> None:
+        """Connect a DIRECT client, build the ground and load the robot (not yet reset)."""
+        self.config = config
+        self._client = pb.connect(pb.DIRECT)
+        if self._client < 0:
+            raise RuntimeError("could not connect a PyBullet DIRECT client")
+        self._closed = False
+        cid = self._client
+        pb.setGravity(0.0, 0.0, -config.gravity, physicsClientId=cid)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=config.dt / config.servo_substeps,
+            numSubSteps=0,
+            numSolverIterations=config.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        self._plane = self._make_ground()
+        path = str(urdf if urdf is not None else urdf_path())
+        self._robot = pb.loadURDF(
+            path, [0.0, 0.0, 0.5], flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
+        )
+        self._map_joints()
+        self._set_dynamics()
+        self._k = np.array(config.servo_stiffness)
+        self._b = np.array(config.servo_damping)
+        self._tau_max = np.array(config.torque_limit)
+        self._link_mass = np.array(
+            [pb.getDynamicsInfo(self._robot, j, physicsClientId=cid)[0] for j in self._pb_joint]
+        )  # (12,) [kg] mass of the child link of each joint
+        self._g_vec = np.array([0.0, 0.0, -config.gravity])
+        self._visual_colours: list[tuple[int, int, tuple[float, ...]]] = []  # (link, shape, rgba)
+        per_link: dict[int, int] = {}
+        for shape in pb.getVisualShapeData(self._robot, physicsClientId=cid):
+            link = shape[1]
+            per_link[link] = per_link.get(link, -1) + 1
+            self._visual_colours.append((link, per_link[link], tuple(shape[7])))
+        self.reset()
+
+    # ------------------------------------------------------------------ construction
+    def _make_ground(self) -> int:
+        cid = self._client
+        collision = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
+        # TinyRenderer does not draw planes: a thin box whose top face is z = 0 shows the ground.
+        visual = pb.createVisualShape(
+            pb.GEOM_BOX,
+            halfExtents=[3.0, 3.0, 0.0005],
+            visualFramePosition=[0.0, 0.0, -0.0005],
+            rgbaColor=_GROUND_RGBA,
+            physicsClientId=cid,
+        )
+        plane = pb.createMultiBody(0.0, collision, visual, physicsClientId=cid)
+        pb.changeDynamics(
+            plane,
+            -1,
+            lateralFriction=self.config.ground_friction,
+            restitution=self.config.restitution,
+            rollingFriction=self.config.rolling_friction,
+            spinningFriction=self.config.spinning_friction,
+            physicsClientId=cid,
+        )
+        return plane
+
+    def _map_joints(self) -> None:
+        """Map PyBullet joint indices to ``JOINT_NAMES`` order, by name."""
+        cid, robot = self._client, self._robot
+        by_name: dict[str, int] = {}
+        for j in range(pb.getNumJoints(robot, physicsClientId=cid)):
+            info = pb.getJointInfo(robot, j, physicsClientId=cid)
+            by_name[info[1].decode()] = j
+        missing = [name for name in model.JOINT_NAMES if name not in by_name]
+        if missing:
+            raise RuntimeError(f"URDF lacks joints {missing}")
+        self._pb_joint = [by_name[name] for name in model.JOINT_NAMES]  # (12,) PyBullet indices
+        self._axis_local = np.array(
+            [pb.getJointInfo(robot, j, physicsClientId=cid)[13] for j in self._pb_joint]
+        )  # (12, 3) joint axes in the child link frame
+        # In PyBullet the child link of joint j has link index j; the lower leg is the knee's child.
+        self._foot_link = [self._pb_joint[3 * i + 2] for i in range(4)]
+        self._foot_link_to_leg = {link: i for i, link in enumerate(self._foot_link)}
+
+    def _set_dynamics(self) -> None:
+        cid, robot, cfg = self._client, self._robot, self.config
+        pb.changeDynamics(
+            robot, -1, linearDamping=cfg.link_damping, angularDamping=cfg.link_damping,
+            physicsClientId=cid,
+        )  # fmt: skip
+        for j in self._pb_joint:
+            pb.changeDynamics(
+                robot, j, linearDamping=cfg.link_damping, angularDamping=cfg.link_damping,
+                jointDamping=0.0, physicsClientId=cid,
+            )  # fmt: skip
+        for link in self._foot_link:
+            pb.changeDynamics(
+                robot,
+                link,
+                lateralFriction=cfg.foot_friction,
+                restitution=cfg.restitution,
+                rollingFriction=cfg.rolling_friction,
+                spinningFriction=cfg.spinning_friction,
+                contactStiffness=cfg.contact_stiffness,
+                contactDamping=cfg.contact_damping,
+                physicsClientId=cid,
+            )
+        # PyBullet's default velocity motors hold every joint: release them, drive torques.
+        pb.setJointMotorControlArray(
+            robot, self._pb_joint, pb.VELOCITY_CONTROL, forces=[0.0] * model.N_JOINTS,
+            physicsClientId=cid,
+        )  # fmt: skip
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def client(self) -> int:
+        """PyBullet client id (for read-only inspection, e.g. in tests)."""
+        return self._client
+
+    @property
+    def robot(self) -> int:
+        """PyBullet body id of the robot."""
+        return self._robot
+
+    @property
+    def plane(self) -> int:
+        """PyBullet body id of the ground."""
+        return self._plane
+
+    @property
+    def t(self) -> float:
+        """[s] simulated time since the last reset."""
+        return self._t
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client; the world is unusable afterwards. Idempotent."""
+        if not self._closed:
+            pb.disconnect(physicsClientId=self._client)
+            self._closed = True
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: pybullet may already be gone
+            pass
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, q_a: np.ndarray = model.Q_NOMINAL) -> MeasuredState:
+        """Place the robot: body level at x = y = 0, joints at ``q_a`` (12,) [rad], zero velocities,
+        base height such that the lowest foot sphere just touches the ground (z = 0).
+
+        The servos then hold ``q_a`` until the next :meth:`step`. Returns the state.
+        """
+        q = self._check(q_a, "q_a")
+        cid, robot = self._client, self._robot
+        pb.resetBasePositionAndOrientation(robot, [0, 0, 0], [0, 0, 0, 1], physicsClientId=cid)
+        for k, j in enumerate(self._pb_joint):
+            pb.resetJointState(robot, j, float(q[k]), 0.0, physicsClientId=cid)
+        feet = self._foot_centres(compute_fk=True)
+        z0 = model.FOOT_RADIUS - float(feet[:, 2].min())
+        pb.resetBasePositionAndOrientation(robot, [0, 0, z0], [0, 0, 0, 1], physicsClientId=cid)
+        pb.resetBaseVelocity(robot, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        # Refresh PyBullet's cached link transforms at the new base pose.
+        pb.getLinkStates(robot, self._pb_joint, computeForwardKinematics=True, physicsClientId=cid)
+        self._step_count = 0
+        self._t = 0.0
+        self._q_hold = q.copy()
+        self._q = q.copy()
+        self._qd = np.zeros(model.N_JOINTS)
+        self._tau = np.zeros(model.N_JOINTS)
+        self._contacts: tuple = ()
+        feet = self._foot_centres(compute_fk=False)
+        self._foot_down = feet[:, 2] - model.FOOT_RADIUS <= 1e-6  # (4,) geometric, until a step
+        self._state: MeasuredState | None = None
+        return self.state()
+
+    def fix_base(self, height: float = 0.4) -> None:
+        """Put the body level at ``(0, 0, height)`` [m] and weld it to the world (a test stand):
+        the legs then swing freely in the air. Joint angles and servo command are kept."""
+        cid, robot = self._client, self._robot
+        pb.resetBasePositionAndOrientation(robot, [0, 0, height], [0, 0, 0, 1], physicsClientId=cid)
+        pb.resetBaseVelocity(robot, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        pb.createConstraint(
+            robot, -1, -1, -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, height],
+            physicsClientId=cid,
+        )  # fmt: skip
+        feet = self._foot_centres(compute_fk=True)
+        self._foot_down = feet[:, 2] - model.FOOT_RADIUS <= 1e-6
+        self._contacts = ()
+        self._state = None
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        """Advance one control period ``config.dt`` [s] with servo commands ``q_cmd`` (12,) [rad]
+        and ``qd_cmd`` (12,) [rad/s]. ``ValueError`` on a wrong shape or a non-finite value."""
+        q_cmd = self._check(q_cmd, "q_cmd")
+        qd_cmd = self._check(qd_cmd, "qd_cmd")
+        self._advance(q_cmd, qd_cmd)
+
+    def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
+        """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity
+        (default: the last commanded posture, or the reset posture). Returns the final state."""
+        if not (np.isfinite(duration) and duration >= 0):
+            raise ValueError(f"duration must be finite and >= 0 [s], got {duration}")
+        q = self._q_hold if q_hold is None else self._check(q_hold, "q_hold")
+        zero = np.zeros(model.N_JOINTS)
+        for _ in range(round(duration / self.config.dt)):
+            self._advance(q, zero)
+        return self.state()
+
+    def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        cid, robot = self._client, self._robot
+        n_sub = self.config.servo_substeps
+        tau_sum = np.zeros(model.N_JOINTS)
+        for _ in range(n_sub):
+            q, qd = self._q, self._qd
+            tau = self._k * (q_cmd - q) + self._b * (qd_cmd - qd)
+            if self.config.implicit_swing_damping and not self._foot_down.all():
+                tau = self._implicit_swing(tau, q_cmd, qd_cmd)
+            np.clip(tau, -self._tau_max, self._tau_max, out=tau)
+            pb.setJointMotorControlArray(
+                robot, self._pb_joint, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=cid
+            )
+            pb.stepSimulation(physicsClientId=cid)
+            tau_sum += tau
+            js = pb.getJointStates(robot, self._pb_joint, physicsClientId=cid)
+            self._q = np.array([s[0] for s in js])
+            self._qd = np.array([s[1] for s in js])
+            self._contacts = pb.getContactPoints(
+                bodyA=robot, bodyB=self._plane, physicsClientId=cid
+            )
+            down = np.zeros(4, dtype=bool)
+            for c in self._contacts:
+                leg = self._foot_link_to_leg.get(c[3])
+                if leg is not None and c[9] > 0.0:
+                    down[leg] = True
+            self._foot_down = down
+        self._step_count += 1
+        self._t = self._step_count * self.config.dt
+        self._q_hold = q_cmd
+        self._tau = tau_sum / n_sub  # mean torque over the period (impulse / dt)
+        self._state = None
+
+    def _implicit_swing(self, tau: np.ndarray, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> np.ndarray:
+        """Servo torques of the legs off the ground with the damping evaluated implicitly.
+
+        Per swing leg, with its (3, 3) joint-space inertia ``M`` (body held fixed) and gravity
+        generalized force ``G`` (3,): ``(M + dt B) qd+ = M qd + dt (K (q_cmd - q) + B qd_cmd + G)``,
+        ``tau = K (q_cmd - q) + B (qd_cmd - qd+)`` [N m].
+        """
+        cid, robot = self._client, self._robot
+        dt = self.config.dt / self.config.servo_substeps  # [s] physics step
+        q, qd = self._q, self._qd
+        q_pb = np.empty(model.N_JOINTS)  # joint angles in PyBullet order
+        q_pb[self._pb_joint] = q
+        mass = np.array(pb.calculateMassMatrix(robot, q_pb.tolist(), physicsClientId=cid))
+        tau = tau.copy()
+        g0 = self.config.gravity
+        for i, sl in enumerate(_LEG_SLICES):
+            if self._foot_down[i]:
+                continue
+            idx = np.arange(sl.start, sl.stop)
+            links = pb.getLinkStates(robot, self._pb_joint[sl], physicsClientId=cid)
+            pbi = np.array(self._pb_joint)[idx] + 6  # floating base: 6 base dofs first
+            m_leg = mass[np.ix_(pbi, pbi)]
+            # Gravity generalized force on joint a: sum over the links l distal to it of
+            # m_l g . (axis_a x (c_l - o_a)) = -g0 m_l (axis_x r_y - axis_y r_x), g = (0, 0, -g0).
+            grav = np.zeros(3)
+            for a in range(3):
+                rot = pb.getMatrixFromQuaternion(links[a][5])  # row-major world-from-link
+                ax_l = self._axis_local[sl.start + a]
+                ax = rot[0] * ax_l[0] + rot[1] * ax_l[1] + rot[2] * ax_l[2]
+                ay = rot[3] * ax_l[0] + rot[4] * ax_l[1] + rot[5] * ax_l[2]
+                ox, oy = links[a][4][0], links[a][4][1]
+                total = 0.0
+                for link in range(a, 3):
+                    cx, cy = links[link][0][0], links[link][0][1]
+                    total += self._link_mass[sl.start + link] * (ax * (cy - oy) - ay * (cx - ox))
+                grav[a] = -g0 * total
+            k, b = self._k[idx], self._b[idx]
+            e = q_cmd[idx] - q[idx]
+            rhs = m_leg @ qd[idx] + dt * (k * e + b * qd_cmd[idx] + grav)
+            qd_next = np.linalg.solve(m_leg + dt * np.diag(b), rhs)
+            tau[idx] = k * e + b * (qd_cmd[idx] - qd_next)
+        return tau
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> MeasuredState:
+        """The measured state after the last period (see :class:`MeasuredState`)."""
+        if self._state is None:
+            self._state = self._read_state()
+        return self._state
+
+    def _foot_centres(self, compute_fk: bool) -> np.ndarray:
+        """(4, 3) [m] foot-sphere centres in the world, ``LEGS`` order."""
+        links = pb.getLinkStates(
+            self._robot, self._foot_link, computeForwardKinematics=compute_fk,
+            physicsClientId=self._client,
+        )  # fmt: skip
+        return np.array(
+            [np.array(s[4]) + _quat_to_matrix(s[5]) @ _FOOT_POINT[i] for i, s in enumerate(links)]
+        )
+
+    def _read_state(self) -> MeasuredState:
+        cid, robot = self._client, self._robot
+        pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
+        lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
+        feet = self._foot_centres(compute_fk=False)
+        force = np.zeros((4, 3))
+        point_sum = np.zeros((4, 3))
+        normal_sum = np.zeros(4)
+        non_foot = False
+        for c in self._contacts:
+            leg = self._foot_link_to_leg.get(c[3])
+            fn = c[9]
+            if leg is None:
+                if fn > 0.0 or c[8] < 0.0:
+                    non_foot = True
+                continue
+            # Force on the robot (body A): normal along contactNormalOnB (B -> A), friction
+            # along the two lateral directions (sign checked in tests/test_sim_contact.py).
+            force[leg] += (
+                fn * np.array(c[7]) + c[10] * np.array(c[11]) + c[12] * np.array(c[13])
+            )
+            if fn > 0.0:
+                point_sum[leg] += fn * np.array(c[6])
+                normal_sum[leg] += fn
+        in_contact = normal_sum > 0.0
+        point = feet.copy()
+        point[:, 2] = 0.0  # airborne: foot centre projected onto the ground plane z = 0
+        point[in_contact] = point_sum[in_contact] / normal_sum[in_contact, None]
+        return MeasuredState(
+            t=self._t,
+            x_b=np.array(pos),
+            R_b=_quat_to_matrix(quat),
+            v_b=np.array(lin),
+            omega_b=np.array(ang),
+            q_a=self._q.copy(),
+            qd_a=self._qd.copy(),
+            tau=self._tau.copy(),
+            foot_world=feet,
+            contact_force=force,
+            contact_point=point,
+            in_contact=in_contact,
+            non_foot_contact=non_foot,
+        )
+
+    # ------------------------------------------------------------------ rendering
+    def render(
+        self, width: int = 640, height: int = 480, highlight_leg: str | None = None
+    ) -> np.ndarray:
+        """Image (height, width, 3) uint8 from a camera at the robot's front left (TinyRenderer).
+
+        ``highlight_leg`` (a name in ``wbj.LEGS``, e.g. the swing leg) is drawn red.
+        """
+        if width <= 0 or height <= 0:
+            raise ValueError(f"image size must be positive, got {width}x{height}")
+        cid, robot = self._client, self._robot
+        leg_links: set[int] = set()
+        if highlight_leg is not None:
+            i = model.leg_index(highlight_leg)
+            leg_links = set(self._pb_joint[3 * i : 3 * i + 3])
+            for link in leg_links:
+                pb.changeVisualShape(
+                    robot, link, shapeIndex=-1, rgbaColor=_HIGHLIGHT_RGBA, physicsClientId=cid
+                )
+        target = np.array(pb.getBasePositionAndOrientation(robot, physicsClientId=cid)[0])
+        target[2] *= 0.6
+        eye = target + np.array([0.38, 0.30, 0.20])  # [m] front left, above
+        view = pb.computeViewMatrix(eye.tolist(), target.tolist(), [0, 0, 1], physicsClientId=cid)
+        proj = pb.computeProjectionMatrixFOV(
+            fov=45.0, aspect=width / height, nearVal=0.02, farVal=5.0, physicsClientId=cid
+        )
+        img = pb.getCameraImage(
+            width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+            lightDirection=[0.5, 0.8, 1.0], shadow=1, physicsClientId=cid,
+        )  # fmt: skip
+        for link, shape_index, rgba in self._visual_colours:
+            if link in leg_links:
+                pb.changeVisualShape(
+                    robot, link, shapeIndex=shape_index, rgbaColor=rgba, physicsClientId=cid
+                )
+        rgba = np.asarray(img[2], dtype=np.uint8).reshape(height, width, 4)
+        return np.ascontiguousarray(rgba[:, :, :3])
+
+    # ------------------------------------------------------------------ validation
+    @staticmethod
+    def _check(value: np.ndarray, name: str) -> np.ndarray:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != (model.N_JOINTS,):
+            raise ValueError(f"{name} must have shape ({model.N_JOINTS},), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            bad = [model.JOINT_NAMES[k] for k in np.flatnonzero(~np.isfinite(arr))]
+            raise ValueError(f"{name} must be finite; non-finite entries at {bad}")
+        return arr.copy()
