@@ -33,6 +33,7 @@ __all__ = [
     "partial_ik",
     "reference_tick",
     "rotation_derivatives",
+    "sigma_min_sq_bound",
     "skew",
     "swing_jacobian",
     "vee",
@@ -104,19 +105,25 @@ def skew(w: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
-def damped_pinv(J: np.ndarray, lam: float, sigma_sing: float = 0.0) -> np.ndarray:
-    """Singularity-robust right pseudo-inverse ``Jᵀ (J Jᵀ + l² I)⁻¹`` of a (..., m, n) ``J``.
+def sigma_min_sq_bound(M: np.ndarray) -> np.ndarray:
+    """``s = 4 det(M) / tr(M)²`` for (..., 3, 3) ``M = J Jᵀ ⪰ 0``: a lower bound on its smallest
+    eigenvalue ``σ_min²`` (since ``λ₂λ₃ ≤ (tr M / 2)²``), zero exactly at a singularity."""
+    return 4.0 * np.linalg.det(M) / np.trace(M, axis1=-2, axis2=-1) ** 2
 
-    ``l² = lam² · max(0, 1 − σ_min² / sigma_sing²)`` (Maciejewski & Klein), ``σ_min²`` the smallest
-    eigenvalue of ``J Jᵀ``: zero damping (the exact pseudo-inverse) while ``σ_min ≥ sigma_sing``.
-    ``sigma_sing = 0`` means no damping at all. Units: ``lam``, ``sigma_sing`` as ``J``'s entries.
-    Leading dimensions are a batch (one damping per matrix); the result is (..., n, m).
+
+def damped_pinv(J: np.ndarray, lam: float, sigma_sing: float = 0.0) -> np.ndarray:
+    """Singularity-robust right pseudo-inverse ``Jᵀ (J Jᵀ + l² I)⁻¹`` of a (..., 3, n) ``J``.
+
+    ``l² = lam² · max(0, 1 − s / sigma_sing²)`` (after Maciejewski & Klein), ``s`` the lower bound
+    :func:`sigma_min_sq_bound` on the smallest eigenvalue of ``J Jᵀ`` (docs/control_law.md): zero
+    damping, the exact pseudo-inverse, while ``s ≥ sigma_sing²``. ``sigma_sing = 0`` means no
+    damping at all. Units: ``lam``, ``sigma_sing`` as ``J``'s entries. Leading dimensions are a
+    batch (one damping per matrix); the result is (..., n, 3).
     """
-    JJt = J @ np.swapaxes(J, -1, -2)  # (..., m, m)
+    JJt = J @ np.swapaxes(J, -1, -2)  # (..., 3, 3)
     m = JJt.shape[-1]
     if sigma_sing > 0.0:
-        sigma_min_sq = np.linalg.eigvalsh(JJt)[..., 0]
-        damping_sq = lam**2 * np.maximum(0.0, 1.0 - sigma_min_sq / sigma_sing**2)
+        damping_sq = lam**2 * np.maximum(0.0, 1.0 - sigma_min_sq_bound(JJt) / sigma_sing**2)
     else:
         damping_sq = np.zeros(JJt.shape[:-2])
     regularised = JJt + damping_sq[..., None, None] * np.eye(m)
