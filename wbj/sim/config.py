@@ -47,8 +47,10 @@ class SimConfig:
     the swing predictor, and a foot *sliding* on the ground is treated as in contact (explicit).
     Set ``implicit_swing_damping=False`` to get the plain explicit PD (for measurements only).
 
-    Wall time of one 1 ms control period (physics step + servo + contact read), measured on the
-    2-core machine: ~60-80 µs with four feet down, ~+40 µs with a leg in the air (mass matrix).
+    Wall time of one 1 ms control period, measured on the shared 2-core machine: physics step +
+    servo ~75 µs with four feet down when the machine was idle; under load from other processes
+    146 µs (step only), 317 µs with ``state()`` (its Python/numpy overhead is the main cost, to be
+    vectorised), and ~1 ms with all four legs in the air (mass matrix + per-leg predictor).
     """
 
     # --- integration ---------------------------------------------------------------------
