@@ -109,12 +109,19 @@ def cob_jacobian(R_b: ca.SX, terms: LegTerms, stance: tuple[str, ...]) -> ca.SX:
     return inv3(A.T @ A) @ (A.T @ B)
 
 
+def right_pinv(F: ca.SX) -> ca.SX:
+    """``FP_L,S⁺``: the inverse for three stance feet, ``Fᵀ (F Fᵀ)⁻¹`` for four (eq. 12)."""
+    if F.shape[1] == 3:
+        return inv3(F)  # square: the right inverse is the inverse (and better conditioned)
+    return F.T @ inv3(F @ F.T)
+
+
 def rotation_derivatives(
     R_b: ca.SX, terms: LegTerms, stance: tuple[str, ...], J_xb: ca.SX
 ) -> list[ca.SX]:
     """Eq. 11–12: ``∂R_B/∂q_a,j = −(J_XB[:, j] 1ᵀ + R_B ∂FP_L,S/∂q_a,j) FP_L,S⁺``, twelve (3, 3)."""
     F = ca.horzcat(*[terms.foot[leg] for leg in stance])  # FP_L,S, (3, |S|)
-    F_pinv = F.T @ inv3(F @ F.T)  # right pseudo-inverse, (|S|, 3)
+    F_pinv = right_pinv(F)  # (|S|, 3)
     ones = ca.SX.ones(1, len(stance))
     out = []
     for j in range(model.N_JOINTS):
@@ -135,7 +142,7 @@ def rotation_derivative_times(
     ``rotation_derivatives(...)[j] @ v``, reassociated so that no 3×3 matrix per joint is formed.
     """
     F = ca.horzcat(*[terms.foot[leg] for leg in stance])
-    u = (F.T @ inv3(F @ F.T)) @ v  # (|S|, 1)
+    u = right_pinv(F) @ v  # (|S|, 1)
     weighted = ca.SX(3, model.N_JOINTS)
     for k, leg in enumerate(stance):
         weighted += _leg_block(leg, terms.jac[leg] * u[k])

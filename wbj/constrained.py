@@ -94,12 +94,13 @@ def constrained_points(
 
 
 def finite_difference_jacobians(
-    x_b, R_b, q_a, stance: Sequence[str], step: float = 1e-6
+    x_b, R_b, q_a, stance: Sequence[str], step: float = 1e-4
 ) -> dict[str, np.ndarray]:
-    """Central-difference Jacobians (3, 12) of the constrained kinematics at a consistent pose.
+    """Finite-difference Jacobians (3, 12) of the constrained kinematics at a consistent pose.
 
-    Keys: ``cob``, ``angular``, ``com`` and, with three stance feet, ``swing``. The stance feet are
-    fixed where ``(x_b, R_b, q_a)`` puts them.
+    Fourth-order central differences (five-point stencil, truncation error O(step⁴)). Keys:
+    ``cob``, ``angular``, ``com`` and, with three stance feet, ``swing``. The stance feet are fixed
+    where ``(x_b, R_b, q_a)`` puts them.
     """
     legs = validation.stance(stance)
     x = validation.as_array(x_b, (3,), "x_b")
@@ -108,19 +109,26 @@ def finite_difference_jacobians(
     feet_world = x + kinematics.feet_body(q) @ R.T
     G = feet_world[[LEGS.index(leg) for leg in legs]]
     swing = [LEGS.index(leg) for leg in LEGS if leg not in legs]
-    out = {k: np.zeros((3, N_JOINTS)) for k in ("cob", "angular", "com", "swing")}
-    for j in range(N_JOINTS):
+
+    def sample(j: int, h: float) -> np.ndarray:
         dq = np.zeros(N_JOINTS)
-        dq[j] = step
-        plus = constrained_points(q + dq, legs, G, x)
-        minus = constrained_points(q - dq, legs, G, x)
-        out["cob"][:, j] = (plus.x_b - minus.x_b) / (2 * step)
-        out["com"][:, j] = (plus.com_world - minus.com_world) / (2 * step)
-        dR = (plus.R_b - minus.R_b) / (2 * step)
-        W = dR @ R.T
-        out["angular"][:, j] = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
+        dq[j] = h
+        p = constrained_points(q + dq, legs, G, x)
+        parts = [p.x_b, p.com_world, p.R_b.ravel()]
         if swing:
-            out["swing"][:, j] = (plus.feet_world[swing[0]] - minus.feet_world[swing[0]]) / (2 * step)
-    if not swing:
-        del out["swing"]
+            parts.append(p.feet_world[swing[0]])
+        return np.concatenate(parts)
+
+    columns = []
+    for j in range(N_JOINTS):
+        d = (
+            -sample(j, 2 * step) + 8 * sample(j, step) - 8 * sample(j, -step) + sample(j, -2 * step)
+        ) / (12 * step)
+        columns.append(d)
+    D = np.array(columns).T  # (rows, 12)
+    out = {"cob": D[0:3], "com": D[3:6]}
+    W = np.einsum("abj,cb->acj", D[6:15].reshape(3, 3, N_JOINTS), R)  # (∂R/∂q_j) R_bᵀ
+    out["angular"] = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
+    if swing:
+        out["swing"] = D[15:18]
     return out

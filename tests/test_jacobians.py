@@ -1,0 +1,72 @@
+"""The whole-body Jacobians (eq. 10, 12, 14, 16) against finite differences of the constrained
+kinematics: the body found by trilateration from the fixed stance feet (eq. 8) and the orientation
+from the fixed feet (eq. 11). 200 seeded configurations, joints uniform inside the limits, body
+rotations up to 30°, all five stance sets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import random_configurations
+
+from wbj import constrained, jacobians
+from wbj.model import LEGS, STANCE_SETS, leg_slice
+
+FD_STEP = 3e-5  # [rad] five-point stencil, truncation O(h^4)
+FD_TOL = 1e-6  # relative to max(1, |J|): measured median 2e-11, worst 1e-7 (see notebook 02)
+SAMPLES, REJECTED = random_configurations(200, seed=2007)
+
+
+def test_sampling_is_mostly_unfiltered():
+    assert len(SAMPLES) == 200
+    assert REJECTED < 0.25 * len(SAMPLES), "too many ill-conditioned stances resampled"
+
+
+@pytest.mark.parametrize("k", range(len(SAMPLES)))
+def test_jacobians_match_finite_differences(k):
+    x_b, R_b, q_a, stance = SAMPLES[k]
+    fd = constrained.finite_difference_jacobians(x_b, R_b, q_a, stance, step=FD_STEP)
+    analytic = jacobians.all_jacobians(R_b, q_a, stance)
+    for name, expected in fd.items():
+        got = getattr(analytic, name)
+        err = np.abs(got - expected).max() / max(1.0, np.abs(expected).max())
+        assert err <= FD_TOL, f"{name} for {stance}: relative error {err:.2e}"
+
+
+@pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
+def test_swing_leg_columns(stance):
+    """The swing leg moves neither the body nor its orientation; it moves the COM and its foot."""
+    x_b, R_b, q_a, _ = SAMPLES[0]
+    J = jacobians.all_jacobians(R_b, q_a, stance)
+    for leg in LEGS:
+        if leg in stance:
+            continue
+        s = leg_slice(leg)
+        for name in ("cob", "angular"):
+            assert np.all(getattr(J, name)[:, s] == 0.0), name
+        assert np.abs(J.com[:, s]).max() > 1e-4
+        assert np.abs(J.swing[:, s]).max() > 1e-3
+
+
+@pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
+def test_contract_functions_agree_with_all_jacobians(stance):
+    x_b, R_b, q_a, _ = SAMPLES[3]
+    J = jacobians.all_jacobians(R_b, q_a, stance)
+    np.testing.assert_array_equal(jacobians.cob(R_b, q_a, stance), J.cob)
+    np.testing.assert_array_equal(jacobians.angular(R_b, q_a, stance), J.angular)
+    np.testing.assert_array_equal(jacobians.com(R_b, q_a, stance), J.com)
+    for name in (jacobians.cob, jacobians.angular, jacobians.com):
+        assert name(R_b, q_a, list(reversed(stance))).shape == (3, 12)
+    if len(stance) == 3:
+        (leg,) = [leg for leg in LEGS if leg not in stance]
+        np.testing.assert_array_equal(jacobians.swing_foot(R_b, q_a, stance, leg), J.swing)
+
+
+@pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
+def test_rank_three_with_three_or_four_feet(stance):
+    """The paper's claim: the whole-body Jacobian is well defined with three or four feet down."""
+    for x_b, R_b, q_a, _ in SAMPLES[:50]:
+        J = jacobians.all_jacobians(R_b, q_a, stance)
+        for name in ("cob", "com"):
+            s = np.linalg.svd(getattr(J, name), compute_uv=False)
+            assert s[-1] > 1e-6 * s[0], f"{name} loses rank for {stance}"
