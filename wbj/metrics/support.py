@@ -6,14 +6,14 @@ import numpy as np
 
 from wbj.metrics._validate import as_array
 
-_COLLINEAR_TOL = 1e-12  # [m²] cross products below this count as collinear (hull vertices dropped)
-
 
 def support_polygon(points_xy: np.ndarray) -> np.ndarray:
     """Convex hull of ground-contact points, counter-clockwise, shape (m, 2) [m].
 
-    Andrew's monotone chain. Vertices start at the lowest-x (then lowest-y) point; collinear and
-    repeated points are dropped, so ``m <= k``. Degenerate inputs give a degenerate polygon:
+    Andrew's monotone chain with exact floating-point orientation tests (no tolerance: a
+    tolerance on the cross product is not scale-invariant and can drop true vertices). Vertices
+    start at the lowest-x (then lowest-y) point; collinear and repeated points are dropped, so
+    ``m <= k``. Degenerate inputs give a degenerate polygon:
     all points equal → m = 1, all collinear → m = 2 (the segment's ends); :func:`stability_margin`
     treats those as having no interior.
 
@@ -32,12 +32,12 @@ def support_polygon(points_xy: np.ndarray) -> np.ndarray:
 
     lower: list[np.ndarray] = []
     for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= _COLLINEAR_TOL:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
             lower.pop()
         lower.append(q)
     upper: list[np.ndarray] = []
     for q in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= _COLLINEAR_TOL:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
             upper.pop()
         upper.append(q)
     hull = np.array(lower[:-1] + upper[:-1])

@@ -1,0 +1,356 @@
+"""Metrics on known and random signals: RMS, CoP, hull, margins, falls, rotation, slip."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from wbj import metrics
+from wbj.metrics import (
+    body_rotation_rms,
+    center_of_pressure,
+    detect_fall,
+    end_index,
+    involvement,
+    legs_not_in_task,
+    polygon_centroid,
+    rms_error,
+    rotation_angle,
+    stability_margin,
+    stance_slip,
+    stance_slip_rms,
+    support_polygon,
+    truncate_at_fall,
+)
+
+FAST = settings(max_examples=60, deadline=None, derandomize=True)
+finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
+
+
+def rot(axis: str, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    R = np.eye(3)
+    R[i, i] = R[j, j] = c
+    R[i, j], R[j, i] = -s, s
+    return R
+
+
+# ------------------------------------------------------------------------ rms
+def test_rms_constant_offset_is_its_norm():
+    d = np.zeros((50, 3))
+    a = d + np.array([0.003, -0.004, 0.0])
+    assert rms_error(d, a) == pytest.approx(0.005, rel=1e-15)
+
+
+def test_rms_of_sine_is_amplitude_over_sqrt2():
+    t = np.linspace(0.0, 1.0, 10_001)[:-1]  # whole periods
+    a = np.zeros((t.size, 3))
+    a[:, 0] = 0.01 * np.sin(2 * np.pi * 3 * t)
+    assert rms_error(np.zeros_like(a), a) == pytest.approx(0.01 / math.sqrt(2), rel=1e-12)
+
+
+@FAST
+@given(arrays(float, (7, 3), elements=finite), arrays(float, (7, 3), elements=finite))
+def test_rms_properties(d, a):
+    r = rms_error(d, a)
+    assert r >= 0
+    assert r == pytest.approx(rms_error(a, d))
+    err = np.linalg.norm(d - a, axis=1)
+    assert err.min() - 1e-12 <= r <= err.max() + 1e-12
+    assert rms_error(d + 0.5, a + 0.5) == pytest.approx(r, abs=1e-12)  # translation invariant
+
+
+def test_rms_bad_inputs():
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        rms_error(np.zeros((4, 2)), np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="same number of samples"):
+        rms_error(np.zeros((4, 3)), np.zeros((5, 3)))
+    with pytest.raises(ValueError, match="non-finite"):
+        rms_error(np.full((2, 3), np.nan), np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="at least one sample"):
+        rms_error(np.zeros((0, 3)), np.zeros((0, 3)))
+
+
+# ------------------------------------------------------------------------ centre of pressure
+FEET = np.array(
+    [[0.067, 0.074, 0.0], [0.067, -0.074, 0.0], [-0.067, 0.074, 0.0], [-0.067, -0.074, 0]]
+)
+
+
+def test_cop_symmetric_forces_is_centre():
+    f = np.zeros((3, 4, 3))
+    f[:, :, 2] = 6.7
+    f[:, :, 0] = [[1.0, -1.0, 2.0, 0.3]] * 3  # tangential forces do not move the CoP
+    cop = center_of_pressure(f, np.broadcast_to(FEET, (3, 4, 3)))
+    np.testing.assert_allclose(cop.xy, 0.0, atol=1e-15)
+    assert cop.valid.all()
+    np.testing.assert_allclose(cop.normal_force, 26.8)
+
+
+def test_cop_weighted_and_negative_force_clamped():
+    f = np.zeros((1, 4, 3))
+    f[0, :, 2] = [3.0, 1.0, 0.0, -5.0]  # BR "pulls": clamped to 0
+    cop = center_of_pressure(f, FEET[None])
+    np.testing.assert_allclose(cop.xy[0], (3 * FEET[0, :2] + FEET[1, :2]) / 4)
+    assert cop.normal_force[0] == 4.0
+
+
+def test_cop_no_force_is_flagged_not_nan():
+    f = np.zeros((2, 4, 3))
+    f[1, 0, 2] = 10.0
+    cop = center_of_pressure(f, np.broadcast_to(FEET, (2, 4, 3)))
+    assert cop.valid.tolist() == [False, True]
+    assert np.all(np.isfinite(cop.xy))
+    np.testing.assert_allclose(cop.xy[0], FEET[:, :2].mean(axis=0))
+    np.testing.assert_allclose(cop.xy[1], FEET[0, :2])
+
+
+def test_cop_bad_inputs():
+    with pytest.raises(ValueError, match=r"contact_force must have shape \(N, 4, 3\)"):
+        center_of_pressure(np.zeros((2, 3, 3)), np.zeros((2, 4, 3)))
+    with pytest.raises(ValueError, match="same N"):
+        center_of_pressure(np.zeros((2, 4, 3)), np.zeros((3, 4, 3)))
+    with pytest.raises(ValueError, match="non-finite"):
+        center_of_pressure(np.full((1, 4, 3), np.inf), np.zeros((1, 4, 3)))
+
+
+# ------------------------------------------------------------------------ hull and margin
+points = arrays(float, st.tuples(st.integers(3, 12), st.just(2)), elements=finite)
+
+
+def _area(poly):
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+
+
+def test_hull_of_square_with_interior_points_ccw():
+    pts = np.array([[1, 1], [0, 0], [1, 0], [0.5, 0.5], [0, 1], [0.5, 0]], dtype=float)
+    hull = support_polygon(pts)
+    assert hull.tolist() == [[0, 0], [1, 0], [1, 1], [0, 1]]
+    assert _area(hull) == pytest.approx(1.0)
+    assert stability_margin(np.array([0.5, 0.5]), hull) == pytest.approx(0.5)
+    assert stability_margin(np.array([0.5, 0.9]), hull) == pytest.approx(0.1)
+    assert stability_margin(np.array([2.0, 0.5]), hull) == pytest.approx(-1.0)
+    assert stability_margin(np.array([2.0, 2.0]), hull) == pytest.approx(-math.sqrt(2))
+    np.testing.assert_allclose(polygon_centroid(hull), [0.5, 0.5])
+
+
+def test_margin_vectorised_matches_scalar():
+    hull = support_polygon(FEET[[0, 2, 3], :2])
+    p = np.array([[0.0, 0.0], [-0.05, 0.05], [0.1, 0.0], [-0.0222, 0.0245]])
+    vec = stability_margin(p, hull)
+    assert vec.shape == (4,)
+    np.testing.assert_allclose(vec, [stability_margin(q, hull) for q in p])
+
+
+def test_degenerate_hulls():
+    seg = support_polygon(np.array([[0.0, 0.0], [1.0, 1.0], [0.5, 0.5]]))
+    assert seg.tolist() == [[0.0, 0.0], [1.0, 1.0]]
+    assert stability_margin(np.array([0.5, 0.5]), seg) == 0.0
+    assert stability_margin(np.array([1.0, 0.0]), seg) == pytest.approx(-math.sqrt(0.5))
+    pt = support_polygon(np.array([[0.2, 0.3], [0.2, 0.3]]))
+    assert pt.shape == (1, 2)
+    assert stability_margin(np.array([0.2, 1.3]), pt) == pytest.approx(-1.0)
+
+
+def test_clockwise_polygon_refused():
+    with pytest.raises(ValueError, match="counter-clockwise"):
+        stability_margin(np.zeros(2), np.array([[0, 0], [0, 1], [1, 1], [1, 0]], dtype=float))
+
+
+@FAST
+@given(points)
+def test_hull_properties(pts):
+    hull = support_polygon(pts)
+    if len(hull) < 3:
+        return
+    assert _area(hull) > 0  # counter-clockwise
+    # every input point is inside or on the hull; vertices have zero margin
+    assert np.all(stability_margin(pts, hull) >= -1e-9)
+    np.testing.assert_allclose(stability_margin(hull, hull), 0.0, atol=1e-12)
+    # hull vertices are input points
+    assert all(any(np.array_equal(v, p) for p in pts) for v in hull)
+    # convex combinations of the vertices are inside; the centroid strictly
+    w = np.random.default_rng(0).dirichlet(np.ones(len(hull)), size=20)
+    assert np.all(stability_margin(w @ hull, hull) >= -1e-9)
+    if _area(hull) > 1e-6:
+        assert stability_margin(polygon_centroid(hull), hull) > 0
+
+
+@FAST
+@given(points, st.floats(0.01, 2.0))
+def test_margin_outside_is_negative_distance(pts, d):
+    hull = support_polygon(pts)
+    if len(hull) < 3 or _area(hull) < 1e-6:
+        return
+    # a point pushed out along an edge normal from the edge midpoint is at distance d outside
+    a, b = hull[0], hull[1]
+    e = (b - a) / np.linalg.norm(b - a)
+    out = 0.5 * (a + b) + d * np.array([e[1], -e[0]])
+    m = stability_margin(out, hull)
+    assert m < 0
+    assert m >= -d - 1e-9
+
+
+def test_support_bad_inputs():
+    with pytest.raises(ValueError, match=r"points_xy must have shape \(N, 2\)"):
+        support_polygon(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="at least one point"):
+        support_polygon(np.zeros((0, 2)))
+    with pytest.raises(ValueError, match="non-finite"):
+        stability_margin(np.array([np.nan, 0.0]), np.eye(3)[:, :2])
+
+
+# ------------------------------------------------------------------------ falls
+def _logs(n=1001, dt=1e-3):
+    t = np.arange(n) * dt
+    R = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    nfc = np.zeros(n, dtype=bool)
+    fz = np.full((n, 3), 9.0)
+    return t, R, nfc, fz
+
+
+def test_no_fall():
+    fall = detect_fall(*_logs())
+    assert fall == metrics.Fall(fell=False)
+    assert fall.time is None and fall.reason is None
+
+
+def test_fall_by_tilt():
+    t, R, nfc, fz = _logs()
+    for i in range(t.size):
+        R[i] = rot("y", 1.2 * t[i])  # pitch rate 1.2 rad/s
+    fall = detect_fall(t, R, nfc, fz)
+    assert fall.fell and "tilt" in fall.reason
+    first = np.flatnonzero(1.2 * t > metrics.MAX_TILT)[0]
+    assert fall.index == first and fall.time == t[first]
+    # a stricter threshold triggers earlier
+    assert detect_fall(t, R, nfc, fz, max_tilt=0.2).time < fall.time
+
+
+def test_fall_by_non_foot_contact():
+    t, R, nfc, fz = _logs()
+    nfc[700:] = True
+    fall = detect_fall(t, R, nfc, fz)
+    assert fall.fell and fall.time == pytest.approx(0.7) and "non-foot" in fall.reason
+
+
+def test_fall_by_lost_contact_reports_start_and_needs_duration():
+    t, R, nfc, fz = _logs()
+    fz[300:350, 1] = 0.0  # 49 ms unloaded: a bounce, not a fall
+    assert not detect_fall(t, R, nfc, fz).fell
+    fz[500:700, 2] = 0.1  # 0.2 s below 0.5 N
+    fall = detect_fall(t, R, nfc, fz, stance_names=["FL", "BL", "BR"])
+    assert fall.fell and fall.time == pytest.approx(0.5)
+    assert "BR lost contact" in fall.reason
+    # unloaded exactly the threshold duration: a fall; a shorter loss at the log's end: not
+    t2, R2, nfc2, fz2 = _logs()
+    fz2[900:, 0] = 0.0  # 0.1 s from 0.900 to 1.000
+    assert detect_fall(t2, R2, nfc2, fz2).time == pytest.approx(0.9)
+    fz2[:] = 9.0
+    fz2[950:, 0] = 0.0
+    assert not detect_fall(t2, R2, nfc2, fz2).fell
+
+
+def test_fall_earliest_criterion_wins():
+    t, R, nfc, fz = _logs()
+    nfc[800:] = True
+    fz[200:400, 0] = 0.0
+    fall = detect_fall(t, R, nfc, fz)
+    assert fall.time == pytest.approx(0.2) and "lost contact" in fall.reason
+
+
+def test_fall_bad_inputs():
+    t, R, nfc, fz = _logs(5)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        detect_fall(t[::-1], R, nfc, fz)
+    with pytest.raises(ValueError, match="same number of samples"):
+        detect_fall(t, R[:4], nfc, fz)
+    with pytest.raises(ValueError, match="non_foot_contact must be boolean"):
+        detect_fall(t, R, np.full(5, 2.0), fz)
+    with pytest.raises(ValueError, match="max_tilt"):
+        detect_fall(t, R, nfc, fz, max_tilt=-1.0)
+
+
+# ------------------------------------------------------------------------ window
+def test_end_index_and_truncate():
+    t = np.arange(11) * 0.1  # 0.0 .. 1.0
+    assert end_index(t) == 11
+    assert end_index(t, fall_time=0.3) == 4  # keeps the fall sample itself
+    assert end_index(t, duration=0.5) == 6
+    assert end_index(t, fall_time=0.8, duration=0.5) == 6
+    tt, a = truncate_at_fall(t, 0.3, np.arange(11))
+    assert tt.tolist() == pytest.approx([0.0, 0.1, 0.2, 0.3]) and a.tolist() == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match="no sample"):
+        end_index(t + 1.0, duration=0.5)
+    with pytest.raises(ValueError, match="does not match"):
+        truncate_at_fall(t, None, np.arange(3))
+
+
+# ------------------------------------------------------------------------ rotation
+def test_rotation_angle_of_known_rotations():
+    R0 = rot("z", 0.7)
+    angles = np.array([0.0, 1e-9, 0.1, 1.0, math.pi - 1e-6, math.pi])
+    axis = np.array([1.0, 2.0, -0.5]) / np.linalg.norm([1.0, 2.0, -0.5])
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    Rs = np.array([R0 @ (np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K) for a in angles])
+    np.testing.assert_allclose(rotation_angle(Rs, R0), angles, atol=1e-12)
+    assert body_rotation_rms(Rs[:4], R0) == pytest.approx(
+        math.sqrt(np.mean(angles[:4] ** 2)), rel=1e-9
+    )
+
+
+@FAST
+@given(st.floats(-3.0, 3.0), st.sampled_from("xyz"))
+def test_rotation_angle_single_axis(a, axis):
+    assert rotation_angle(rot(axis, a)[None], np.eye(3))[0] == pytest.approx(abs(a), abs=1e-12)
+
+
+def test_rotation_bad_inputs():
+    with pytest.raises(ValueError, match="not a rotation matrix at sample 1"):
+        rotation_angle(np.array([np.eye(3), 2 * np.eye(3)]), np.eye(3))
+    with pytest.raises(ValueError, match="not a rotation"):
+        rotation_angle(np.eye(3)[None], np.diag([1.0, 1.0, -1.0]))  # reflection
+    with pytest.raises(ValueError, match=r"R_0 must have shape \(3, 3\)"):
+        body_rotation_rms(np.eye(3)[None], np.eye(2))
+
+
+# ------------------------------------------------------------------------ slip
+def test_stance_slip():
+    n = 5
+    c = np.broadcast_to(FEET, (n, 4, 3)).copy()
+    c[:, 1, 0] += np.linspace(0, 0.05, n)  # FR (swing) moves a lot: ignored
+    c[:, 3, :] += np.array([0.003, 0.004, 0.02]) * np.linspace(0, 1, n)[:, None]  # BR slips 5 mm
+    assert stance_slip(c, ("FL", "BL", "BR")) == pytest.approx(0.005)  # z ignored
+    assert stance_slip(c, [0, 2, 3]) == stance_slip(c, np.array([1, 0, 1, 1], dtype=bool))
+    expected_rms = math.sqrt(np.sum((0.005 * np.linspace(0, 1, n)) ** 2) / (3 * n))
+    assert stance_slip_rms(c, ("FL", "BL", "BR")) == pytest.approx(expected_rms)
+    with pytest.raises(ValueError, match="unknown leg"):
+        stance_slip(c, ("FL", "XX"))
+
+
+# ------------------------------------------------------------------------ involvement
+def test_legs_not_in_task():
+    assert legs_not_in_task(("FL", "BL", "BR"), "FR") == ("FL", "BL", "BR")
+    assert legs_not_in_task(("FL", "BL", "BR"), "com") == ("FR",)
+    assert legs_not_in_task(("FL", "FR", "BL", "BR"), "com") == ()
+    with pytest.raises(ValueError, match="in the stance"):
+        legs_not_in_task(("FL", "FR", "BL"), "FR")
+
+
+def test_involvement_path_length():
+    t = np.linspace(0, 1, 1001)
+    q = np.zeros((t.size, 12))
+    q[:, 3] = 0.2 * np.sin(2 * np.pi * t)  # FR hip roll: path length 0.8 rad
+    q[:, 8] = t  # BL knee: 1 rad
+    assert involvement(q, ("FR",)) == pytest.approx(0.8, rel=1e-6)
+    assert involvement(q, ("FR", "BL")) == pytest.approx(1.8, rel=1e-6)
+    assert involvement(q, ()) == 0.0
+    with pytest.raises(ValueError, match=r"q_a must have shape \(N, 12\)"):
+        involvement(q[:, :11], ("FR",))
