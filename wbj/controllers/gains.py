@@ -25,7 +25,7 @@ class ControllerGains:
     lam_lim: float = 0.1  # [-] damping of the joint-limit task's pseudo-inverse
 
     def as_array(self) -> np.ndarray:
-        """The gains as the (8,) vector the generated functions take."""
+        """The gains as the (9,) vector the generated functions take."""
         values = np.array(astuple(self), dtype=float)
         if not np.all(np.isfinite(values)):
             raise ValueError(f"controller gains must be finite, got {self}")

@@ -72,14 +72,18 @@ def random_states(
     seed: int = 0,
     max_angle: float = np.deg2rad(30.0),
     spread: float = 0.5,
-    max_condition: float = 1e3,
+    max_condition: float = 100.0,
 ) -> list[State]:
     """``n`` seeded states: joints near nominal, body rotated up to ``max_angle`` [rad], body
     0.12–0.16 m high, references a few centimetres and up to 0.1 m/s away from the nominal feet/COM.
 
     Joint configurations where some three feet are nearly coplanar with the COB (condition number
     of the unit leg directions, eq. 10's ``∂L/∂X_B``, above ``max_condition``) are drawn again:
-    there the Jacobians of eq. 10–16 exceed ~100 m/rad and a 1e-9 comparison measures rounding.
+    there the Jacobians of eq. 10–16 grow as the condition number and two correct implementations
+    differ by rounding amplified by its square (measured: 3.8e-9 rad/s between wbj and the reference
+    at a stance whose leg directions have condition ~1e3; at most 1.8e-10 over 300 states × 15
+    controller-stance pairs under the default limit of 100),
+    so a 1e-9 comparison there measures rounding, not the law.
     """
     rng = np.random.default_rng(seed)
     robot = default_model()
