@@ -20,6 +20,7 @@ from wbj.sim.state import MeasuredState
 
 _LEG_SLICES = tuple(model.leg_slice(leg) for leg in model.LEGS)
 _FOOT_POINT = np.array([model.FOOT_POINT_LOWER[leg] for leg in model.LEGS])  # (4, 3) [m]
+_FOOT_POINT_ROWS = tuple(tuple(float(v) for v in row) for row in _FOOT_POINT)
 _HIGHLIGHT_RGBA = (0.9, 0.1, 0.1, 1.0)
 _GROUND_RGBA = (0.62, 0.72, 0.55, 1.0)
 
@@ -223,6 +224,8 @@ class World:
         # Refresh PyBullet's cached link transforms at the new base pose.
         pb.getLinkStates(robot, self._pb_joint, computeForwardKinematics=True, physicsClientId=cid)
         self._step_count = 0
+        self._substep_count = 0
+        self._mass_cache: tuple[int, np.ndarray] | None = None
         self._t = 0.0
         self._q_hold = q.copy()
         self._q = q.copy()
@@ -282,6 +285,7 @@ class World:
                 robot, self._pb_joint, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=cid
             )
             pb.stepSimulation(physicsClientId=cid)
+            self._substep_count += 1
             tau_sum += tau
             js = pb.getJointStates(robot, self._pb_joint, physicsClientId=cid)
             self._q = np.array([s[0] for s in js])
@@ -311,9 +315,14 @@ class World:
         cid, robot = self._client, self._robot
         dt = self.config.dt / self.config.servo_substeps  # [s] physics step
         q, qd = self._q, self._qd
-        q_pb = np.empty(model.N_JOINTS)  # joint angles in PyBullet order
-        q_pb[self._pb_joint] = q
-        mass = np.array(pb.calculateMassMatrix(robot, q_pb.tolist(), physicsClientId=cid))
+        cached = self._mass_cache
+        if cached is None or self._substep_count - cached[0] >= self.config.swing_inertia_period:
+            q_pb = np.empty(model.N_JOINTS)  # joint angles in PyBullet order
+            q_pb[self._pb_joint] = q
+            mass = np.array(pb.calculateMassMatrix(robot, q_pb.tolist(), physicsClientId=cid))
+            self._mass_cache = (self._substep_count, mass)
+        else:
+            mass = cached[1]
         tau = tau.copy()
         g0 = self.config.gravity
         for i, sl in enumerate(_LEG_SLICES):
@@ -357,18 +366,30 @@ class World:
             self._robot, self._foot_link, computeForwardKinematics=compute_fk,
             physicsClientId=self._client,
         )  # fmt: skip
-        return np.array(
-            [np.array(s[4]) + _quat_to_matrix(s[5]) @ _FOOT_POINT[i] for i, s in enumerate(links)]
-        )
+        rows = []
+        for i, link in enumerate(links):
+            rot = pb.getMatrixFromQuaternion(link[5])  # row-major world-from-link
+            fx, fy, fz = _FOOT_POINT_ROWS[i]
+            ox, oy, oz = link[4]
+            rows.append(
+                (
+                    ox + rot[0] * fx + rot[1] * fy + rot[2] * fz,
+                    oy + rot[3] * fx + rot[4] * fy + rot[5] * fz,
+                    oz + rot[6] * fx + rot[7] * fy + rot[8] * fz,
+                )
+            )
+        return np.array(rows)
 
     def _read_state(self) -> MeasuredState:
+        """Read the state with plain Python arithmetic on PyBullet's tuples (numpy calls on
+        3-vectors dominate the cost otherwise)."""
         cid, robot = self._client, self._robot
         pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
         lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
         feet = self._foot_centres(compute_fk=False)
-        force = np.zeros((4, 3))
-        point_sum = np.zeros((4, 3))
-        normal_sum = np.zeros(4)
+        force = [[0.0, 0.0, 0.0] for _ in range(4)]
+        point_sum = [[0.0, 0.0, 0.0] for _ in range(4)]
+        normal_sum = [0.0] * 4
         non_foot = False
         for c in self._contacts:
             leg = self._foot_link_to_leg.get(c[3])
@@ -379,16 +400,20 @@ class World:
                 continue
             # Force on the robot (body A): normal along contactNormalOnB (B -> A), friction
             # along the two lateral directions (sign checked in tests/test_sim_contact.py).
-            force[leg] += (
-                fn * np.array(c[7]) + c[10] * np.array(c[11]) + c[12] * np.array(c[13])
-            )
+            n, f1, d1, f2, d2 = c[7], c[10], c[11], c[12], c[13]
+            acc = force[leg]
+            for k in range(3):
+                acc[k] += fn * n[k] + f1 * d1[k] + f2 * d2[k]
             if fn > 0.0:
-                point_sum[leg] += fn * np.array(c[6])
+                ps, pt = point_sum[leg], c[6]
+                for k in range(3):
+                    ps[k] += fn * pt[k]
                 normal_sum[leg] += fn
-        in_contact = normal_sum > 0.0
         point = feet.copy()
         point[:, 2] = 0.0  # airborne: foot centre projected onto the ground plane z = 0
-        point[in_contact] = point_sum[in_contact] / normal_sum[in_contact, None]
+        for leg in range(4):
+            if normal_sum[leg] > 0.0:
+                point[leg] = [v / normal_sum[leg] for v in point_sum[leg]]
         return MeasuredState(
             t=self._t,
             x_b=np.array(pos),
@@ -399,9 +424,9 @@ class World:
             qd_a=self._qd.copy(),
             tau=self._tau.copy(),
             foot_world=feet,
-            contact_force=force,
+            contact_force=np.array(force),
             contact_point=point,
-            in_contact=in_contact,
+            in_contact=np.array([f > 0.0 for f in normal_sum]),
             non_foot_contact=non_foot,
         )
 
