@@ -282,11 +282,12 @@ def test_fall_bad_inputs():
 def test_end_index_and_truncate():
     t = np.arange(11) * 0.1  # 0.0 .. 1.0
     assert end_index(t) == 11
-    assert end_index(t, fall_time=0.3) == 4  # keeps the fall sample itself
+    assert end_index(t, fall_time=t[3]) == 3  # drops the fall sample itself
+    assert end_index(t, fall_time=0.0) == 1  # fallen from the start: one sample kept
     assert end_index(t, duration=0.5) == 6
     assert end_index(t, fall_time=0.8, duration=0.5) == 6
-    tt, a = truncate_at_fall(t, 0.3, np.arange(11))
-    assert tt.tolist() == pytest.approx([0.0, 0.1, 0.2, 0.3]) and a.tolist() == [0, 1, 2, 3]
+    tt, a = truncate_at_fall(t, t[3], np.arange(11))
+    assert tt.tolist() == pytest.approx([0.0, 0.1, 0.2]) and a.tolist() == [0, 1, 2]
     with pytest.raises(ValueError, match="no sample"):
         end_index(t + 1.0, duration=0.5)
     with pytest.raises(ValueError, match="does not match"):

@@ -6,7 +6,7 @@ saved file, :meth:`SimResult.recomputed`). :meth:`SimResult.to_csv` writes one w
 time series (units in the column names) and a JSON sidecar of the scalars, each file written
 whole (temporary file in the same directory, then ``os.replace``).
 
-Metric window: every scalar metric uses the samples with ``t <= min(duration, fall_time)``
+Metric window: every scalar metric uses the samples with ``t <= duration`` and ``t < fall_time``
 (:func:`wbj.metrics.end_index`); nothing after a fall or after the commanded trajectory is
 averaged in. The time series themselves are kept whole.
 """

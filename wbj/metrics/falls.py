@@ -41,7 +41,8 @@ class Fall:
         fell: whether any criterion triggered.
         time: when the earliest criterion started to hold [s] (``None`` if not fell). For a lost
             stance foot this is the instant its force dropped below the threshold, not the moment
-            the loss was confirmed, so that truncating at ``time`` keeps no unsupported samples.
+            the loss was confirmed, so that the metric window (samples before ``time``,
+            :func:`~wbj.metrics.end_index`) holds no unsupported sample.
         reason: human-readable cause (``None`` if not fell).
         index: sample index of ``time`` in ``t`` (``None`` if not fell).
     """

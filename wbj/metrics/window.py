@@ -10,12 +10,13 @@ _T_TOL = 1e-9  # [s] samples within this of the end time are kept (float round-o
 
 
 def end_index(t: np.ndarray, fall_time: float | None = None, duration: float | None = None) -> int:
-    """Number of leading samples to use: those with ``t <= min(fall_time, duration)``.
+    """Number of leading samples a metric may use: ``t < fall_time`` and ``t <= duration``.
 
     Every metric of a run is computed on ``[:end_index(...)]`` so that no fallen segment (and no
-    settling after the commanded trajectory) is averaged into it. The sample at the fall time
-    itself is kept: at that instant the criterion has just started to hold. At least one sample
-    is kept when ``t[0] <= min(fall_time, duration)``.
+    settling after the commanded trajectory) is averaged into it. The sample at the fall time is
+    excluded: the fall criterion already holds there (:class:`~wbj.metrics.Fall`). If the run
+    was fallen from its first sample, that one sample is kept so metrics stay defined (and the
+    result says ``fell``).
 
     Args:
         t: sample times [s], shape (N,), increasing; ``t = 0`` is the start of the trajectory.
@@ -23,18 +24,18 @@ def end_index(t: np.ndarray, fall_time: float | None = None, duration: float | N
         duration: commanded duration [s] or ``None``.
 
     Raises:
-        ValueError: bad ``t``, or no sample inside the window.
+        ValueError: bad ``t``, or no sample at or before ``duration``.
     """
     ts = as_array(t, "t", (None,))
-    end = np.inf
-    for v in (fall_time, duration):
-        if v is not None:
-            end = min(end, float(v))
-    k = int(np.searchsorted(ts, end + _T_TOL, side="right"))
-    if k == 0:
-        raise ValueError(
-            f"no sample at or before t = {end} s (t starts at {ts[0] if len(ts) else None})"
-        )
+    if len(ts) == 0:
+        raise ValueError("t has no samples")
+    k = len(ts)
+    if duration is not None:
+        k = int(np.searchsorted(ts, float(duration) + _T_TOL, side="right"))
+        if k == 0:
+            raise ValueError(f"no sample at or before t = {duration} s (t starts at {ts[0]})")
+    if fall_time is not None:
+        k = min(k, max(1, int(np.searchsorted(ts, float(fall_time), side="left"))))
     return k
 
 

@@ -1,0 +1,198 @@
+"""SimResult: metrics from synthetic logs, truncation at a fall, CSV/JSON round trip, atomicity."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from wbj import cases, metrics
+from wbj.results import SimResult
+
+
+def _rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def synthetic_logs(case, n=401, seed=0, fall_at=None):
+    """Logs of a made-up run: tracking with a small noisy error; optional tilt-over at fall_at."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, case.duration, n)
+    start = np.array([*cases.nominal_support_centroid(case.stance), 0.13])
+    p, _ = case.desired(t)
+    desired = start + p
+    actual = desired + 0.002 * rng.standard_normal((n, 3))
+    feet = cases.nominal_feet_body() + np.array([0.0, 0.0, 0.146])
+    contact_point = np.broadcast_to(feet, (n, 4, 3)).copy()
+    contact_point[:, :, :2] += 1e-4 * rng.standard_normal((n, 4, 2))
+    contact_force = np.zeros((n, 4, 3))
+    idx = [cases.LEGS.index(leg) for leg in case.stance]
+    contact_force[:, idx, 2] = 27.0 / len(idx) + 0.1 * rng.standard_normal((n, len(idx)))
+    R = np.array([_rot_y(0.01 * math.sin(ti)) for ti in t])
+    if fall_at is not None:
+        late = t > fall_at
+        R[late] = [_rot_y(3.0 * (ti - fall_at)) for ti in t[late]]
+        fallen = t > fall_at + metrics.MAX_TILT / 3.0  # tilted past 45°
+        actual[fallen] += np.array([0.5, 0.0, -0.1])  # a huge error once fallen
+    q_a = 0.1 * rng.standard_normal((n, 12)).cumsum(axis=0) / n
+    return {
+        "t": t,
+        "desired": desired,
+        "actual": actual,
+        "com": actual if case.tracked == "com" else np.tile([*start[:2], 0.13], (n, 1)),
+        "q_a": q_a,
+        "q_cmd": q_a + 1e-3,
+        "x_b": actual + np.array([0.0, 0.0, 0.01]),
+        "R_b": R,
+        "contact_force": contact_force,
+        "contact_point": contact_point,
+        "non_foot_contact": np.zeros(n, dtype=bool),
+    }
+
+
+@pytest.fixture(scope="module")
+def result():
+    case = cases.paper_case(2)
+    return SimResult.from_logs(case, "hybrid", **synthetic_logs(case))
+
+
+def test_from_logs_metrics(result):
+    assert result.case_name == "case2" and result.controller == "hybrid"
+    assert not result.fell and result.fall_time is None and result.fall_reason is None
+    assert result.end_index == len(result.t)
+    assert result.rms == pytest.approx(0.002 * math.sqrt(3), rel=0.1)
+    assert result.rms == metrics.rms_error(result.desired, result.actual)
+    assert result.support_polygon.shape == (3, 2)
+    assert result.zmp.shape == (len(result.t), 2) and result.zmp_valid.all()
+    assert result.stability_margin.shape == (len(result.t),)
+    assert result.min_stability_margin > 0.01
+    assert 0 < result.body_rotation < 0.01
+    assert 0 < result.slip < 1e-3
+    # COM task with a raised foot: involvement = path length of the FR leg's joints
+    fr = result.q_a[:, 3:6]
+    assert result.involvement == pytest.approx(np.abs(np.diff(fr, axis=0)).sum())
+    # ZMP at the centroid of equal-ish forces vs the COM path: a few cm at most
+    assert 0 < result.max_zmp_com_distance < 0.05
+    with pytest.raises((AttributeError, TypeError)):
+        result.rms = 0.0  # frozen
+    with pytest.raises(ValueError):
+        result.t[0] = 1.0  # read-only arrays
+
+
+def test_four_feet_com_task_has_zero_involvement():
+    case = cases.paper_case(1)
+    r = SimResult.from_logs(case, "partial-ik", **synthetic_logs(case, n=101))
+    assert r.involvement == 0.0
+    assert r.support_polygon.shape == (4, 2)
+
+
+def test_metrics_stop_at_the_fall():
+    case = cases.paper_case(3)
+    logs = synthetic_logs(case, n=1001, fall_at=0.6)
+    r = SimResult.from_logs(case, "centering", **logs)
+    assert r.fell and "tilt" in r.fall_reason
+    assert 0.6 < r.fall_time < 0.6 + metrics.MAX_TILT / 3.0 + 2e-3
+    k = r.end_index
+    assert r.t[k] == r.fall_time  # the window stops just before the fall
+    assert r.rms == metrics.rms_error(logs["desired"][:k], logs["actual"][:k])
+    assert r.rms < 0.01  # the 0.5 m error after the fall is not averaged in
+    assert r.summary_row()["fell"] is True
+
+
+def test_summary_row(result):
+    row = result.summary_row()
+    assert row["case"] == "case2" and row["controller"] == "hybrid"
+    assert row["rms_m"] == result.rms and row["fall_time_s"] is None
+    assert all(isinstance(k, str) for k in row)
+
+
+def _bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype == bool or b.dtype == bool:
+        return a.dtype == b.dtype and np.array_equal(a, b)
+    return a.shape == b.shape and np.array_equal(a.view(np.uint64), b.view(np.uint64))
+
+
+ARRAY_FIELDS = (
+    "t desired actual com com_ground zmp zmp_valid stability_margin zmp_margin q_a q_cmd x_b "
+    "R_b contact_force contact_point non_foot_contact support_polygon"
+).split()
+SCALAR_FIELDS = (
+    "case_name controller stance tracked duration rms fell fall_time fall_reason body_rotation "
+    "slip involvement max_zmp_com_distance min_stability_margin min_zmp_margin end_index"
+).split()
+
+
+@pytest.mark.parametrize("fall_at", [None, 0.5])
+def test_csv_round_trip_is_bitwise(tmp_path, fall_at):
+    case = cases.paper_case(3)
+    r = SimResult.from_logs(case, "hybrid", **synthetic_logs(case, n=257, fall_at=fall_at))
+    path = tmp_path / "case3_hybrid.csv"
+    r.to_csv(path)
+    assert sorted(os.listdir(tmp_path)) == ["case3_hybrid.csv", "case3_hybrid.json"]
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[:4] == ["t_s", "desired_x_m", "desired_y_m", "desired_z_m"]
+    assert "contact_force_BR_z_N" in header and "q_a_FL_knee_rad" in header
+    back = SimResult.from_csv(path)
+    for name in ARRAY_FIELDS:
+        assert _bits_equal(getattr(r, name), getattr(back, name)), name
+    for name in SCALAR_FIELDS:
+        assert getattr(r, name) == getattr(back, name), name
+    # the metrics recomputed from the saved trajectories match the saved ones exactly
+    again = back.recomputed()
+    for name in SCALAR_FIELDS:
+        assert getattr(again, name) == getattr(r, name), name
+    meta = json.loads(path.with_suffix(".json").read_text())
+    assert meta["units"]["rms"] == "m" and meta["rms"] == r.rms
+
+
+def test_csv_write_is_atomic(tmp_path, monkeypatch, result):
+    path = tmp_path / "run.csv"
+
+    def broken_fsync(fd):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "fsync", broken_fsync)
+    with pytest.raises(OSError, match="disk full"):
+        result.to_csv(path)
+    assert os.listdir(tmp_path) == []  # no partial file, no temporary left behind
+    monkeypatch.undo()
+    result.to_csv(path)
+    before = path.read_bytes()
+    monkeypatch.setattr(os, "fsync", broken_fsync)
+    with pytest.raises(OSError):
+        result.to_csv(path)
+    assert path.read_bytes() == before  # an existing file is kept whole
+    assert sorted(os.listdir(tmp_path)) == ["run.csv", "run.json"]
+
+
+def test_from_csv_rejects_foreign_files(tmp_path, result):
+    path = tmp_path / "r.csv"
+    result.to_csv(path)
+    text = path.read_text().replace("zmp_valid", "zmp_ok", 1)
+    path.write_text(text)
+    with pytest.raises(ValueError, match="unexpected columns"):
+        SimResult.from_csv(path)
+    meta = json.loads(path.with_suffix(".json").read_text())
+    meta["format_version"] = 99
+    path.with_suffix(".json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="format_version"):
+        SimResult.from_csv(path)
+
+
+def test_from_logs_bad_inputs():
+    case = cases.paper_case(2)
+    logs = synthetic_logs(case, n=11)
+    bad = dict(logs, actual=logs["actual"][:, :2])
+    with pytest.raises(ValueError, match=r"actual must have shape \(11, 3\)"):
+        SimResult.from_logs(case, "hybrid", **bad)
+    bad = dict(logs, q_a=np.full((11, 12), np.nan))
+    with pytest.raises(ValueError, match="q_a has 132 non-finite"):
+        SimResult.from_logs(case, "hybrid", **bad)
+    bad = dict(logs, t=logs["t"][::-1].copy())
+    with pytest.raises(ValueError, match="strictly increasing"):
+        SimResult.from_logs(case, "hybrid", **bad)
