@@ -244,3 +244,15 @@ def test_case4_exceeds_single_leg_reach_and_pitch_recovers_it():
     hips_small = np.array([_rot_y(a) @ hip for a in np.linspace(0.0, -0.2, 21)])
     best_small = np.min(np.linalg.norm(targets[:, None, :] - hips_small[None], axis=2), axis=1)
     assert np.any(best_small > reach)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_paper_case_analytic_velocity_matches_finite_differences(n):
+    import dataclasses
+
+    c = paper_case(n)
+    t = np.linspace(-0.1, c.duration + 0.1, 301)
+    p, v = c.desired(t)  # vectorised, analytic
+    p2, v2 = dataclasses.replace(c, trajectory_velocity=None).desired(t)  # loop, differences
+    np.testing.assert_array_equal(p, p2)
+    np.testing.assert_allclose(v, v2, atol=1e-8)

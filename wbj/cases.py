@@ -21,10 +21,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from numbers import Real
 
 import numpy as np
 
 from wbj import model
+from wbj.metrics.support import polygon_centroid, support_polygon
 from wbj.model import LEGS
 
 __all__ = [
@@ -96,8 +98,6 @@ def nominal_support_centroid(stance: tuple[str, ...] | list[str]) -> np.ndarray:
     Body-frame horizontal coordinates with the body level. For three feet this is the triangle's
     vertex mean; for four, the centre of the rectangle (0, 0).
     """
-    from wbj.metrics.support import polygon_centroid, support_polygon
-
     idx = [LEGS.index(leg) for leg in _normalise_stance(stance)]
     return polygon_centroid(support_polygon(nominal_feet_body()[idx, :2]))
 
@@ -239,10 +239,18 @@ class Case:
             raise ValueError("t must be finite")
         T = self.duration
         tc = np.clip(ts, 0.0, T)
-        f = self.trajectory
-        pos = np.array([_eval(f, ti, "trajectory") for ti in tc]).reshape(-1, 3)
-        vel = np.zeros_like(pos)
         inside = (ts >= 0.0) & (ts <= T)
+        if isinstance(self.trajectory, Lemniscate) and self.trajectory_velocity is not None:
+            # vectorised fast path for the built-in figure-8 (same values as the loop below)
+            pos = self.trajectory(tc).reshape(-1, 3)
+            vel = np.asarray(self.trajectory_velocity(tc), dtype=float).reshape(-1, 3)
+            return pos, vel * inside[:, None]
+
+        def f(x: float) -> np.ndarray:
+            return _eval(self.trajectory, x, "trajectory")
+
+        pos = np.array([f(ti) for ti in tc]).reshape(-1, 3)
+        vel = np.zeros_like(pos)
         h = min(_FD_STEP, T / 4.0)
         for i in np.flatnonzero(inside):
             ti = tc[i]
@@ -251,9 +259,9 @@ class Case:
             elif ti - h >= 0.0 and ti + h <= T:
                 vel[i] = (f(ti + h) - f(ti - h)) / (2.0 * h)
             elif ti + 2.0 * h <= T:  # near t = 0: forward, second order
-                vel[i] = (-3.0 * pos[i] + 4.0 * np.asarray(f(ti + h)) - f(ti + 2.0 * h)) / (2 * h)
+                vel[i] = (-3.0 * pos[i] + 4.0 * f(ti + h) - f(ti + 2.0 * h)) / (2.0 * h)
             else:  # near t = T: backward, second order
-                vel[i] = (3.0 * pos[i] - 4.0 * np.asarray(f(ti - h)) + f(ti - 2.0 * h)) / (2 * h)
+                vel[i] = (3.0 * pos[i] - 4.0 * f(ti - h) + f(ti - 2.0 * h)) / (2.0 * h)
         return pos, vel
 
 
@@ -290,7 +298,7 @@ class Lemniscate:
     def __post_init__(self) -> None:
         for name in ("a", "b", "duration", "angle"):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
+            if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v):
                 raise ValueError(f"lemniscate {name} must be a finite number, got {v!r}")
         if self.a <= 0 or self.b < 0:
             raise ValueError(f"lemniscate needs a > 0 and b >= 0 [m], got a={self.a}, b={self.b}")
