@@ -55,7 +55,7 @@ DEFAULT_SWING_LIFT = 0.03  # [m]
 3 cm is about a fifth of the 0.135 m standing depth of the feet: it clears the ground's
 spring-damper compression (millimetres) and the lowest point of the paper-case swing figure-8s
 (case 3 dips 1 cm below its start, leaving 2 cm) by a wide margin, while the lift itself is a small
-move well inside the leg's workspace (the lifted foot is 0.11 m from its hip, reach 0.177 m)."""
+move well inside the leg's workspace (lifted foot 0.11 m from the hip-pitch joint, reach 0.177 m)."""
 
 LEG_REACH = 0.0751 + math.hypot(0.0265, 0.0985)  # [m] 0.1771
 """Largest hip-pitch-to-foot distance: upper leg 0.0751 m + lower leg 0.1020 m, knee straight."""
@@ -426,7 +426,7 @@ def paper_case(n: int) -> Case:
     * **Case 3** — small, fast figure-8 of the FR foot, 1 s: ``lemniscate(0.02, 0.02, 1, "xz")``,
       fore-aft ±2 cm, up-down ±1 cm around the lifted foot (lift 3 cm, so it stays ≥ 2 cm above
       its standing height). Small: 4 × 2 cm, well inside the leg's reach; fast: one loop in 1 s,
-      peak foot speed ≈ 0.33 m/s and acceleration ≈ 5 m/s². COM held over the centroid (its
+      peak foot speed ≈ 0.33 m/s and acceleration ≈ 5.5 m/s². COM held over the centroid (its
       commanded displacement is 0).
     * **Case 4** — very large, slow figure-8 of the FR foot, 15 s: an upright 8,
       ``lemniscate(0.15, 0.12, 15, "zx", start="tip")``, 0.30 m tall (from the lifted foot up)
