@@ -55,7 +55,8 @@ DEFAULT_SWING_LIFT = 0.03  # [m]
 3 cm is about a fifth of the 0.135 m standing depth of the feet: it clears the ground's
 spring-damper compression (millimetres) and the lowest point of the paper-case swing figure-8s
 (case 3 dips 1 cm below its start, leaving 2 cm) by a wide margin, while the lift itself is a small
-move well inside the leg's workspace (lifted foot 0.11 m from the hip-pitch joint, reach 0.177 m)."""
+move well inside the leg's workspace (lifted foot 0.11 m from its hip-pitch joint, reach 0.177 m).
+"""
 
 LEG_REACH = 0.0751 + math.hypot(0.0265, 0.0985)  # [m] 0.1771
 """Largest hip-pitch-to-foot distance: upper leg 0.0751 m + lower leg 0.1020 m, knee straight."""
