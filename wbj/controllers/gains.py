@@ -14,9 +14,12 @@ class ControllerGains:
     The order of the fields is the order of the generated functions' ``gains`` input.
     """
 
-    K_com: float = 10.0  # [1/s] COM position feedback, x'_cmd = x'_des + K (x_des - x)
-    K_swing: float = 10.0  # [1/s] swing-foot position feedback
-    K_rot: float = 10.0  # [1/s] body-orientation feedback of partial IK
+    # Task feedback: x'_cmd = x'_des + K (x_des - x). The soft, torque-limited servos make the
+    # robot on three feet lose stability between K = 4 and 5 1/s (measured with all three
+    # controllers alike, standing on three feet after the lift); K = 2 1/s keeps a gain margin of 2.
+    K_com: float = 2.0  # [1/s] COM position feedback
+    K_swing: float = 2.0  # [1/s] swing-foot position feedback
+    K_rot: float = 2.0  # [1/s] body-orientation feedback of partial IK
     k_center: float = 5.0  # [1/s] workspace centering, q'_ref = -k (q_a - q_0)
     lam: float = 1e-2  # [m/rad] largest damping of the task pseudo-inverses J^T (J J^T + l^2 I)^-1
     sigma_sing: float = 1e-2  # [m/rad] damping starts when J's smallest singular value is below this

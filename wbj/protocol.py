@@ -1,0 +1,56 @@
+"""The experiment protocol shared by every controller and case (:class:`Protocol`).
+
+Before a case starts, the robot is put in the same state whatever controller will run it:
+
+1. reset in the nominal posture with the feet just touching the ground, then ``settle_time`` with
+   the servos holding it;
+2. three-foot cases only — with all four feet down, the COM is moved over the centroid of the
+   support triangle along a minimum-jerk path (``shift_time``, then ``shift_hold``);
+3. the swing foot is lifted straight up by ``case.swing_lift`` along a minimum-jerk path
+   (``lift_time``, then ``lift_hold``), on three feet with the COM held over the centroid.
+
+The preparation uses one fixed controller (``prep_controller``, partial IK: it keeps the stance
+feet still exactly) for every run, so all three controllers start a case from bitwise the same
+state. Then the case's trajectory starts from rest (its time scaling is at rest at both ends).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """Timing of the preparation phases [s], and the controller that runs them."""
+
+    settle_time: float = 0.5  # [s] ground springs take the load, servo sag settles
+    shift_time: float = 1.0  # [s] COM to the support-triangle centroid, four feet down
+    shift_hold: float = 0.3  # [s]
+    lift_time: float = 0.5  # [s] swing foot straight up by case.swing_lift
+    lift_hold: float = 0.3  # [s]
+    prep_controller: str = "partial-ik"
+    max_case_time: float | None = None  # [s] stop a case early (short test mode); None: whole case
+    stop_after_fall: float = 0.2  # [s] keep simulating this long after a detected fall
+
+    def __post_init__(self) -> None:
+        for name in ("settle_time", "shift_time", "shift_hold", "lift_time", "lift_hold"):
+            value = getattr(self, name)
+            if not (value >= 0.0 and value < float("inf")):
+                raise ValueError(f"{name} must be finite and >= 0 [s], got {value}")
+        if self.shift_time <= 0 or self.lift_time <= 0:
+            raise ValueError("shift_time and lift_time must be > 0 [s]")
+        if self.max_case_time is not None and not self.max_case_time > 0:
+            raise ValueError(f"max_case_time must be > 0 [s] or None, got {self.max_case_time}")
+
+
+DEFAULT_PROTOCOL = Protocol()
+
+
+def minimum_jerk(s: float) -> tuple[float, float]:
+    """Minimum-jerk blend ``(b(s), b'(s))`` for ``s`` in [0, 1] (clipped outside), ``b(0) = 0``,
+    ``b(1) = 1``, zero velocity and acceleration at both ends."""
+    if s <= 0.0:
+        return 0.0, 0.0
+    if s >= 1.0:
+        return 1.0, 0.0
+    return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
