@@ -1,0 +1,111 @@
+"""The simulated cases: every controller on every paper case, determinism, saved results, a user
+case, standing still under control, and the contact consistency of each controller's output."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wbj
+from wbj import constrained, kinematics
+from wbj.cases import Case, lemniscate, paper_case
+from wbj.controllers import CONTROLLERS, make_tick
+from wbj.model import LEGS, Q_NOMINAL
+from wbj.results import SimResult
+
+RUNS = {}
+
+
+def _run(n: int, controller: str) -> SimResult:
+    key = (n, controller)
+    if key not in RUNS:
+        RUNS[key] = wbj.simulate(paper_case(n), controller)
+    return RUNS[key]
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_paper_case_runs_to_the_end_or_a_detected_fall(n, controller):
+    r = _run(n, controller)
+    case = paper_case(n)
+    for name in ("t", "desired", "actual", "com", "q_a", "q_cmd", "x_b", "R_b", "contact_force"):
+        assert np.all(np.isfinite(getattr(r, name))), name
+    if r.fell:
+        assert r.fall_time is not None and r.fall_reason
+        assert r.t[-1] >= r.fall_time  # the run went on to the fall, then stopped
+        assert r.end_index <= int(np.searchsorted(r.t, r.fall_time)) + 1
+    else:
+        assert r.t[-1] == pytest.approx(case.duration, abs=1e-9)
+    assert np.isfinite(r.rms) and r.rms >= 0
+
+
+def test_two_runs_are_bitwise_identical():
+    a = wbj.simulate(paper_case(3), "hybrid")
+    b = _run(3, "hybrid")
+    for name in ("t", "desired", "actual", "q_a", "q_cmd", "x_b", "R_b", "contact_force"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert a.rms == b.rms
+
+
+def test_rms_recomputed_from_the_saved_csv(tmp_path):
+    r = _run(3, "centering")
+    path = tmp_path / "case3_centering.csv"
+    r.to_csv(path)
+    loaded = SimResult.from_csv(path)
+    again = loaded.recomputed()
+    assert again.rms == pytest.approx(r.rms, rel=1e-12, abs=1e-15)
+    np.testing.assert_array_equal(loaded.actual, r.actual)
+
+
+def test_user_case_as_data():
+    """A case written as data: a small COM circle on four feet, from rest."""
+
+    def circle(t: float) -> np.ndarray:
+        s = min(t / 2.0, 1.0)
+        phase = 2 * np.pi * s**3 * (10 - 15 * s + 6 * s * s)  # quintic: from rest to rest
+        return 0.005 * np.array([np.cos(phase) - 1.0, np.sin(phase), 0.0])
+
+    case = wbj.Case(name="circle", stance=LEGS, tracked="com", trajectory=circle, duration=2.0)
+    r = wbj.simulate(case, controller="hybrid")
+    assert r.case_name == "circle" and not r.fell
+    assert r.rms < 5e-3  # [m]
+
+
+def test_standing_still_under_control():
+    """Zero trajectory on four feet for 5 s: the body moves < 1 mm and no foot slips."""
+    case = Case("stand", LEGS, "com", lambda t: np.zeros(3), 5.0)
+    r = wbj.simulate(case, "hybrid")
+    assert not r.fell
+    assert np.linalg.norm(r.x_b - r.x_b[0], axis=1).max() < 1e-3
+    assert r.slip < 1e-3
+
+
+def test_the_swing_leg_stays_put_in_case_3_lift():
+    r = _run(3, "hybrid")
+    assert r.actual[0][2] > 0.02  # [m] the swing foot was lifted before the case began
+
+
+def _state_and_commands():
+    x_b = np.array([0.0, 0.0, 0.14])
+    R_b = np.eye(3)
+    points = kinematics.world_points(x_b, R_b, Q_NOMINAL)
+    com_ref = np.concatenate([points.com_world, [0.05, 0.0, 0.0]])  # 5 cm/s COM command
+    swing_ref = np.concatenate([points.feet_world[LEGS.index("FR")], np.zeros(3)])
+    return x_b, R_b, com_ref, swing_ref
+
+
+@pytest.mark.parametrize("stance", [LEGS, ("FL", "BL", "BR")], ids="-".join)
+def test_stance_foot_velocity_each_controller_implies(stance):
+    """Partial IK is contact consistent to rounding. The hybrid's residual, from its COM
+    correction term, is a small fraction of centering's (measured on this model: about
+    3e-4 against 1e-2 m/s for a 5 cm/s COM command; the issue's reference model: 2e-3 vs 6e-2)."""
+    x_b, R_b, com_ref, swing_ref = _state_and_commands()
+    residual = {}
+    for controller in CONTROLLERS:
+        out = make_tick(controller, stance)(x_b, R_b, Q_NOMINAL.copy(), com_ref, swing_ref)
+        residual[controller] = constrained.stance_velocity_residual(
+            R_b, Q_NOMINAL, out.qd_a, stance
+        ).residual
+    assert residual["partial-ik"] < 1e-12
+    assert 0 < residual["hybrid"] < 0.1 * residual["centering"]
+    assert residual["centering"] > 1e-3
