@@ -1,0 +1,634 @@
+"""The paper's "real robot" experiment, in simulation: feedforward replay vs feedback control.
+
+Shkolnik & Tedrake (2007, section V.B) recorded the joint trajectories of the hybrid controller in
+their simulator and sent them to the real LittleDog as a feedforward command: cases 1–3 went
+"quite good". Run *with feedback* on the robot, the cases with a foot in the air did badly: the
+stance feet slipped, and feedback latency caused oscillations. This module reproduces that setup
+with the two mismatches the paper blames, applied to the simulated robot:
+
+* **friction** ``μ`` (lower than the nominal 1.0) during the case phase only. The preparation
+  (settle, COM shift, lift: :func:`wbj.simulate.prepare`) always runs at the nominal friction of
+  the :class:`~wbj.sim.config.SimConfig`, so every run starts the case from bitwise the same
+  state; at the case's ``t = 0`` the plane's coefficient is changed (PyBullet multiplies the
+  plane's and the foot's coefficients; the plane's is set to ``μ / foot_friction`` so that the
+  product is ``μ``).
+* **latency** ``d`` [s] of the feedback: the hybrid controller sees the measured state of ``d / dt``
+  control periods ago (a ring buffer of :class:`~wbj.sim.state.MeasuredState`; before the case has
+  run ``d`` the controller sees the state at the case start, where the robot was at rest). The
+  servo PD loop itself stays local and undelayed, as on the robot's motor boards. An open-loop
+  replay has no feedback, so latency does not enter it.
+
+The *feedforward* mode (:func:`replay`) prepares the robot with the same protocol, then sends the
+recorded servo command ``q_cmd[k]`` with ``qd_cmd[k] = (q_cmd[k] - q_cmd[k-1]) / dt`` (its finite
+difference; ``q_cmd[-1]`` is the command the preparation ended with). The recording is the
+hybrid controller's run at nominal friction and zero latency (:func:`record`), simulated for the
+whole case even if it falls, so that there is a command for every sample of the case.
+
+Every run is measured the same way as :func:`wbj.simulate.run` (same tracked point, fall
+detection, stop ``protocol.stop_after_fall`` after a fall, :class:`~wbj.results.SimResult`).
+``python -m wbj realrobot`` runs the grid of :func:`experiment` and writes the table and figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing
+import os
+import sys
+import tempfile
+import time
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pybullet as pb
+
+from wbj import kinematics
+from wbj.cases import Case, paper_case
+from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
+from wbj.metrics.falls import MAX_TILT
+from wbj.model import LEGS
+from wbj.protocol import DEFAULT_PROTOCOL, Protocol
+from wbj.results import SimResult
+from wbj.sim import World
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.state import MeasuredState
+from wbj.simulate import prepare
+
+__all__ = [
+    "FEEDBACK",
+    "FEEDFORWARD",
+    "FULL_GRID",
+    "QUICK_GRID",
+    "Grid",
+    "Mismatch",
+    "Recording",
+    "RowResult",
+    "experiment",
+    "feedback_run",
+    "finite_difference_velocity",
+    "main",
+    "record",
+    "replay",
+]
+
+FEEDBACK = "feedback"  # mode: the hybrid controller closes the loop on the (delayed) state
+FEEDFORWARD = "feedforward"  # mode: open-loop replay of the recorded hybrid servo command
+CONTROLLER = "hybrid"  # the paper recorded and ran the hybrid controller
+
+_COS_MAX_TILT = math.cos(MAX_TILT)
+
+
+# ---------------------------------------------------------------------------- types
+@dataclass(frozen=True)
+class Mismatch:
+    """A difference between the world the command was made for and the one it runs in.
+
+    Attributes:
+        friction: [-] Coulomb coefficient of the feet on the ground during the case phase
+            (the product PyBullet uses); the nominal world has 1.0.
+        latency: [s] age of the measured state the feedback controller sees; a multiple of the
+            control period ``dt`` (rounded to one). Ignored by an open-loop replay.
+    """
+
+    friction: float = 1.0
+    latency: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.friction) and self.friction > 0):
+            raise ValueError(f"friction must be finite and > 0, got {self.friction}")
+        if not (math.isfinite(self.latency) and self.latency >= 0):
+            raise ValueError(f"latency must be finite and >= 0 [s], got {self.latency}")
+
+    def latency_steps(self, dt: float) -> int:
+        """The latency in whole control periods of ``dt`` [s]."""
+        return round(self.latency / dt)
+
+
+NOMINAL = Mismatch()
+
+
+class Recording(NamedTuple):
+    """A feedback run and the servo command it sent, sample by sample (SI units).
+
+    ``q_cmd[k]`` (rad) and ``qd_cmd[k]`` (rad/s), shape (n, 12), are what went to the servos in
+    control period ``k`` of the case (``qd_cmd`` is the controller's joint velocity, which differs
+    from the finite difference of ``q_cmd`` by rounding, and where ``q_cmd`` was clipped at a joint
+    limit). ``q_cmd_start`` (12,) is the command the preparation left in place.
+    """
+
+    result: SimResult
+    q_cmd: np.ndarray
+    qd_cmd: np.ndarray
+    q_cmd_start: np.ndarray
+
+
+@dataclass(frozen=True)
+class RowResult:
+    """One row of ``results/realrobot.csv``: a run's scalar metrics (SI units, in the names)."""
+
+    case: str
+    mode: str  # FEEDBACK or FEEDFORWARD
+    mismatch: str  # "none", "friction" or "latency": which sweep the row belongs to
+    friction: float  # [-]
+    latency_ms: float  # [ms]
+    rms_m: float  # tracking RMS over the samples before a fall [m]
+    fell: bool
+    fall_time_s: float  # [s] case time of the fall; NaN if it did not fall
+    fall_reason: str  # "" if it did not fall
+    max_stance_slip_m: float  # [m] largest horizontal displacement of a stance foot
+    body_rotation_rms_rad: float  # [rad]
+    t_end_s: float  # [s] last simulated case time (the run stops 0.2 s after a fall)
+    duration_s: float  # [s] commanded case duration (cut to the grid's max_case_time)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The experiment grid: which cases, frictions [-] and latencies [s]; ``max_case_time`` [s]
+    cuts every case short (quick mode) or ``None`` for whole cases."""
+
+    cases: tuple[int, ...] = (1, 2, 3)
+    frictions: tuple[float, ...] = (1.0, 0.6, 0.4, 0.25)
+    latencies: tuple[float, ...] = (0.0, 0.010, 0.020, 0.040)
+    max_case_time: float | None = None
+
+
+FULL_GRID = Grid()
+QUICK_GRID = Grid(cases=(1, 3), frictions=(1.0, 0.25), latencies=(0.0, 0.020), max_case_time=0.3)
+
+
+# ---------------------------------------------------------------------------- runs
+def _set_friction(world: World, friction: float) -> None:
+    """Make the foot-ground coefficient (plane x foot) equal to ``friction`` [-], now."""
+    pb.changeDynamics(
+        world.plane, -1, lateralFriction=friction / world.config.foot_friction,
+        physicsClientId=world.client,
+    )  # fmt: skip
+
+
+class _Logs:
+    """The raw per-sample logs of a case phase, as :func:`wbj.simulate.run` keeps them."""
+
+    def __init__(self, n: int) -> None:
+        self.actual = np.zeros((n, 3))
+        self.com = np.zeros((n, 3))
+        self.q_a = np.zeros((n, 12))
+        self.q_cmd = np.zeros((n, 12))
+        self.qd_cmd = np.zeros((n, 12))
+        self.x_b = np.zeros((n, 3))
+        self.R_b = np.zeros((n, 3, 3))
+        self.contact_force = np.zeros((n, 4, 3))
+        self.contact_point = np.zeros((n, 4, 3))
+        self.non_foot_contact = np.zeros(n, dtype=bool)
+
+    def put(self, k: int, state: MeasuredState, actual: np.ndarray, com: np.ndarray,
+            q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:  # fmt: skip
+        self.actual[k] = actual
+        self.com[k] = com
+        self.q_a[k] = state.q_a
+        self.q_cmd[k] = q_cmd
+        self.qd_cmd[k] = qd_cmd
+        self.x_b[k] = state.x_b
+        self.R_b[k] = state.R_b
+        self.contact_force[k] = state.contact_force
+        self.contact_point[k] = state.contact_point
+        self.non_foot_contact[k] = state.non_foot_contact
+
+    def result(self, case: Case, controller: str, t: np.ndarray, desired: np.ndarray,
+               m: int) -> SimResult:  # fmt: skip
+        names = ("actual", "com", "q_a", "q_cmd", "x_b", "R_b", "contact_force", "contact_point",
+                 "non_foot_contact")  # fmt: skip
+        return SimResult.from_logs(
+            case, controller, t=t[:m], desired=desired[:m],
+            **{name: getattr(self, name)[:m] for name in names},
+        )  # fmt: skip
+
+
+class _CasePhase(NamedTuple):
+    """What every case-phase loop needs after the preparation."""
+
+    start: MeasuredState
+    meter: Tick  # hybrid tick evaluated on the *current* state: the measured tracked point
+    t: np.ndarray  # (n,) [s]
+    desired: np.ndarray  # (n, 3) [m]
+    velocity: np.ndarray  # (n, 3) [m/s]
+    com_hold: np.ndarray  # (6,) the COM task's reference when the swing foot is tracked
+    swing_hold: np.ndarray  # (6,) the swing task's reference when the COM is tracked
+
+
+def _case_phase(world: World, case: Case, gains: ControllerGains, protocol: Protocol,
+                duration: float | None = None) -> _CasePhase:  # fmt: skip
+    """References of the case from the state the preparation left, as :func:`wbj.simulate.run`."""
+    dt = world.config.dt
+    start = world.state()
+    points = kinematics.world_points(start.x_b, start.R_b, start.q_a)
+    swing = case.swing_leg
+    swing_start = points.feet_world[LEGS.index(swing)] if swing else np.zeros(3)
+    tracked_start = points.com_world if case.tracked == "com" else swing_start
+    meter = Tick(CONTROLLER, case.stance, gains, R_ref=start.R_b, q_0=start.q_a)
+    if duration is None:
+        duration = case.duration
+        if protocol.max_case_time is not None:
+            duration = min(duration, protocol.max_case_time)
+    n = round(duration / dt) + 1
+    t = np.arange(n) * dt
+    offset, velocity = case.desired(t)
+    hold = np.zeros(3)
+    return _CasePhase(
+        start, meter, t, tracked_start + offset, velocity,
+        np.concatenate([points.com_world, hold]), np.concatenate([swing_start, hold]),
+    )  # fmt: skip
+
+
+def _references(case: Case, phase: _CasePhase, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(COM reference, swing reference), each (6,), at sample ``k``."""
+    ref = np.concatenate([phase.desired[k], phase.velocity[k]])
+    if case.tracked == "com":
+        return ref, phase.swing_hold
+    return phase.com_hold, ref
+
+
+def _fallen(state: MeasuredState) -> bool:
+    return bool(state.non_foot_contact or state.R_b[2, 2] < _COS_MAX_TILT)
+
+
+def feedback_run(
+    case: Case,
+    mismatch: Mismatch = NOMINAL,
+    *,
+    gains: ControllerGains = DEFAULT_GAINS,
+    sim_config: SimConfig = DEFAULT_CONFIG,
+    protocol: Protocol = DEFAULT_PROTOCOL,
+    stop_after_fall: bool = True,
+) -> Recording:
+    """The hybrid controller on ``case`` under ``mismatch``, with the servo command it sent.
+
+    The loop of :func:`wbj.simulate.run`, except that the controller is given the measured state
+    ``mismatch.latency`` old and the friction is changed when the case starts. With
+    ``Mismatch()`` (nominal) the run is bitwise that of ``wbj.simulate.run(case, "hybrid")``.
+    The logged tracked point is measured on the current state. With ``stop_after_fall=False``
+    the whole case is simulated even after a fall (a command for every sample, for a replay);
+    the metrics, which end at the fall, are the same either way.
+    """
+    with World(sim_config) as world:
+        drive = prepare(world, case, protocol, gains)
+        phase = _case_phase(world, case, gains, protocol)
+        if mismatch.friction != sim_config.ground_friction * sim_config.foot_friction:
+            _set_friction(world, mismatch.friction)
+        q_cmd_start = drive.q_cmd.copy()
+        tick = Tick(CONTROLLER, case.stance, gains, R_ref=phase.start.R_b, q_0=phase.start.q_a)
+        delay = mismatch.latency_steps(world.config.dt)
+        past: deque[MeasuredState] = deque([phase.start] * (delay + 1), maxlen=delay + 1)
+        n = len(phase.t)
+        logs = _Logs(n)
+        stop_at = n
+        for k in range(n):
+            state = world.state()
+            past.append(state)
+            seen = past[0]  # the state `delay` periods ago (the start state early on)
+            com_ref, swing_ref = _references(case, phase, k)
+            out = drive.step(tick, seen, com_ref, swing_ref)
+            if delay:
+                out_now = phase.meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
+            else:
+                out_now = out
+            actual = out_now.com_world if case.tracked == "com" else out_now.swing_world
+            logs.put(k, state, actual, out_now.com_world, drive.q_cmd, out.qd_a)
+            if stop_after_fall and _fallen(state) and stop_at == n:
+                stop_at = min(n, k + 1 + round(protocol.stop_after_fall / world.config.dt))
+            if k + 1 >= stop_at:
+                break
+        m = min(stop_at, n)
+        result = logs.result(case, CONTROLLER, phase.t, phase.desired, m)
+    return Recording(result, logs.q_cmd[:m].copy(), logs.qd_cmd[:m].copy(), q_cmd_start)
+
+
+def record(
+    case: Case,
+    *,
+    gains: ControllerGains = DEFAULT_GAINS,
+    sim_config: SimConfig = DEFAULT_CONFIG,
+    protocol: Protocol = DEFAULT_PROTOCOL,
+) -> Recording:
+    """The trajectory to replay: the hybrid controller in the nominal world, whole case
+    (not stopped at a fall, so that every sample of the case has a command)."""
+    return feedback_run(case, NOMINAL, gains=gains, sim_config=sim_config, protocol=protocol,
+                        stop_after_fall=False)  # fmt: skip
+
+
+def finite_difference_velocity(q_cmd: np.ndarray, q_start: np.ndarray, dt: float) -> np.ndarray:
+    """Backward difference ``(q_cmd[k] - q_cmd[k-1]) / dt`` [rad/s], shape (n, 12), of a command
+    ``q_cmd`` (n, 12) [rad] sent every ``dt`` [s], with ``q_cmd[-1] = q_start`` (12,)."""
+    q = np.asarray(q_cmd, dtype=float)
+    prev = np.vstack([np.asarray(q_start, dtype=float)[None, :], q[:-1]])
+    return (q - prev) / dt
+
+
+def replay(
+    case: Case,
+    q_cmd: np.ndarray,
+    *,
+    qd_cmd: np.ndarray | None = None,
+    friction: float | None = None,
+    gains: ControllerGains = DEFAULT_GAINS,
+    sim_config: SimConfig = DEFAULT_CONFIG,
+    protocol: Protocol = DEFAULT_PROTOCOL,
+) -> SimResult:
+    """Open-loop replay of a servo command on ``case``; the result's controller is
+    ``"feedforward"``.
+
+    The robot is prepared by ``protocol`` (as for the recording: the same start state), the
+    friction is set to ``friction`` [-] (``None``: nominal) at the case start, then sample ``k``
+    sends ``q_cmd[k]`` (n, 12) [rad] with ``qd_cmd[k]`` [rad/s]: by default the finite difference
+    of ``q_cmd`` (:func:`finite_difference_velocity` from the preparation's last command), or the
+    given (n, 12) array (e.g. :attr:`Recording.qd_cmd`, to reproduce a recording bitwise). The
+    replay covers ``min(n, case samples)`` samples and stops ``protocol.stop_after_fall`` after a
+    fall, like every run. ``gains`` only set the (unused for control) measuring tick.
+    """
+    q_cmd = np.asarray(q_cmd, dtype=float)
+    if q_cmd.ndim != 2 or q_cmd.shape[1] != 12 or not np.all(np.isfinite(q_cmd)):
+        raise ValueError(f"q_cmd must be a finite (n, 12) array, got shape {q_cmd.shape}")
+    with World(sim_config) as world:
+        drive = prepare(world, case, protocol, gains)
+        dt = world.config.dt
+        phase = _case_phase(world, case, gains, protocol)
+        if friction is not None:
+            Mismatch(friction=friction)  # validates
+            _set_friction(world, friction)
+        n = min(len(phase.t), len(q_cmd))
+        if qd_cmd is None:
+            qd = finite_difference_velocity(q_cmd[:n], drive.q_cmd, dt)
+        else:
+            qd = np.asarray(qd_cmd, dtype=float)[:n]
+            if qd.shape != (n, 12):
+                raise ValueError(f"qd_cmd must have shape {(n, 12)}, got {qd.shape}")
+        logs = _Logs(n)
+        stop_at = n
+        for k in range(n):
+            state = world.state()
+            com_ref, swing_ref = _references(case, phase, k)
+            out = phase.meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
+            world.step(q_cmd[k], qd[k])
+            actual = out.com_world if case.tracked == "com" else out.swing_world
+            logs.put(k, state, actual, out.com_world, q_cmd[k], qd[k])
+            if _fallen(state) and stop_at == n:
+                stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
+            if k + 1 >= stop_at:
+                break
+        m = min(stop_at, n)
+        return logs.result(case, FEEDFORWARD, phase.t, phase.desired, m)
+
+
+# ---------------------------------------------------------------------------- experiment
+def _row(result: SimResult, case: Case, mode: str, sweep: str, mismatch: Mismatch,
+         max_case_time: float | None) -> RowResult:  # fmt: skip
+    duration = case.duration if max_case_time is None else min(case.duration, max_case_time)
+    return RowResult(
+        case=case.name,
+        mode=mode,
+        mismatch=sweep,
+        friction=float(mismatch.friction),
+        latency_ms=round(mismatch.latency * 1e3, 6),
+        rms_m=float(result.rms),
+        fell=bool(result.fell),
+        fall_time_s=math.nan if result.fall_time is None else float(result.fall_time),
+        fall_reason=result.fall_reason or "",
+        max_stance_slip_m=float(result.slip),
+        body_rotation_rms_rad=float(result.body_rotation),
+        t_end_s=float(result.t[-1]),
+        duration_s=float(duration),
+    )
+
+
+class _Job(NamedTuple):
+    case_number: int
+    mode: str
+    sweep: str
+    mismatch: Mismatch
+    max_case_time: float | None
+    q_cmd: np.ndarray | None  # feedforward only
+
+
+def _protocol(max_case_time: float | None) -> Protocol:
+    return replace(DEFAULT_PROTOCOL, max_case_time=max_case_time)
+
+
+def _run_job(job: _Job) -> tuple[RowResult, np.ndarray | None]:
+    """Worker: one run; the recording (nominal feedback) also returns its command (n, 12)."""
+    case = paper_case(job.case_number)
+    protocol = _protocol(job.max_case_time)
+    if job.mode == FEEDFORWARD:
+        assert job.q_cmd is not None
+        result = replay(case, job.q_cmd, friction=job.mismatch.friction, protocol=protocol)
+        return _row(result, case, FEEDFORWARD, job.sweep, job.mismatch, job.max_case_time), None
+    if job.mismatch == NOMINAL:
+        rec = record(case, protocol=protocol)
+        return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), rec.q_cmd
+    rec = feedback_run(case, job.mismatch, protocol=protocol)
+    return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), None
+
+
+_CASE_COST = {1: 1.0, 2: 3.0, 3: 2.0, 4: 8.0}  # rough relative wall time, longest jobs first
+
+
+def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
+    """Run the grid: per case, the recording (feedback, nominal), feedback at each lower friction
+    and each non-zero latency, and the replay of the recording at each friction (latency does
+    not enter a replay). Returns the rows sorted by case, mode, sweep, friction, latency."""
+    feedback: list[_Job] = []
+    for n in grid.cases:
+        feedback.append(_Job(n, FEEDBACK, "none", NOMINAL, grid.max_case_time, None))
+        for mu in grid.frictions:
+            if mu != 1.0:
+                feedback.append(_Job(n, FEEDBACK, "friction", Mismatch(friction=mu),
+                                     grid.max_case_time, None))  # fmt: skip
+        for d in grid.latencies:
+            if d != 0.0:
+                feedback.append(_Job(n, FEEDBACK, "latency", Mismatch(latency=d),
+                                     grid.max_case_time, None))  # fmt: skip
+    feedback.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
+    rows: list[RowResult] = []
+    commands: dict[int, np.ndarray] = {}
+
+    def collect(job: _Job, out: tuple[RowResult, np.ndarray | None]) -> None:
+        rows.append(out[0])
+        if out[1] is not None:
+            commands[job.case_number] = out[1]
+
+    def replays() -> list[_Job]:
+        jobs = [
+            _Job(n, FEEDFORWARD, "none" if mu == 1.0 else "friction", Mismatch(friction=mu),
+                 grid.max_case_time, commands[n])
+            for n in grid.cases for mu in grid.frictions
+        ]  # fmt: skip
+        jobs.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
+        return jobs
+
+    if processes <= 1:
+        for job in feedback:
+            collect(job, _run_job(job))
+        for job in replays():
+            collect(job, _run_job(job))
+    else:
+        ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+        with ctx.Pool(processes) as pool:
+            for job, out in zip(feedback, pool.imap(_run_job, feedback), strict=True):
+                collect(job, out)
+            jobs = replays()
+            for job, out in zip(jobs, pool.imap(_run_job, jobs), strict=True):
+                collect(job, out)
+    order = {FEEDBACK: 0, FEEDFORWARD: 1}
+    sweep_order = {"none": 0, "friction": 1, "latency": 2}
+    rows.sort(key=lambda r: (r.case, order[r.mode], sweep_order[r.mismatch], -r.friction,
+                             r.latency_ms))  # fmt: skip
+    return rows
+
+
+# ---------------------------------------------------------------------------- files
+_FIELDS = tuple(RowResult.__dataclass_fields__)
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    text = str(value)
+    return f'"{text}"' if ("," in text or '"' in text) else text
+
+
+def _write_atomic(path: Path, data: str | bytes) -> None:
+    """Write ``data`` to ``path`` whole (temporary file in the same directory + os.replace)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def csv_text(rows: Sequence[RowResult]) -> str:
+    """The CSV of ``rows`` (header + one line per row; floats in shortest round-trip form)."""
+    lines = [",".join(_FIELDS)]
+    for row in rows:
+        lines.append(",".join(_fmt(v) for v in asdict(row).values()))
+    return "\n".join(lines) + "\n"
+
+
+def _find(rows: Sequence[RowResult], case: str, mode: str, friction: float,
+          latency_ms: float) -> RowResult | None:  # fmt: skip
+    for r in rows:
+        if (r.case, r.mode) == (case, mode) and r.friction == friction and r.latency_ms == latency_ms:
+            return r
+    return None
+
+
+def _cell(r: RowResult | None) -> str:
+    if r is None:
+        return "– | – | –"
+    fell = f"**fell {r.fall_time_s:.2f} s**" if r.fell else "no"
+    return f"{r.rms_m * 1e3:.2f} | {fell} | {r.max_stance_slip_m * 1e3:.1f}"
+
+
+def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
+    """The Markdown report: one table per sweep, feedback and feedforward side by side."""
+    cases = sorted({r.case for r in rows})
+    head = ("| case | {x} | FB rms [mm] | FB fell | FB slip [mm] | FF rms [mm] | FF fell | "
+            "FF slip [mm] |\n|---|---|---|---|---|---|---|---|")  # fmt: skip
+    scope = "whole cases" if grid.max_case_time is None else f"cases cut at {grid.max_case_time} s"
+    out = [
+        "# Real-robot experiment in simulation: feedforward replay vs feedback (hybrid)",
+        "",
+        f"Generated by `python -m wbj realrobot` ({scope}). FB = hybrid controller with feedback; "
+        "FF = open-loop replay of the hybrid's servo command recorded at μ = 1.0, latency 0 "
+        "(`q_cmd[k]`, `qd_cmd` by finite differences). The preparation (settle, COM shift, lift) "
+        "always runs at the nominal friction 1.0 without latency; the mismatch applies from the "
+        "case's t = 0. Metrics are over the samples before a fall: rms = tracking RMS of the "
+        "tracked point, slip = largest horizontal displacement of a stance foot. Latency does "
+        "not enter an open-loop replay: its FF columns repeat the μ = 1.0 replay.",
+        "",
+        "## Lower friction (case phase)",
+        "",
+        head.format(x="μ"),
+    ]
+    for case in cases:
+        for mu in grid.frictions:
+            fb, ff = _find(rows, case, FEEDBACK, mu, 0.0), _find(rows, case, FEEDFORWARD, mu, 0.0)
+            out.append(f"| {case} | {mu:g} | {_cell(fb)} | {_cell(ff)} |")
+    out += ["", "## Feedback latency (μ = 1.0)", "", head.format(x="latency [ms]")]
+    for case in cases:
+        for d in grid.latencies:
+            ms = round(d * 1e3, 6)
+            fb, ff = _find(rows, case, FEEDBACK, 1.0, ms), _find(rows, case, FEEDFORWARD, 1.0, 0.0)
+            out.append(f"| {case} | {ms:g} | {_cell(fb)} | {_cell(ff)} |")
+    out += ["", "Fall reasons:", ""]
+    for r in rows:
+        if r.fell:
+            out.append(f"- {r.case}, {r.mode}, μ = {r.friction:g}, latency {r.latency_ms:g} ms: "
+                       f"{r.fall_reason} at {r.fall_time_s:.3f} s")  # fmt: skip
+    if not any(r.fell for r in rows):
+        out.append("- none")
+    return "\n".join(out) + "\n"
+
+
+def write_outputs(rows: Sequence[RowResult], grid: Grid, out: Path) -> list[Path]:
+    """Write ``results/realrobot.{csv,md}`` and ``figures/fig6_feedforward.{png,pdf}`` under
+    ``out``; returns the paths."""
+    from wbj.figures.fig6_feedforward import render
+
+    results_dir, figures_dir = out / "results", out / "figures"
+    csv_path, md_path = results_dir / "realrobot.csv", results_dir / "realrobot.md"
+    _write_atomic(csv_path, csv_text(rows))
+    _write_atomic(md_path, markdown_text(rows, grid))
+    images = render(rows, grid.frictions, [round(d * 1e3, 6) for d in grid.latencies])
+    paths = [csv_path, md_path]
+    for ext, data in images.items():
+        path = figures_dir / f"fig6_feedforward.{ext}"
+        _write_atomic(path, data)
+        paths.append(path)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--processes P]``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m wbj realrobot",
+        description="Feedforward replay vs feedback under lower friction and feedback latency.",
+    )
+    parser.add_argument("--out", type=Path, default=Path("."),
+                        help="directory that receives results/ and figures/ (default: .)")
+    parser.add_argument("--quick", action="store_true",
+                        help="small grid, cases cut at 0.3 s (a smoke test, not a result)")
+    parser.add_argument("--cases", type=int, nargs="+", choices=(1, 2, 3, 4),
+                        help="paper cases to run (default 1 2 3)")
+    parser.add_argument("--processes", type=int, default=2, help="worker processes (default 2)")
+    args = parser.parse_args(argv)  # fmt: skip
+    grid = QUICK_GRID if args.quick else FULL_GRID
+    if args.cases:
+        grid = replace(grid, cases=tuple(sorted(set(args.cases))))
+    t0 = time.perf_counter()
+    rows = experiment(grid, processes=args.processes)
+    paths = write_outputs(rows, grid, args.out)
+    wall = time.perf_counter() - t0
+    print(markdown_text(rows, grid))
+    for path in paths:
+        print(f"wrote {path}")
+    print(f"{len(rows)} runs, wall time {wall:.1f} s with {args.processes} process(es)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
