@@ -1,8 +1,11 @@
 """Run a case with a controller on the simulated LittleDog: :func:`simulate`.
 
 Per 1 ms control period: read the measured state, run the controller's generated tick, integrate
-its joint velocity into the servo position command (``q_cmd += q'_a dt``, clipped to the joint
-limits) and send ``(q_cmd, q'_a)`` to the PD servos. Before a case starts the robot is prepared
+its joint velocity into the servo position command (``q_cmd += q'_a dt``) and send
+``(q_cmd, q'_a)`` to the PD servos. The command is clipped to the joint limits and kept within
+``τ_max / k`` of the measured angle (anti-windup: a command further ahead only saturates the servo
+and unwinds later as a torque burst; measured on case 2 at a fifth of its size, the run no longer
+falls with it). Before a case starts the robot is prepared
 by the same :class:`~wbj.protocol.Protocol` for every controller.
 """
 
@@ -41,14 +44,21 @@ class Run(NamedTuple):
 class _Drive:
     """Sends a tick's joint velocities to the servos as an integrated position command."""
 
-    def __init__(self, world: World, q_cmd: np.ndarray) -> None:
+    def __init__(self, world: World, q_cmd: np.ndarray, anti_windup: bool = True) -> None:
         self.world = world
         self.q_cmd = np.array(q_cmd, dtype=float)
         self.dt = world.config.dt
+        cfg = world.config
+        # [rad] servo error at which the PD saturates: a command further ahead only winds up
+        self.max_error = np.array(cfg.torque_limit) / np.array(cfg.servo_stiffness)
+        self.anti_windup = anti_windup
 
     def step(self, tick: Tick, state: MeasuredState, com_ref, swing_ref):
         out = tick(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
-        np.clip(self.q_cmd + out.qd_a * self.dt, JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
+        q_next = self.q_cmd + out.qd_a * self.dt
+        if self.anti_windup:
+            q_next = np.clip(q_next, state.q_a - self.max_error, state.q_a + self.max_error)
+        np.clip(q_next, JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
         self.world.step(self.q_cmd, out.qd_a)
         return out
 

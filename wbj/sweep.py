@@ -1,0 +1,176 @@
+"""How large a figure-8 can each controller track? ``python -m wbj sweep``.
+
+The paper does not give the size of its trajectories, and the sizes wbj reads off its figures
+(:func:`wbj.cases.paper_case`) are at or past what the simulated LittleDog — soft servos with the
+hardware's torque limits — can do. This sweep scales each paper case's figure-8 by a factor
+(``0.2 … 1.0`` of the paper-sized one), runs every controller at every scale with the same gains
+and protocol, and reports which runs complete, their RMS error and their fall times: a comparison
+of the controllers that does not depend on one chosen amplitude.
+
+Writes ``results/sweep.csv``, ``results/sweep.md`` and ``figures/fig7_amplitude_sweep.{png,pdf}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import multiprocessing as mp
+import os
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from wbj.cases import Case, Lemniscate, paper_case
+from wbj.controllers import CONTROLLERS
+from wbj.protocol import DEFAULT_PROTOCOL, Protocol
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+SCALES = (0.2, 0.4, 0.6, 0.8, 1.0)
+CASES = (1, 2, 3)  # case 4 takes 15 s of robot time per run; pass --case 4 to include it
+COLOURS = {"partial-ik": "tab:green", "centering": "tab:orange", "hybrid": "tab:blue"}
+
+
+class SweepPoint(NamedTuple):
+    """One run of the sweep."""
+
+    case: int
+    scale: float  # [-] fraction of the paper-sized figure-8
+    controller: str
+    rms: float  # [m] over the window before any fall
+    fell: bool
+    fall_time: float | None  # [s]
+    duration: float  # [s] commanded
+
+
+def scaled_case(n: int, scale: float) -> Case:
+    """Paper case ``n`` with its figure-8 scaled by ``scale`` (both axes)."""
+    if not scale > 0:
+        raise ValueError(f"scale must be > 0, got {scale}")
+    case = paper_case(n)
+    f = case.trajectory
+    assert isinstance(f, Lemniscate)
+    g = replace(f, a=f.a * scale, b=f.b * scale)
+    return replace(case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity)
+
+
+def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
+    from wbj.simulate import simulate
+
+    n, scale, controller, protocol = job
+    r = simulate(scaled_case(n, scale), controller, protocol=protocol)
+    return SweepPoint(n, scale, controller, r.rms, r.fell, r.fall_time, r.duration)
+
+
+def sweep(
+    cases=CASES, scales=SCALES, controllers=CONTROLLERS, protocol=DEFAULT_PROTOCOL, workers=None
+) -> list[SweepPoint]:
+    """Run every (case, scale, controller) and return the points, longest cases first."""
+    jobs = [(n, s, c, protocol) for n in cases for s in scales for c in controllers]
+    jobs.sort(key=lambda j: -paper_case(j[0]).duration)
+    workers = workers or os.cpu_count() or 1
+    with mp.get_context("spawn").Pool(workers) as pool:
+        points = pool.map(_one, jobs, chunksize=1)
+    return sorted(points, key=lambda p: (p.case, p.scale, CONTROLLERS.index(p.controller)))
+
+
+def _write_whole(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def table(points: list[SweepPoint]) -> pd.DataFrame:
+    """The sweep as a table, one row per run."""
+    return pd.DataFrame(
+        {
+            "case": [p.case for p in points],
+            "scale": [p.scale for p in points],
+            "controller": [p.controller for p in points],
+            "rms_m": [p.rms for p in points],
+            "fell": [p.fell for p in points],
+            "fall_time_s": [p.fall_time for p in points],
+        }
+    )
+
+
+def figure(points: list[SweepPoint]):
+    """RMS error against scale per case and controller; a fall is an open marker at its time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = sorted({p.case for p in points})
+    fig, axes = plt.subplots(2, len(cases), figsize=(4 * len(cases), 6), squeeze=False)
+    for col, n in enumerate(cases):
+        for controller in CONTROLLERS:
+            pts = [p for p in points if p.case == n and p.controller == controller]
+            s = np.array([p.scale for p in pts])
+            rms = np.array([p.rms for p in pts]) * 1000
+            fell = np.array([p.fell for p in pts])
+            frac = np.array([(p.fall_time or p.duration) / p.duration for p in pts])
+            colour = COLOURS[controller]
+            ax = axes[0, col]
+            ax.plot(s, rms, "-", color=colour, label=controller)
+            ax.plot(s[~fell], rms[~fell], "o", color=colour)
+            ax.plot(s[fell], rms[fell], "x", color=colour, markersize=8)
+            ax = axes[1, col]
+            ax.plot(s, frac, "-o", color=colour, label=controller)
+        axes[0, col].set_title(f"case {n}")
+        axes[0, col].set_ylabel("RMS error before any fall [mm]")
+        axes[1, col].set_ylabel("fraction of the case run before a fall")
+        axes[1, col].set_ylim(0, 1.05)
+        for row in range(2):
+            axes[row, col].set_xlabel("figure-8 size / paper-sized figure-8")
+            axes[row, col].grid(alpha=0.3)
+    axes[0, 0].legend(title="o completed, x fell", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def write(points: list[SweepPoint], out: Path) -> list[Path]:
+    """Write the table and the figure under ``out`` (whole files only)."""
+    df = table(points)
+    paths = []
+    csv = out / "results" / "sweep.csv"
+    _write_whole(csv, df.to_csv(index=False, float_format="%.9g").encode())
+    md = out / "results" / "sweep.md"
+    _write_whole(md, (df.to_markdown(index=False, floatfmt=".4g") + "\n").encode())
+    paths += [csv, md]
+    fig = figure(points)
+    for ext, meta in (("png", {"Software": None}), ("pdf", {"CreationDate": None, "Producer": None})):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, dpi=120, metadata=meta)
+        path = out / "figures" / f"fig7_amplitude_sweep.{ext}"
+        _write_whole(path, buf.getvalue())
+        paths.append(path)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m wbj sweep", description=__doc__.split("\n")[0])
+    parser.add_argument("--case", type=int, action="append", help="paper case (repeatable)")
+    parser.add_argument("--out", type=Path, default=REPO_ROOT)
+    parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--quick", action="store_true", help="short runs (test mode)")
+    args = parser.parse_args(argv)
+    protocol = Protocol(max_case_time=0.3) if args.quick else DEFAULT_PROTOCOL
+    scales = (0.5, 1.0) if args.quick else SCALES
+    start = time.perf_counter()
+    points = sweep(tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers)
+    for path in write(points, args.out):
+        print(f"wrote {path}")
+    print(table(points).to_string(index=False))
+    print(f"sweep took {time.perf_counter() - start:.1f} s")
+    return 0
