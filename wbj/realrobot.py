@@ -152,13 +152,13 @@ class Grid:
     cuts every case short (quick mode) or ``None`` for whole cases."""
 
     cases: tuple[int, ...] = (1, 2, 3)
-    frictions: tuple[float, ...] = (1.0, 0.6, 0.4, 0.25)
+    frictions: tuple[float, ...] = (1.0, 0.4, 0.25, 0.15)
     latencies: tuple[float, ...] = (0.0, 0.010, 0.020, 0.040)
     max_case_time: float | None = None
 
 
 FULL_GRID = Grid()
-QUICK_GRID = Grid(cases=(1, 3), frictions=(1.0, 0.25), latencies=(0.0, 0.020), max_case_time=0.3)
+QUICK_GRID = Grid(cases=(1, 3), frictions=(1.0, 0.15), latencies=(0.0, 0.020), max_case_time=0.3)
 
 
 # ---------------------------------------------------------------------------- runs
@@ -427,9 +427,11 @@ def _run_job(job: _Job) -> tuple[RowResult, np.ndarray | None]:
         return _row(result, case, FEEDFORWARD, job.sweep, job.mismatch, job.max_case_time), None
     if job.mismatch == NOMINAL:
         rec = record(case, protocol=protocol)
-        return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), rec.q_cmd
-    rec = feedback_run(case, job.mismatch, protocol=protocol)
-    return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), None
+        commands: np.ndarray | None = rec.q_cmd
+    else:
+        rec = feedback_run(case, job.mismatch, protocol=protocol)
+        commands = None
+    return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), commands
 
 
 _CASE_COST = {1: 1.0, 2: 3.0, 3: 2.0, 4: 8.0}  # rough relative wall time, longest jobs first
@@ -531,7 +533,7 @@ def csv_text(rows: Sequence[RowResult]) -> str:
 def _find(rows: Sequence[RowResult], case: str, mode: str, friction: float,
           latency_ms: float) -> RowResult | None:  # fmt: skip
     for r in rows:
-        if (r.case, r.mode) == (case, mode) and r.friction == friction and r.latency_ms == latency_ms:
+        if (r.case, r.mode, r.friction, r.latency_ms) == (case, mode, friction, latency_ms):
             return r
     return None
 

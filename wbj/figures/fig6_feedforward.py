@@ -13,11 +13,9 @@ import io
 from collections.abc import Sequence
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
+import matplotlib as mpl
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
 _STYLE = {"feedback": "-", "feedforward": "--"}
@@ -34,7 +32,7 @@ def _metric(row: Any, name: str) -> float:
 
 def _pick(rows: Sequence[Any], case: str, mode: str, friction: float, latency_ms: float) -> Any:
     for r in rows:
-        if (r.case, r.mode) == (case, mode) and r.friction == friction and r.latency_ms == latency_ms:
+        if (r.case, r.mode, r.friction, r.latency_ms) == (case, mode, friction, latency_ms):
             return r
     return None
 
@@ -61,8 +59,9 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
     cases = sorted({r.case for r in rows})
     names = (("rms", "tracking RMS [mm]"), ("slip", "max stance-foot slip [mm]"),
              ("done", "case completed before fall"))  # fmt: skip
-    with plt.rc_context({"font.size": 9, "svg.hashsalt": "wbj", "pdf.fonttype": 42}):
-        fig, axes = plt.subplots(3, 2, figsize=(10, 9.5), sharex="col")
+    with mpl.rc_context({"font.size": 9, "pdf.fonttype": 42}):
+        fig = Figure(figsize=(10, 9.5))  # no pyplot: no backend or global figure state
+        axes = fig.subplots(3, 2, sharex="col")
         for i, case in enumerate(cases):
             colour = _COLOURS[i % len(_COLOURS)]
             for mode, style in _STYLE.items():
@@ -112,5 +111,4 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
         fig.savefig(buf, format="pdf",
                     metadata={"Creator": None, "Producer": None, "CreationDate": None})  # fmt: skip
         out["pdf"] = buf.getvalue()
-        plt.close(fig)
     return out
