@@ -137,3 +137,22 @@ def test_tick_bounded_at_a_straight_knee(controller, knee):
     out = make_tick(controller, LEGS)(x_b, R_b, q, com_ref, swing_ref)
     assert np.all(np.isfinite(out.qd_a))
     assert np.abs(out.qd_a).max() < 1e3  # [rad/s] bounded: ‖J⁺‖ ≤ 1 / (2 lam)
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_packed_fast_path_equals_the_call(controller):
+    from wbj.controllers.tick import pack, unpack
+
+    tick = make_tick(controller, STANCE3)
+    args = _tick_args()
+    args[3][3:] = [0.05, 0.0, 0.0]
+    packed = pack(*args)
+    np.testing.assert_array_equal(tick.packed(packed), tick(*args).qd_a)
+    for got, want in zip(unpack(packed), args, strict=True):
+        np.testing.assert_array_equal(got, want)
+    bad = packed.copy()
+    bad[12] = np.nan
+    with pytest.raises(ValueError, match="q_a must be finite"):
+        tick.packed(bad)
+    with pytest.raises(ValueError, match="packed tick input must have shape"):
+        unpack(packed[:30])

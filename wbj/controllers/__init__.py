@@ -4,6 +4,16 @@ See ``docs/control_law.md`` for the exact law; :func:`make_tick` gives the gener
 """
 
 from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
-from wbj.controllers.tick import CONTROLLERS, Tick, TickOutput, make_tick
+from wbj.controllers.tick import CONTROLLERS, PACKED_SIZE, Tick, TickOutput, make_tick, pack, unpack
 
-__all__ = ["CONTROLLERS", "DEFAULT_GAINS", "ControllerGains", "Tick", "TickOutput", "make_tick"]
+__all__ = [
+    "CONTROLLERS",
+    "DEFAULT_GAINS",
+    "PACKED_SIZE",
+    "ControllerGains",
+    "Tick",
+    "TickOutput",
+    "make_tick",
+    "pack",
+    "unpack",
+]

@@ -118,6 +118,22 @@ class Tick:
             raise ValueError("the tick produced a non-finite joint velocity from finite inputs")
         return TickOutput(outputs[0].copy(), outputs[1].copy(), outputs[2].copy())
 
+    def packed(self, state_and_commands: np.ndarray) -> np.ndarray:
+        """The fast path: one tick from one packed (36,) array, returning ``q'_a`` (12,).
+
+        ``state_and_commands`` is :func:`pack` ``(x_b, R_b, q_a, com_ref, swing_ref)``: the five
+        per-tick inputs back to back, ``R_b`` column-major. One copy in, one call, one copy out;
+        a non-finite input or output raises ``ValueError`` as in :meth:`__call__`.
+        """
+        block = self._f.input_block
+        block[:PACKED_SIZE] = state_and_commands
+        self._f()
+        outputs = self._f.outputs
+        if not math.isfinite(outputs[3][0]):
+            self._checked(*unpack(np.asarray(state_and_commands, dtype=float)))
+            raise ValueError("the tick produced a non-finite joint velocity from finite inputs")
+        return outputs[0].copy()
+
     @staticmethod
     def _checked(x_b, R_b, q_a, com_ref, swing_ref) -> tuple[np.ndarray, ...]:
         """The arguments as validated float arrays; ``ValueError`` naming the first bad one."""
@@ -128,6 +144,25 @@ class Tick:
             validation.as_array(com_ref, (6,), "com_ref"),
             validation.as_array(swing_ref, (6,), "swing_ref"),
         )
+
+
+PACKED_SIZE = 36  # x_b (3), R_b (9, column-major), q_a (12), com_ref (6), swing_ref (6)
+
+
+def pack(x_b, R_b, q_a, com_ref, swing_ref) -> np.ndarray:
+    """The (36,) input of :meth:`Tick.packed`; ``ValueError`` on a wrong shape or a non-finite value."""
+    x_b, R_b, q_a, com_ref, swing_ref = Tick._checked(x_b, R_b, q_a, com_ref, swing_ref)
+    return np.concatenate([x_b, R_b.ravel(order="F"), q_a, com_ref, swing_ref])
+
+
+def unpack(packed: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Inverse of :func:`pack`: ``(x_b, R_b, q_a, com_ref, swing_ref)``."""
+    if np.shape(packed) != (PACKED_SIZE,):
+        raise ValueError(f"packed tick input must have shape ({PACKED_SIZE},), got {np.shape(packed)}")
+    return (
+        packed[0:3], packed[3:12].reshape(3, 3, order="F"), packed[12:24], packed[24:30],
+        packed[30:36],
+    )  # fmt: skip
 
 
 def make_tick(
