@@ -126,10 +126,14 @@ def test_figure_bytes_are_deterministic():
     from wbj.figures.fig6_feedforward import render
 
     rows = [
-        rr.RowResult("case1", mode, "friction", mu, 0.0, 0.01 * mu, mu < 0.5,
-                     0.5 if mu < 0.5 else float("nan"), "x" if mu < 0.5 else "", 0.001, 0.01,
-                     1.0, 2.0)  # fmt: skip
-        for mode in (rr.FEEDBACK, rr.FEEDFORWARD) for mu in (1.0, 0.4)
+        rr.RowResult(
+            case="case1", mode=mode, mismatch="friction", friction=mu, latency_ms=0.0,
+            rms_m=0.01 * mu, fell=mu < 0.5, fall_time_s=0.5 if mu < 0.5 else float("nan"),
+            fall_reason="x" if mu < 0.5 else "", max_stance_slip_m=0.001,
+            body_rotation_rms_rad=0.01, t_end_s=1.0, duration_s=2.0,
+        )
+        for mode in (rr.FEEDBACK, rr.FEEDFORWARD)
+        for mu in (1.0, 0.4)
     ]
     a, b = render(rows, (1.0, 0.4), (0.0,)), render(rows, (1.0, 0.4), (0.0,))
     assert a == b
