@@ -8,9 +8,12 @@ the limits, body rotated up to 30°) it
    set — a larger difference makes the exit status 1;
 2. times one tick of each controller, wbj and reference, with three stance feet (FR swinging, as in
    the paper's cases 2–4), each call timed alone with ``time.perf_counter_ns`` after a warm-up;
+   wbj twice: through ``Tick.packed`` (the measured state and commands as one (36,) array: one copy
+   in, one generated call, one copy out) and through ``Tick.__call__`` (five separate arrays, shape
+   checks, a named output of three copies);
 3. times one IK step of pink (daqp) and PlaCo on the same three-stance COM + swing-foot task.
 
-The last line is ``tick_us=<wbj hybrid median> baseline_us=<reference hybrid median>
+The last line is ``tick_us=<wbj hybrid median, packed> baseline_us=<reference hybrid median>
 speedup=<ratio> placo_us=<PlaCo median>`` (microseconds).
 """
 
@@ -104,8 +107,9 @@ def check_agreement(states: Sequence[State], gains: ControllerGains) -> dict[str
     return worst
 
 
-def time_calls(call: Callable[[State], object], states: Sequence[State], n: int, warmup: int):
-    """Per-call durations [µs] of ``n`` calls cycling through ``states`` after ``warmup`` calls."""
+def time_calls(call: Callable[[object], object], states: Sequence[object], n: int, warmup: int):
+    """Per-call durations [µs] of ``n`` calls cycling through ``states`` (the prepared inputs)
+    after ``warmup`` calls."""
     for k in range(warmup):
         call(states[k % len(states)])
     out = np.empty(n)
@@ -176,15 +180,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     R_ref, q_0 = np.eye(3), Q_NOMINAL.copy()  # fixed per run, as in a simulated case
     results: dict[str, np.ndarray] = {}
+    # Inputs are prepared before timing, so that a timed call is the tick alone.
+    arrays = [(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(STANCE)) for st in states]
     for controller in CONTROLLERS:
         if wbj_available:
-            call = _make_wbj_tick(controller, STANCE, gains)
-            call(states[0], R_ref, q_0)  # sets R_ref, q_0 once
+            from wbj.controllers import make_tick, pack
 
-            def wbj_tick(st: State, call=call) -> object:
-                return call(st, R_ref, q_0, set_ref=False)
-
-            results[f"wbj {controller}"] = time_calls(wbj_tick, states, n_ticks, warmup)
+            tick = make_tick(controller, STANCE, gains=gains, R_ref=R_ref, q_0=q_0)
+            packed = [pack(*a) for a in arrays]
+            results[f"wbj {controller} (packed)"] = time_calls(tick.packed, packed, n_ticks, warmup)
+            results[f"wbj {controller}"] = time_calls(
+                lambda a, tick=tick: tick(*a), arrays, n_ticks, warmup
+            )
         ref = _reference_call(controller, STANCE, gains)
 
         def ref_tick(st: State, ref=ref) -> object:
@@ -203,7 +210,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(_row(name, samples))
 
     nan = float("nan")
-    tick_us = float(np.median(results["wbj hybrid"])) if wbj_available else nan
+    tick_us = float(np.median(results["wbj hybrid (packed)"])) if wbj_available else nan
     baseline_us = float(np.median(results["reference hybrid"]))
     placo_us = float(np.median(results["PlaCo step"]))
     speedup = baseline_us / tick_us if wbj_available else nan
