@@ -576,6 +576,25 @@ def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
             ms = round(d * 1e3, 6)
             fb, ff = _find(rows, case, FEEDBACK, 1.0, ms), _find(rows, case, FEEDFORWARD, 1.0, 0.0)
             out.append(f"| {case} | {ms:g} | {_cell(fb)} | {_cell(ff)} |")
+    out += [
+        "",
+        "## Rounding-noise floor",
+        "",
+        "The μ = 1.0 replay sends the recorded command with `qd_cmd` from finite differences, "
+        "which differ from the recorded `qd_cmd` by ~1e-13 rad/s (rounding), and nothing else. "
+        "Where the run is near a fall, that grows to visible differences; feedback-vs-"
+        "feedforward differences of this size are not significant:",
+        "",
+        "| case | FB rms [mm] | FF rms [mm] | FB fall [s] | FF fall [s] |",
+        "|---|---|---|---|---|",
+    ]
+    for case in cases:
+        fb, ff = _find(rows, case, FEEDBACK, 1.0, 0.0), _find(rows, case, FEEDFORWARD, 1.0, 0.0)
+        if fb is None or ff is None:
+            continue
+        line = (f"| {case} | {fb.rms_m * 1e3:.3f} | {ff.rms_m * 1e3:.3f} | "
+                f"{fb.fall_time_s:.3f} | {ff.fall_time_s:.3f} |")  # fmt: skip
+        out.append(line.replace("nan", "–"))
     out += ["", "Fall reasons:", ""]
     for r in rows:
         if r.fell:

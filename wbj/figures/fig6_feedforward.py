@@ -57,8 +57,9 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
     """The figure for ``rows`` (:class:`wbj.realrobot.RowResult`), friction values [-] and
     latencies [ms] of the grid; ``{"png": bytes, "pdf": bytes}``."""
     cases = sorted({r.case for r in rows})
-    names = (("rms", "tracking RMS [mm]"), ("slip", "max stance-foot slip [mm]"),
-             ("done", "case completed before fall"))  # fmt: skip
+    names = (("rms", "tracking RMS before a fall [mm]"),
+             ("slip", "max stance-foot slip before a fall [mm]"),
+             ("done", "fraction of the case done before a fall"))  # fmt: skip
     with mpl.rc_context({"font.size": 9, "pdf.fonttype": 42}):
         fig = Figure(figsize=(10, 9.5))  # no pyplot: no backend or global figure state
         axes = fig.subplots(3, 2, sharex="col")
@@ -71,7 +72,7 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
                 else:  # an open-loop replay has no feedback: the same run at every latency
                     lat = [_pick(rows, case, mode, 1.0, 0.0)] * len(latencies_ms)
                 for row_i, (name, _) in enumerate(names):
-                    _plot_series(axes[row_i, 0], frictions, fr, name, colour, style)
+                    _plot_series(axes[row_i, 0], range(len(frictions)), fr, name, colour, style)
                     _plot_series(axes[row_i, 1], latencies_ms, lat, name, colour, style)
         for row_i, (name, label) in enumerate(names):
             for col in range(2):
@@ -87,8 +88,8 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
         axes[0, 1].set_title("feedback latency (μ = 1.0; replay has none)")
         axes[-1, 0].set_xlabel("foot-ground friction coefficient μ [-]")
         axes[-1, 1].set_xlabel("feedback latency [ms]")
-        axes[-1, 0].invert_xaxis()  # worse conditions to the right in both columns
-        axes[-1, 0].set_xticks(list(frictions))
+        # friction values equally spaced, decreasing: worse conditions to the right in both columns
+        axes[-1, 0].set_xticks(range(len(frictions)), [f"{mu:g}" for mu in frictions])
         axes[-1, 1].set_xticks(list(latencies_ms))
         handles = [Line2D([], [], color=_COLOURS[i % len(_COLOURS)], lw=2, label=c)
                    for i, c in enumerate(cases)]  # fmt: skip
@@ -98,11 +99,11 @@ def render(rows: Sequence[Any], frictions: Sequence[float],
             Line2D([], [], color="grey", ls="", marker="X", ms=9, mec="black", label="fell"),
             Line2D([], [], color="grey", ls="", marker="o", mfc="white", ms=6, label="no fall"),
         ]
+        fig.suptitle("Real-robot mismatches in simulation: feedforward replay vs feedback "
+                     "(hybrid controller)", y=0.99, fontsize=11)  # fmt: skip
         fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False,
-                   bbox_to_anchor=(0.5, 0.995))  # fmt: skip
-        fig.suptitle("Real-robot mismatches in simulation: feedforward replay vs feedback",
-                     y=0.965, fontsize=11)  # fmt: skip
-        fig.tight_layout(rect=(0, 0, 1, 0.94))
+                   bbox_to_anchor=(0.5, 0.965))  # fmt: skip
+        fig.tight_layout(rect=(0, 0, 1, 0.93))
         out: dict[str, bytes] = {}
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=130, metadata={"Software": None})
