@@ -142,7 +142,9 @@ class RowResult:
     fall_reason: str  # "" if it did not fall
     max_stance_slip_m: float  # [m] largest horizontal displacement of a stance foot
     body_rotation_rms_rad: float  # [rad]
-    t_end_s: float  # [s] last simulated case time (the run stops 0.2 s after a fall)
+    # [s] last simulated case time: a run stops 0.2 s after a fall, except the recording (the
+    # nominal feedback row), which simulates the whole case so that the replay has every command
+    t_end_s: float
     duration_s: float  # [s] commanded case duration (cut to the grid's max_case_time)
 
 
