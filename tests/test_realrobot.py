@@ -127,10 +127,19 @@ def test_figure_bytes_are_deterministic():
 
     rows = [
         rr.RowResult(
-            case="case1", mode=mode, mismatch="friction", friction=mu, latency_ms=0.0,
-            rms_m=0.01 * mu, fell=mu < 0.5, fall_time_s=0.5 if mu < 0.5 else float("nan"),
-            fall_reason="x" if mu < 0.5 else "", max_stance_slip_m=0.001,
-            body_rotation_rms_rad=0.01, t_end_s=1.0, duration_s=2.0,
+            case="case1",
+            mode=mode,
+            mismatch="friction",
+            friction=mu,
+            latency_ms=0.0,
+            rms_m=0.01 * mu,
+            fell=mu < 0.5,
+            fall_time_s=0.5 if mu < 0.5 else float("nan"),
+            fall_reason="x" if mu < 0.5 else "",
+            max_stance_slip_m=0.001,
+            body_rotation_rms_rad=0.01,
+            t_end_s=1.0,
+            duration_s=2.0,
         )
         for mode in (rr.FEEDBACK, rr.FEEDFORWARD)
         for mu in (1.0, 0.4)

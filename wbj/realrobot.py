@@ -631,12 +631,24 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m wbj realrobot",
         description="Feedforward replay vs feedback under lower friction and feedback latency.",
     )
-    parser.add_argument("--out", type=Path, default=Path("."),
-                        help="directory that receives results/ and figures/ (default: .)")
-    parser.add_argument("--quick", action="store_true",
-                        help="small grid, cases cut at 0.3 s (a smoke test, not a result)")
-    parser.add_argument("--cases", type=int, nargs="+", choices=(1, 2, 3, 4),
-                        help="paper cases to run (default 1 2 3)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("."),
+        help="directory that receives results/ and figures/ (default: .)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="small grid, cases cut at 0.3 s (a smoke test, not a result)",
+    )
+    parser.add_argument(
+        "--cases",
+        type=int,
+        nargs="+",
+        choices=(1, 2, 3, 4),
+        help="paper cases to run (default 1 2 3)",
+    )
     parser.add_argument("--processes", type=int, default=2, help="worker processes (default 2)")
     args = parser.parse_args(argv)  # fmt: skip
     grid = QUICK_GRID if args.quick else FULL_GRID
