@@ -1,0 +1,48 @@
+"""``python -m wbj <command>``: ``reproduce`` (figures and tables), ``bench``, ``realrobot``."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+
+_COMMANDS = {
+    "reproduce": "run the paper's cases, write figures/ and results/",
+    "bench": "time the controller tick against the reference and peers",
+    "realrobot": "the paper's real-robot experiment (recorded trajectories replayed)",
+}
+
+
+def _usage() -> str:
+    lines = ["usage: python -m wbj <command> [options]", "", "commands:"]
+    lines += [f"  {name:<10} {text}" for name, text in _COMMANDS.items()]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Dispatch to a subcommand's ``main(argv)``; returns its exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if args else 2
+    command, rest = args[0], args[1:]
+    if command == "reproduce":
+        from wbj import reproduce
+
+        return reproduce.main(rest)
+    if command == "bench":
+        from wbj import bench
+
+        return bench.main(rest)
+    if command == "realrobot":
+        try:  # written separately: a missing module fails this subcommand only
+            from wbj import realrobot
+        except ImportError as exc:
+            print(f"python -m wbj realrobot: not available ({exc})", file=sys.stderr)
+            return 1
+        return realrobot.main(rest)
+    print(f"unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,155 @@
+"""The paper's five figures from a set of runs: which case, which layout, which file.
+
+==========  =====================  =========================================================
+file        case                   layout
+==========  =====================  =========================================================
+fig1_case1  1: COM 8, four feet    :mod:`~wbj.figures.tracking`, COM in the x–y plane
+fig2_case2  2: COM 8, three feet   tracking, COM in the x–y plane
+fig3_zmp…   2                      :mod:`~wbj.figures.zmp`, hybrid above work centering
+fig4_case3  3: small fast foot 8   tracking, FR foot in the x–z plane
+fig5_case4  4: large slow foot 8   tracking, FR foot in the x–z plane (lost from the OCR)
+==========  =====================  =========================================================
+
+A run's snapshot is kept next to its result (``results/snapshots/case{N}_{controller}.png`` and
+``.json`` with its time), so every figure can be redrawn from ``results/`` alone
+(:func:`load_view`), with the same bytes.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from wbj.cases import paper_case
+from wbj.controllers import CONTROLLERS
+from wbj.figures.io import write_bytes, write_text
+from wbj.figures.style import RunView
+from wbj.figures.tracking import FigureInfo, tracking_figure
+from wbj.figures.zmp import ZMP_ORDER, zmp_figure
+from wbj.results import SimResult
+
+__all__ = [
+    "FIGURES",
+    "FigureSpec",
+    "commanded_path",
+    "load_view",
+    "paper_figures",
+    "result_path",
+    "save_snapshot",
+    "snapshot_path",
+]
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One paper figure: file name (no suffix), case number, layout, title."""
+
+    name: str
+    case: int
+    kind: str  # "tracking" | "zmp"
+    title: str
+
+
+FIGURES: tuple[FigureSpec, ...] = (
+    FigureSpec("fig1_case1", 1, "tracking",
+               "Fig. 1 — Case 1: COM figure-8, four feet down (2 s); red commanded, blue actual"),
+    FigureSpec("fig2_case2", 2, "tracking",
+               "Fig. 2 — Case 2: COM figure-8, three feet down, FR raised (3 s); "
+               "red commanded, blue actual"),
+    FigureSpec("fig3_zmp_case2", 2, "zmp",
+               "Fig. 3 — Case 2: ZMP (red) vs COM ground projection (blue)"),
+    FigureSpec("fig4_case3", 3, "tracking",
+               "Fig. 4 — Case 3: small fast FR-foot figure-8 (1 s); red commanded, blue actual"),
+    FigureSpec("fig5_case4", 4, "tracking",
+               "Fig. 5 — Case 4: very large slow FR-foot figure-8 (15 s); "
+               "red commanded, blue actual"),
+)  # fmt: skip
+
+
+def result_path(results_dir: str | os.PathLike[str], case: int, controller: str) -> Path:
+    """``results/case{N}_{controller}.csv`` (its JSON sidecar: same name, ``.json``)."""
+    return Path(results_dir) / f"case{case}_{controller}.csv"
+
+
+def snapshot_path(results_dir: str | os.PathLike[str], case: int, controller: str) -> Path:
+    """``results/snapshots/case{N}_{controller}.png`` (its time: same name, ``.json``)."""
+    return Path(results_dir) / "snapshots" / f"case{case}_{controller}.png"
+
+
+def commanded_path(case: int, result: SimResult, case_time: float | None = None) -> np.ndarray:
+    """(M, 3) [m] the whole commanded path of a run of paper case ``case``: its start point
+    ``result.desired[0]`` plus the case's trajectory over ``[0, case_time]`` (default the case's
+    duration), sampled at the run's period."""
+    c = paper_case(case)
+    T = c.duration if case_time is None else min(c.duration, case_time)
+    dt = float(result.t[1] - result.t[0]) if len(result.t) > 1 else 1e-3
+    t = np.arange(round(T / dt) + 1) * dt
+    return result.desired[0] + c.desired(t)[0]
+
+
+def save_snapshot(
+    results_dir: str | os.PathLike[str],
+    case: int,
+    controller: str,
+    image: np.ndarray | None,
+    time: float | None,
+    case_time: float | None,
+) -> None:
+    """Keep a run's snapshot (PNG, no metadata) and its time [s] and case time [s] (JSON)."""
+    from PIL import Image
+
+    path = snapshot_path(results_dir, case, controller)
+    meta = {"snapshot_time_s": time, "case_time_s": case_time}
+    if image is not None:
+        buf = io.BytesIO()
+        Image.fromarray(np.asarray(image, dtype=np.uint8)).save(buf, format="PNG")
+        write_bytes(path, buf.getvalue())
+    write_text(path.with_suffix(".json"), json.dumps(meta, indent=2) + "\n")
+
+
+def load_view(results_dir: str | os.PathLike[str], case: int, controller: str) -> RunView | None:
+    """A run's :class:`RunView` read back from ``results_dir`` (``None`` if it has no result)."""
+    csv = result_path(results_dir, case, controller)
+    if not csv.exists() or not SimResult.sidecar_path(csv).exists():
+        return None
+    result = SimResult.from_csv(csv)
+    snap = snapshot_path(results_dir, case, controller)
+    image, when, case_time = None, None, None
+    if snap.with_suffix(".json").exists():
+        meta = json.loads(snap.with_suffix(".json").read_text())
+        when, case_time = meta.get("snapshot_time_s"), meta.get("case_time_s")
+    if snap.exists():
+        from PIL import Image
+
+        with Image.open(snap) as im:
+            image = np.asarray(im.convert("RGB"))
+    return RunView(result, commanded_path(case, result, case_time), image, when)
+
+
+def paper_figures(
+    views: Mapping[tuple[int, str], RunView],
+    figures_dir: str | os.PathLike[str],
+    results_dir: str | os.PathLike[str] | None = None,
+    cases: Sequence[int] | None = None,
+) -> list[FigureInfo]:
+    """Draw every paper figure whose case has at least one run in ``views`` (keys ``(case,
+    controller)``; restricted to ``cases`` if given). Columns in :data:`wbj.CONTROLLERS` order."""
+    out = []
+    for spec in FIGURES:
+        if cases is not None and spec.case not in cases:
+            continue
+        runs = {c: views[(spec.case, c)] for c in CONTROLLERS if (spec.case, c) in views}
+        if spec.kind == "zmp":
+            runs = {c: v for c, v in runs.items() if c in ZMP_ORDER}
+            if runs:
+                out.append(zmp_figure(spec.name, runs, spec.title, figures_dir, results_dir))
+        elif runs:
+            out.append(tracking_figure(spec.name, runs, spec.title, figures_dir, results_dir,
+                                       controllers=CONTROLLERS))  # fmt: skip
+    return out

@@ -1,0 +1,439 @@
+"""``python -m wbj reproduce``: every paper case with every controller, then tables and figures.
+
+For each (case, controller) pair, in a process pool (longest runs first):
+
+1. simulate the case (:func:`wbj.simulate.run`) with a snapshot at mid-trajectory;
+2. if the run fell before mid-trajectory, run it again up to its fall time only, with the
+   snapshot at the fall (the simulation is deterministic: the re-run's samples are checked to be
+   bitwise those of the first run);
+3. write ``results/case{N}_{controller}.csv`` and its JSON sidecar (:meth:`SimResult.to_csv`) and
+   the snapshot (``results/snapshots/``).
+
+Then ``results/summary.csv`` and ``results/summary.md`` (every metric of every run, the fall time
+and reason, the paper's claim) and the five paper figures (``figures/*.png`` and ``.pdf``, their
+plotted data as ``results/fig*.csv``). Every file is written whole (temporary name in the same
+folder, then ``os.replace``): an interrupted run leaves the previous files as they were.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from wbj.cases import PAPER_CLAIMS, PAPER_FIG1_RMS, paper_case
+from wbj.controllers import CONTROLLERS
+from wbj.controllers.tick import controller_name
+from wbj.figures.io import write_frame, write_text
+from wbj.figures.paper import (
+    commanded_path,
+    load_view,
+    paper_figures,
+    result_path,
+    save_snapshot,
+)
+from wbj.figures.style import RunView
+from wbj.figures.tracking import FigureInfo
+from wbj.protocol import DEFAULT_PROTOCOL, Protocol
+from wbj.results import SimResult
+
+__all__ = ["QUICK_CASE_TIME", "RunOutput", "RunSpec", "main", "reproduce", "summary_table"]
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+QUICK_CASE_TIME = 0.3  # [s] case time of the short test mode (--quick)
+SNAPSHOT_SIZE = (480, 360)  # [px] width, height of the rendered snapshots
+CASES = (1, 2, 3, 4)
+QUICK_PROTOCOL = Protocol(
+    settle_time=0.2, shift_time=0.4, shift_hold=0.05, lift_time=0.25, lift_hold=0.05
+)
+"""Preparation of the short test mode [s]: a quarter of the default's, same phases."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One job of the pool (picklable): a paper case, a controller, where to write."""
+
+    case: int
+    controller: str
+    results_dir: str
+    figures_dir: str
+    case_time: float | None = None  # [s] stop the case early (quick mode); None: whole case
+    gif: bool = False
+    quick: bool = False  # shortened preparation (QUICK_PROTOCOL)
+
+
+@dataclass(frozen=True)
+class RunOutput:
+    """What a job sends back: the result, its snapshot, and how it went."""
+
+    spec: RunSpec
+    result: SimResult
+    snapshot: np.ndarray | None  # (H, W, 3) uint8
+    snapshot_time: float | None  # [s] case time of the snapshot
+    rerun_identical: bool | None  # fall re-run bitwise equal to the first run (None: no re-run)
+    wall_time: float  # [s] spent on this job in its worker
+
+
+def _protocol(case_time: float | None, quick: bool = False) -> Protocol:
+    """The experiment protocol; quick mode shortens the preparation (test mode only)."""
+    base = QUICK_PROTOCOL if quick else DEFAULT_PROTOCOL
+    return dataclasses.replace(base, max_case_time=case_time)
+
+
+def _case_time(spec: RunSpec) -> float:
+    T = paper_case(spec.case).duration
+    return T if spec.case_time is None else min(T, spec.case_time)
+
+
+def _same_prefix(short: SimResult, full: SimResult) -> bool:
+    n = len(short.t)
+    return n <= len(full.t) and all(
+        np.array_equal(getattr(short, k), getattr(full, k)[:n]) for k in ("actual", "q_a", "com")
+    )
+
+
+def run_one(spec: RunSpec) -> RunOutput:
+    """Simulate one (case, controller) pair, write its result files, return its output.
+
+    A top-level function of picklable arguments, so it runs under any start method (spawn too).
+    """
+    from wbj.simulate import run  # imported in the worker: PyBullet lives there only
+
+    start = time.perf_counter()
+    case = paper_case(spec.case)
+    protocol = _protocol(spec.case_time, spec.quick)
+    mid = 0.5 * _case_time(spec)
+    first = run(case, spec.controller, protocol=protocol, snapshot_times=(mid,),
+                snapshot_size=SNAPSHOT_SIZE)  # fmt: skip
+    result = first.result
+    snapshot, when, identical = first.snapshots.get(mid), mid, None
+    if result.fell and result.fall_time is not None and result.fall_time < mid:
+        when = float(result.fall_time)
+        again = run(case, spec.controller, protocol=_protocol(max(when, 1e-3), spec.quick),
+                    snapshot_times=(when,), snapshot_size=SNAPSHOT_SIZE)  # fmt: skip
+        snapshot = again.snapshots.get(when)
+        identical = _same_prefix(again.result, result)
+    if snapshot is None:  # the run stopped before the snapshot time
+        when = None
+    result.to_csv(result_path(spec.results_dir, spec.case, spec.controller))
+    save_snapshot(spec.results_dir, spec.case, spec.controller, snapshot, when, spec.case_time)
+    if spec.gif:
+        from wbj.figures.gif import GIF_SIZE, gif_times, write_gif
+
+        frames = run(
+            case,
+            spec.controller,
+            protocol=protocol,
+            snapshot_times=gif_times(float(result.t[-1])),
+            snapshot_size=GIF_SIZE,
+        )
+        write_gif(Path(spec.figures_dir) / f"case{spec.case}_{spec.controller}.gif",
+                  frames.snapshots)  # fmt: skip
+    return RunOutput(spec, result, snapshot, when, identical, time.perf_counter() - start)
+
+
+# ----------------------------------------------------------------------------- tables
+_SUMMARY_UNITS = {
+    "rms_m": "RMS error [m]",
+    "fall_time_s": "fall time [s]",
+    "body_rotation_rms_rad": "body rotation RMS [rad]",
+    "max_stance_slip_m": "max stance slip [m]",
+    "involvement_rad": "involvement [rad]",
+    "max_zmp_com_distance_m": "max ZMP–COM [m]",
+    "min_com_margin_m": "min COM margin [m]",
+    "min_zmp_margin_m": "min ZMP margin [m]",
+}
+
+
+def summary_table(results: Sequence[SimResult]) -> pd.DataFrame:
+    """One row per run: :meth:`SimResult.summary_row` and the paper's claim for that pair."""
+    rows = []
+    for r in results:
+        row = r.summary_row()
+        n = int(r.case_name.removeprefix("case"))
+        row["paper_claim"] = PAPER_CLAIMS.get(n, {}).get(r.controller, "")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _fmt(value: object) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    if isinstance(value, (bool, np.bool_)):
+        return "**FELL**" if value else "no"
+    if isinstance(value, (float, np.floating)):
+        return f"{value:.4g}"
+    return str(value).replace("|", "\\|")
+
+
+def summary_markdown(table: pd.DataFrame, note: str) -> str:
+    """The summary as a Markdown document: a note, the table, the paper's Fig. 1 numbers."""
+    header = {
+        "case": "case",
+        "controller": "controller",
+        "fell": "fell",
+        "fall_reason": "fall reason",
+        "paper_claim": "paper's claim",
+        **_SUMMARY_UNITS,
+    }
+    cols = list(table.columns)
+    lines = [
+        "# Reproduction summary", "", note, "",
+        "Every metric covers the samples before a fall only (the metric window); a run that",
+        "fell is marked **FELL** with its fall time and reason.", "",
+        "| " + " | ".join(header.get(c, c) for c in cols) + " |",
+        "|" + "|".join("---" for _ in cols) + "|",
+    ]  # fmt: skip
+    for _, row in table.iterrows():
+        lines.append("| " + " | ".join(_fmt(row[c]) for c in cols) + " |")
+    lines += [
+        "",
+        "Paper, Fig. 1 (case 1) RMS errors as the OCR reads them, left to right (partial IK, "
+        f"centering, hybrid): {', '.join(f'{v:g}' for v in PAPER_FIG1_RMS)} m; 0.00311 is the "
+        "hybrid's, the order of the other two is not certain.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _print_table(table: pd.DataFrame) -> None:
+    cols = [
+        "case",
+        "controller",
+        "rms_m",
+        "fell",
+        "fall_time_s",
+        "body_rotation_rms_rad",
+        "max_stance_slip_m",
+        "involvement_rad",
+        "max_zmp_com_distance_m",
+        "fall_reason",
+    ]
+    show = table[cols].copy()
+    show["fall_reason"] = show["fall_reason"].fillna("").str.replace(r"\s*\(.*\)$", "", regex=True)
+    with pd.option_context("display.width", 200, "display.max_colwidth", 40,
+                           "display.float_format", "{:.4g}".format):  # fmt: skip
+        print(show.to_string(index=False))
+
+
+# ----------------------------------------------------------------------------- driver
+def _cost(spec: RunSpec) -> float:
+    """Rough wall time of a job [s]: case time, plus a fixed preparation; case 4 first."""
+    return _case_time(spec) + 2.0
+
+
+def reproduce(
+    cases: Sequence[int] = CASES,
+    controllers: Sequence[str] = CONTROLLERS,
+    out: str | os.PathLike[str] = REPO_ROOT,
+    workers: int | None = None,
+    quick: bool = False,
+    gif: bool = False,
+    progress: bool = True,
+) -> list[SimResult]:
+    """Run every (case, controller) pair, write results/ and figures/ under ``out``.
+
+    Args:
+        cases: paper case numbers (1..4).
+        controllers: controller names (:data:`wbj.CONTROLLERS`).
+        out: output folder; writes ``out/results/`` and ``out/figures/``.
+        workers: processes (default ``os.cpu_count()``); 1 runs everything in this process.
+        quick: short test mode: shortened preparation, each case stopped after
+            :data:`QUICK_CASE_TIME` [s]. Not the paper's results.
+        gif: also write an animated GIF per run (``figures/case{N}_{controller}.gif``).
+        progress: show a tqdm progress bar (on stderr).
+
+    Returns:
+        The results of the runs made, in (case, controller) order.
+
+    Pairs not run this time whose results are already in ``out/results/`` (from an earlier run)
+    are read back and kept in the summary and the figures, so that ``--case 2`` updates case 2
+    without dropping the others; the summary says which rows were read back.
+    Figures are drawn in the pool too, each case's as soon as its runs are done.
+    """
+    t0 = time.perf_counter()
+    cases = tuple(dict.fromkeys(int(n) for n in cases))
+    for n in cases:
+        paper_case(n)  # validates
+    controllers = tuple(dict.fromkeys(controller_name(c) for c in controllers))
+    out = Path(out)
+    results_dir, figures_dir = out / "results", out / "figures"
+    for d in (results_dir, results_dir / "snapshots", figures_dir):
+        d.mkdir(parents=True, exist_ok=True)
+    case_time = QUICK_CASE_TIME if quick else None
+    specs = [RunSpec(n, c, str(results_dir), str(figures_dir), case_time, gif, quick)
+             for n in cases for c in controllers]  # fmt: skip
+    order = sorted(specs, key=_cost, reverse=True)  # longest first (case 4)
+    workers = max(1, min(workers or os.cpu_count() or 1, len(specs)))
+
+    # pairs not run this time but on disk from an earlier run: kept in tables and figures
+    views: dict[tuple[int, str], RunView] = {}
+    earlier: list[SimResult] = []
+    for n in CASES:
+        for c in CONTROLLERS:
+            if (n, c) not in {(s.case, s.controller) for s in specs}:
+                view = load_view(results_dir, n, c)
+                if view is not None:
+                    views[(n, c)] = view
+                    earlier.append(view.result)
+
+    from tqdm import tqdm
+
+    outputs: dict[tuple[int, str], RunOutput] = {}
+    waiting = {n: set(controllers) for n in cases}
+    figures: list[FigureInfo] = []
+    bar = tqdm(total=len(specs) + len(cases), desc="runs, then figures", unit="job",
+               disable=not progress, file=sys.stderr)  # fmt: skip
+
+    def done(o: RunOutput) -> int | None:
+        """Record a finished run; returns its case number when all of the case's runs are in."""
+        key = (o.spec.case, o.spec.controller)
+        outputs[key] = o
+        views[key] = RunView(o.result, commanded_path(o.spec.case, o.result, case_time),
+                             o.snapshot, o.snapshot_time)  # fmt: skip
+        bar.set_postfix_str(f"case{key[0]} {key[1]}")
+        bar.update()
+        waiting[key[0]].discard(key[1])
+        return key[0] if not waiting[key[0]] else None
+
+    def case_views(n: int) -> dict[tuple[int, str], RunView]:
+        return {k: v for k, v in views.items() if k[0] == n}
+
+    try:
+        if workers == 1:
+            for spec in order:
+                n = done(run_one(spec))
+                if n is not None:
+                    figures += draw_case(n, case_views(n), str(figures_dir), str(results_dir))
+                    bar.update()
+            t_sim = time.perf_counter() - t0
+        else:
+            ctx = multiprocessing.get_context("spawn")
+            with ctx.Pool(workers) as pool:
+                jobs = []
+                for o in pool.imap_unordered(run_one, order, chunksize=1):
+                    n = done(o)
+                    if n is not None:
+                        args = (n, case_views(n), str(figures_dir), str(results_dir))
+                        jobs.append(pool.apply_async(draw_case, args))
+                t_sim = time.perf_counter() - t0
+                table = _write_summary(specs, outputs, earlier, results_dir, quick)
+                for job in jobs:
+                    figures += job.get()
+                    bar.update()
+    finally:
+        bar.close()
+    if workers == 1:
+        table = _write_summary(specs, outputs, earlier, results_dir, quick)
+    wall = time.perf_counter() - t0
+
+    ordered = [outputs[(s.case, s.controller)] for s in specs]
+    _print_table(table)
+    for o in ordered:
+        if o.rerun_identical is False:
+            print(
+                f"warning: case{o.spec.case} {o.spec.controller}: the re-run for the fall "
+                "snapshot differs from the first run (snapshot may not match the result)"
+            )
+    job_time = sum(o.wall_time for o in ordered)
+    names = ", ".join(sorted(f.name for f in figures))
+    print(f"figures: {names} -> {figures_dir}")
+    print(
+        f"wall time: {wall:.1f} s ({len(specs)} runs on {workers} worker(s), {job_time:.1f} s "
+        f"of run time, all runs done at {t_sim:.1f} s)"
+    )
+    return [o.result for o in ordered]
+
+
+def draw_case(
+    case: int, views: dict[tuple[int, str], RunView], figures_dir: str, results_dir: str
+) -> list[FigureInfo]:
+    """Draw the paper figures of ``case`` from ``views`` (a pool job: picklable arguments)."""
+    return paper_figures(views, figures_dir, results_dir, cases=(case,))
+
+
+def _write_summary(
+    specs: Sequence[RunSpec],
+    outputs: dict[tuple[int, str], RunOutput],
+    earlier: Sequence[SimResult],
+    results_dir: Path,
+    quick: bool,
+) -> pd.DataFrame:
+    """Write results/summary.csv and summary.md; returns the table."""
+    results = [outputs[(s.case, s.controller)].result for s in specs]
+    table = summary_table(sorted([*results, *earlier], key=_order_key))
+    write_frame(results_dir / "summary.csv", table)
+    if quick:
+        mode = (
+            f"**Quick test mode**: shortened preparation, each case stopped after "
+            f"{QUICK_CASE_TIME} s. These are not the paper's results."
+        )
+    else:
+        mode = "Full cases (the paper's durations: 2, 3, 1 and 15 s)."
+    if earlier:
+        mode += (
+            " Rows for pairs not run this time were read back from the existing results/ "
+            f"files: {', '.join(f'{r.case_name} {r.controller}' for r in earlier)}."
+        )
+    write_text(results_dir / "summary.md", summary_markdown(table, mode))
+    return table
+
+
+def _order_key(r: SimResult) -> tuple[str, int]:
+    order = {c: i for i, c in enumerate(CONTROLLERS)}
+    return (r.case_name, order.get(r.controller, len(order)))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wbj reproduce [--case N] [--controller NAME] [--out DIR] ...``; returns 0."""
+    parser = argparse.ArgumentParser(
+        prog="python -m wbj reproduce",
+        description="Run the paper's cases with every controller; write figures/ and results/.",
+    )
+    parser.add_argument("--case", type=int, action="append", choices=CASES,
+                        help="paper case (repeatable; default all four)")  # fmt: skip
+    parser.add_argument("--controller", action="append", choices=CONTROLLERS,
+                        help="controller (repeatable; default all three)")  # fmt: skip
+    parser.add_argument(
+        "--out",
+        default=str(REPO_ROOT),
+        help="output folder for figures/ and results/ (default: the repo root)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count(),
+        help="worker processes (default: the number of CPUs)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"short test mode: each case stopped after {QUICK_CASE_TIME} s",
+    )
+    parser.add_argument("--gif", action="store_true", help="also write an animated GIF per run")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    reproduce(
+        cases=tuple(args.case or CASES),
+        controllers=tuple(args.controller or CONTROLLERS),
+        out=args.out,
+        workers=args.workers,
+        quick=args.quick,
+        gif=args.gif,
+        progress=not args.no_progress,
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
