@@ -1,0 +1,150 @@
+"""``python -m wbj reproduce --quick`` into a temporary folder: every file, readable, consistent.
+
+One quick run of all 4 cases x 3 controllers (shortened preparation, 0.3 s of each case) on two
+workers, shared by the tests of this module; then an interrupted re-run must leave the previous
+files whole.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.image import imread
+
+from wbj import reproduce as rep
+from wbj.controllers import CONTROLLERS
+from wbj.figures import FIGURES, load_view, paper_figures
+from wbj.results import SimResult
+
+CASES = (1, 2, 3, 4)
+PAIRS = [(n, c) for n in CASES for c in CONTROLLERS]
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    results = rep.reproduce(out=out, workers=2, quick=True, progress=False)
+    return out, results
+
+
+def test_returns_every_run(quick):
+    _, results = quick
+    assert [(r.case_name, r.controller) for r in results] == [(f"case{n}", c) for n, c in PAIRS]
+    assert all(r.t[-1] <= rep.QUICK_CASE_TIME + 1e-9 for r in results)
+
+
+def test_every_expected_file_is_written_and_readable(quick):
+    out, _ = quick
+    res, fig = out / "results", out / "figures"
+    for n, c in PAIRS:
+        for path in (res / f"case{n}_{c}.csv", res / f"case{n}_{c}.json",
+                     res / "snapshots" / f"case{n}_{c}.png",
+                     res / "snapshots" / f"case{n}_{c}.json"):  # fmt: skip
+            assert path.stat().st_size > 0, path
+        assert imread(res / "snapshots" / f"case{n}_{c}.png").shape == (360, 480, 3)
+    for spec in FIGURES:
+        png, pdf = fig / f"{spec.name}.png", fig / f"{spec.name}.pdf"
+        image = imread(png)
+        assert image.ndim == 3 and image.shape[0] > 300 and image.shape[1] > 300
+        assert pdf.read_bytes().startswith(b"%PDF")
+        data = pd.read_csv(res / f"{spec.name}.csv")
+        assert len(data) > 0
+    assert len(pd.read_csv(res / "fig3_zmp_case2_support.csv")) > 0
+    leftovers = [p for p in out.rglob("*") if p.name.endswith(".tmp")]
+    assert leftovers == []
+
+
+def test_summary_has_every_run_and_the_recomputed_rms(quick):
+    out, results = quick
+    summary = pd.read_csv(out / "results" / "summary.csv")
+    assert len(summary) == 12
+    assert list(zip(summary["case"], summary["controller"], strict=True)) == [
+        (f"case{n}", c) for n, c in PAIRS
+    ]
+    for (n, c), row in zip(PAIRS, summary.itertuples(), strict=True):
+        saved = SimResult.from_csv(out / "results" / f"case{n}_{c}.csv")
+        again = saved.recomputed()
+        assert math.isclose(again.rms, row.rms_m, rel_tol=1e-12, abs_tol=0.0)
+        assert bool(row.fell) == again.fell
+        if again.fell:
+            assert math.isclose(row.fall_time_s, again.fall_time)
+            assert row.fall_reason == again.fall_reason
+        assert isinstance(row.paper_claim, str) and row.paper_claim
+    for r, row in zip(results, summary.itertuples(), strict=True):
+        assert row.rms_m == r.rms
+    md = (out / "results" / "summary.md").read_text()
+    table = [line for line in md.splitlines() if line.startswith("| case")]
+    assert len(table) == 12 + 1  # header + 12 runs (the header starts "| case |")
+    assert "Quick test mode" in md
+    assert "rotates forward and flips over" in md  # the paper's claim for case 2, centering
+    if any(r.fell for r in results):
+        assert "**FELL**" in md
+
+
+def test_figures_redrawn_from_the_saved_results_are_byte_identical(quick, tmp_path):
+    out, _ = quick
+    views = {(n, c): load_view(out / "results", n, c) for n, c in PAIRS}
+    assert all(v is not None and v.snapshot is not None for v in views.values())
+    paper_figures(views, tmp_path, None)
+    for spec in FIGURES:
+        for fmt in ("png", "pdf"):
+            name = f"{spec.name}.{fmt}"
+            assert (tmp_path / name).read_bytes() == (out / "figures" / name).read_bytes(), name
+
+
+def test_fall_snapshot_rerun_is_identical(quick):
+    """A run that fell before mid-trajectory was re-run to its fall for the snapshot."""
+    out, results = quick
+    for (n, c), r in zip(PAIRS, results, strict=True):
+        view = load_view(out / "results", n, c)
+        mid = 0.5 * rep.QUICK_CASE_TIME
+        if r.fell and r.fall_time < mid:
+            assert view.snapshot_time == pytest.approx(r.fall_time)
+        else:
+            assert view.snapshot_time == pytest.approx(mid)
+
+
+def test_interrupted_run_leaves_previous_files_whole(quick, tmp_path, monkeypatch):
+    out, _ = quick
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    before = {p: p.read_bytes() for p in (copy / "figures").iterdir()}
+
+    from matplotlib.figure import Figure
+
+    def savefig_then_fail(self, fname, **kwargs):
+        fname.write(b"\x89PNG partial")  # some bytes reach the buffer, then the write fails
+        raise KeyboardInterrupt("interrupted while saving a figure")
+
+    monkeypatch.setattr(Figure, "savefig", savefig_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        rep.reproduce(cases=(3,), controllers=("hybrid",), out=copy, workers=1, quick=True,
+                      progress=False)  # fmt: skip
+    after = {p: p.read_bytes() for p in (copy / "figures").iterdir()}
+    assert after == before  # every figure as it was, none partial
+    assert [p for p in copy.rglob("*") if p.name.endswith(".tmp")] == []
+    # the run's own result files were replaced whole: still readable, still 12 summary rows
+    SimResult.from_csv(copy / "results" / "case3_hybrid.csv")
+    assert len(pd.read_csv(copy / "results" / "summary.csv")) == 12
+
+
+def test_main_parses_its_options(tmp_path):
+    assert rep.main(["--quick", "--case", "3", "--controller", "hybrid", "--workers", "1",
+                     "--out", str(tmp_path), "--no-progress"]) == 0  # fmt: skip
+    summary = pd.read_csv(tmp_path / "results" / "summary.csv")
+    assert list(summary["controller"]) == ["hybrid"]
+    assert (tmp_path / "figures" / "fig4_case3.png").exists()
+    assert not (tmp_path / "figures" / "fig1_case1.png").exists()
+    assert np.isfinite(summary["rms_m"]).all()
+
+
+def test_command_line_dispatch(capsys):
+    from wbj.__main__ import main
+
+    assert main(["--help"]) == 0
+    assert "reproduce" in capsys.readouterr().out
+    assert main(["no-such-command"]) == 2
