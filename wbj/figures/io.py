@@ -30,8 +30,17 @@ _METADATA = {
 _DPI = 150  # [dots per inch] PNG resolution
 
 
+def _file_mode() -> int:
+    """Mode of a newly created file under the current umask (``mkstemp`` alone gives 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` whole (temporary file in the same folder, fsync, replace)."""
+    """Write ``data`` to ``path`` whole (temporary file in the same folder, fsync, replace).
+
+    The file gets the usual mode of a new file (0644 under umask 022)."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
@@ -40,6 +49,7 @@ def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, _file_mode())
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):

@@ -193,16 +193,15 @@ def build_tracking_figure(
         ax.ticklabel_format(useOffset=False)
         ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.yaxis.set_major_locator(MaxNLocator(6))
-    handles = [
-        Line2D([], [], color=COMMANDED, lw=1.2),
-        Line2D([], [], color=ACTUAL, lw=1.3),
-        Line2D([], [], color=ACTUAL, lw=0.9, ls="--", alpha=0.35),
-        Line2D([], [], marker="X", ms=8, color="black", ls="none"),
-        Line2D([], [], marker="o", ms=3.5, color="black", ls="none"),
-    ]
-    names_ = ["commanded", "actual (to the fall, if any)", "actual after the fall", "fall",
-              "start"]  # fmt: skip
-    fig.legend(handles, names_, loc="lower center", ncol=5, frameon=False,
+    handles = [Line2D([], [], color=COMMANDED, lw=1.2), Line2D([], [], color=ACTUAL, lw=1.3)]
+    names_ = ["commanded", "actual"]
+    if any(views[c].result.fell for c in names):  # fall entries only where a run fell
+        handles += [Line2D([], [], color=ACTUAL, lw=0.9, ls="--", alpha=0.35),
+                    Line2D([], [], marker="X", ms=8, color="black", ls="none")]  # fmt: skip
+        names_ = ["commanded", "actual, to the fall", "actual after the fall", "fall"]
+    handles.append(Line2D([], [], marker="o", ms=3.5, color="black", ls="none"))
+    names_.append("start")
+    fig.legend(handles, names_, loc="lower center", ncol=len(handles), frameon=False,
                bbox_to_anchor=(0.5, 0.0))  # fmt: skip
     fig.suptitle(title, fontsize=10, y=1.0 - 0.12 / height, va="top")
     return fig, tuple(panels)

@@ -181,11 +181,12 @@ def build_zmp_figure(
         Line2D([], [], color=COMMANDED, lw=0.5, alpha=0.4),
         Line2D([], [], color=ACTUAL, lw=1.5),
         Patch(fc=POLYGON, ec="0.45", alpha=0.55),
-        Line2D([], [], color="0.4", lw=0.8, ls="--", alpha=0.5),
-        Line2D([], [], marker="X", ms=8, color="black", ls="none"),
-    ]  # fmt: skip
-    labels = ["ZMP, 25 ms mean", "ZMP, raw 1 kHz", "COM ground projection", "support triangle",
-              "after the fall", "fall"]  # fmt: skip
+    ]
+    labels = ["ZMP, 25 ms mean", "ZMP, raw 1 kHz", "COM ground projection", "support triangle"]
+    if fell:  # fall entries only where a run fell
+        handles += [Line2D([], [], color="0.4", lw=0.8, ls="--", alpha=0.5),
+                    Line2D([], [], marker="X", ms=8, color="black", ls="none")]  # fmt: skip
+        labels += ["after the fall", "fall"]
     fig.legend(handles, labels, loc="lower center", ncol=3, frameon=False,
                bbox_to_anchor=(0.5, 0.0))  # fmt: skip
     fig.suptitle(title, fontsize=10, y=1.0 - 0.1 / height, va="top")
