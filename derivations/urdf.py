@@ -28,7 +28,8 @@ def _inertial(inertia: model.LinkInertia) -> str:
         "    <inertial>\n"
         f'      <origin xyz="{_v(inertia.com)}" rpy="0 0 0"/>\n'
         f'      <mass value="{inertia.mass:.6g}"/>\n'
-        f'      <inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/>\n'
+        f'      <inertia ixx="{ixx:.6g}" ixy="0" ixz="0" '
+        f'iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/>\n'
         "    </inertial>\n"
     )
 
@@ -76,7 +77,8 @@ def urdf_text() -> str:
     parts = [
         '<?xml version="1.0"?>\n',
         "<!-- LittleDog, written by derivations/urdf.py from wbj/model.py. Do not edit:\n",
-        "     run `python -m derivations` instead. SI units; body frame x forward, y left, z up. -->\n",
+        "     run `python -m derivations` instead. SI units; "
+        "body frame x forward, y left, z up. -->\n",
         '<robot name="littledog">\n',
         '  <material name="body"><color rgba="0.55 0.55 0.6 1"/></material>\n',
         '  <material name="leg"><color rgba="0.25 0.25 0.28 1"/></material>\n',
@@ -120,12 +122,33 @@ def urdf_text() -> str:
             f'      <geometry><sphere radius="{model.FOOT_RADIUS:.6g}"/></geometry>\n',
             "    </collision>\n",
             "  </link>\n",
-            _joint(f"{leg}_hip_roll", "body", f"{leg}_hip",
-                   model.HIP_ROLL_ORIGIN_BODY[leg], (1, 0, 0), lim[0], effort[0]),
-            _joint(f"{leg}_hip_pitch", f"{leg}_hip", f"{leg}_upper_leg",
-                   model.HIP_PITCH_ORIGIN_HIP[leg], (0, 1, 0), lim[1], effort[1]),
-            _joint(f"{leg}_knee", f"{leg}_upper_leg", f"{leg}_lower_leg",
-                   model.KNEE_ORIGIN_UPPER, (0, 1, 0), lim[2], effort[2]),
+            _joint(
+                f"{leg}_hip_roll",
+                "body",
+                f"{leg}_hip",
+                model.HIP_ROLL_ORIGIN_BODY[leg],
+                (1, 0, 0),
+                lim[0],
+                effort[0],
+            ),
+            _joint(
+                f"{leg}_hip_pitch",
+                f"{leg}_hip",
+                f"{leg}_upper_leg",
+                model.HIP_PITCH_ORIGIN_HIP[leg],
+                (0, 1, 0),
+                lim[1],
+                effort[1],
+            ),
+            _joint(
+                f"{leg}_knee",
+                f"{leg}_upper_leg",
+                f"{leg}_lower_leg",
+                model.KNEE_ORIGIN_UPPER,
+                (0, 1, 0),
+                lim[2],
+                effort[2],
+            ),
         ]
     parts.append("</robot>\n")
     return "".join(parts)

@@ -159,9 +159,7 @@ def whole_body(R_b: ca.SX, terms: LegTerms, stance: tuple[str, ...]) -> WholeBod
     dR = rotation_derivatives(R_b, terms, stance, J_xb)
     angular = ca.horzcat(*[vee_skew(dR[j] @ R_b.T) for j in range(model.N_JOINTS)])
     com = (
-        J_xb
-        + R_b @ terms.com_jac
-        + rotation_derivative_times(R_b, terms, stance, J_xb, terms.com)
+        J_xb + R_b @ terms.com_jac + rotation_derivative_times(R_b, terms, stance, J_xb, terms.com)
     )
     swing = None
     swing_legs = [leg for leg in model.LEGS if leg not in stance]

@@ -15,8 +15,10 @@ R = np.eye(3)
 STANCE3 = ("FL", "BL", "BR")
 JACOBIANS = (jacobians.cob, jacobians.angular, jacobians.com)
 
-bad_shapes = st.lists(st.integers(0, 14), min_size=0, max_size=3).map(tuple).filter(
-    lambda s: s not in ((12,), (3, 3))
+bad_shapes = (
+    st.lists(st.integers(0, 14), min_size=0, max_size=3)
+    .map(tuple)
+    .filter(lambda s: s not in ((12,), (3, 3)))
 )
 non_finite = st.sampled_from([np.nan, np.inf, -np.inf])
 

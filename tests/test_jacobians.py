@@ -36,7 +36,7 @@ def test_jacobians_match_finite_differences(k):
 @pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
 def test_swing_leg_columns(stance):
     """The swing leg moves neither the body nor its orientation; it moves the COM and its foot."""
-    x_b, R_b, q_a, _ = SAMPLES[0]
+    _, R_b, q_a, _ = SAMPLES[0]
     J = jacobians.all_jacobians(R_b, q_a, stance)
     for leg in LEGS:
         if leg in stance:
@@ -50,7 +50,7 @@ def test_swing_leg_columns(stance):
 
 @pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
 def test_contract_functions_agree_with_all_jacobians(stance):
-    x_b, R_b, q_a, _ = SAMPLES[3]
+    _, R_b, q_a, _ = SAMPLES[3]
     J = jacobians.all_jacobians(R_b, q_a, stance)
     np.testing.assert_array_equal(jacobians.cob(R_b, q_a, stance), J.cob)
     np.testing.assert_array_equal(jacobians.angular(R_b, q_a, stance), J.angular)
@@ -65,7 +65,7 @@ def test_contract_functions_agree_with_all_jacobians(stance):
 @pytest.mark.parametrize("stance", STANCE_SETS, ids="-".join)
 def test_rank_three_with_three_or_four_feet(stance):
     """The paper's claim: the whole-body Jacobian is well defined with three or four feet down."""
-    for x_b, R_b, q_a, _ in SAMPLES[:50]:
+    for _, R_b, q_a, _ in SAMPLES[:50]:
         J = jacobians.all_jacobians(R_b, q_a, stance)
         for name in ("cob", "com"):
             s = np.linalg.svd(getattr(J, name), compute_uv=False)

@@ -17,7 +17,7 @@ import pytest
 from wbj import realrobot as rr
 from wbj.cases import paper_case
 from wbj.protocol import DEFAULT_PROTOCOL
-from wbj.simulate import run
+from wbj.simulation import run
 
 PROTOCOL = replace(DEFAULT_PROTOCOL, max_case_time=0.3)  # [s] of case time
 STATE_LOGS = ("actual", "com", "q_a", "q_cmd", "x_b", "R_b", "contact_force", "contact_point")

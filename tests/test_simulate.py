@@ -8,7 +8,7 @@ import pytest
 
 import wbj
 from wbj import constrained, kinematics
-from wbj.cases import Case, lemniscate, paper_case
+from wbj.cases import Case, paper_case
 from wbj.controllers import CONTROLLERS, make_tick
 from wbj.model import LEGS, Q_NOMINAL
 from wbj.results import SimResult

@@ -1,13 +1,21 @@
 """wbj: whole-body Jacobian control of a point-foot quadruped (Shkolnik & Tedrake, ICRA 2007).
 
 The contract (see README): ``wbj.LEGS``; ``wbj.kinematics`` and ``wbj.jacobians``;
-``wbj.Case`` and ``wbj.cases.paper_case``; ``wbj.simulate``.
+``wbj.Case`` and ``wbj.cases.paper_case``; ``wbj.simulate`` (:mod:`wbj.simulation`).
+The simulator (PyBullet) is imported only when ``wbj.simulate`` is first used.
 """
 
 from wbj import cases, jacobians, kinematics
 from wbj.cases import Case
 from wbj.controllers import CONTROLLERS
 from wbj.model import LEGS
-from wbj.simulate import simulate
 
 __all__ = ["CONTROLLERS", "LEGS", "Case", "cases", "jacobians", "kinematics", "simulate"]
+
+
+def __getattr__(name: str):
+    if name == "simulate":
+        from wbj.simulation import simulate
+
+        return simulate
+    raise AttributeError(f"module 'wbj' has no attribute {name!r}")

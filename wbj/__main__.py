@@ -1,4 +1,5 @@
-"""``python -m wbj <command>``: ``reproduce`` (figures and tables), ``bench``, ``realrobot``."""
+"""``python -m wbj <command>``: ``reproduce`` (figures and tables), ``bench``, ``sweep``,
+``realrobot``."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from collections.abc import Sequence
 _COMMANDS = {
     "reproduce": "run the paper's cases, write figures/ and results/",
     "bench": "time the controller tick against the reference and peers",
+    "sweep": "every controller on the paper cases at 0.2-1.0 of their size (fig. 7)",
     "realrobot": "the paper's real-robot experiment (recorded trajectories replayed)",
 }
 
@@ -33,6 +35,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from wbj import bench
 
         return bench.main(rest)
+    if command == "sweep":
+        from wbj import sweep
+
+        return sweep.main(rest)
     if command == "realrobot":
         try:  # written separately: a missing module fails this subcommand only
             from wbj import realrobot

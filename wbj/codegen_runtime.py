@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import json
 import os
 import shutil
@@ -116,7 +117,7 @@ class FastFunction:
         sizes = [f.nnz_in(i) for i in range(f.n_in())]
         self.input_block = np.zeros(sum(sizes))
         offsets = np.concatenate([[0], np.cumsum(sizes)])
-        self.inputs = [self.input_block[a:b] for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
+        self.inputs = [self.input_block[a:b] for a, b in itertools.pairwise(offsets)]
         self.outputs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
         self._buffer, self._eval = f.buffer()
         for i, arr in enumerate(self.inputs):

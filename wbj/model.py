@@ -48,7 +48,7 @@ HIP_ROLL_ORIGIN_BODY: dict[str, tuple[float, float, float]] = {
 """hip_roll joint origin in the body frame [m]."""
 
 HIP_PITCH_ORIGIN_HIP: dict[str, tuple[float, float, float]] = {
-    # The converted URDF has -0.0207 for BR alone, almost certainly a typo: the symmetric value is used.
+    # The converted URDF has -0.0207 for BR alone, almost certainly a typo: the symmetric value.
     leg: (0.0, 0.0236 * _side(leg), 0.0)
     for leg in LEGS
 }

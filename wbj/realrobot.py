@@ -7,7 +7,7 @@ stance feet slipped, and feedback latency caused oscillations. This module repro
 with the two mismatches the paper blames, applied to the simulated robot:
 
 * **friction** ``μ`` (lower than the nominal 1.0) during the case phase only. The preparation
-  (settle, COM shift, lift: :func:`wbj.simulate.prepare`) always runs at the nominal friction of
+  (settle, COM shift, lift: :func:`wbj.simulation.prepare`) always runs at the nominal friction of
   the :class:`~wbj.sim.config.SimConfig`, so every run starts the case from bitwise the same
   state; at the case's ``t = 0`` the plane's coefficient is changed (PyBullet multiplies the
   plane's and the foot's coefficients; the plane's is set to ``μ / foot_friction`` so that the
@@ -24,7 +24,7 @@ difference; ``q_cmd[-1]`` is the command the preparation ended with). The record
 hybrid controller's run at nominal friction and zero latency (:func:`record`), simulated for the
 whole case even if it falls, so that there is a command for every sample of the case.
 
-Every run is measured the same way as :func:`wbj.simulate.run` (same tracked point, fall
+Every run is measured the same way as :func:`wbj.simulation.run` (same tracked point, fall
 detection, stop ``protocol.stop_after_fall`` after a fall, :class:`~wbj.results.SimResult`).
 ``python -m wbj realrobot`` runs the grid of :func:`experiment` and writes the table and figure.
 """
@@ -57,7 +57,7 @@ from wbj.results import SimResult
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
-from wbj.simulate import prepare
+from wbj.simulation import prepare
 
 __all__ = [
     "FEEDBACK",
@@ -173,7 +173,7 @@ def _set_friction(world: World, friction: float) -> None:
 
 
 class _Logs:
-    """The raw per-sample logs of a case phase, as :func:`wbj.simulate.run` keeps them."""
+    """The raw per-sample logs of a case phase, as :func:`wbj.simulation.run` keeps them."""
 
     def __init__(self, n: int) -> None:
         self.actual = np.zeros((n, 3))
@@ -224,7 +224,7 @@ class _CasePhase(NamedTuple):
 
 def _case_phase(world: World, case: Case, gains: ControllerGains, protocol: Protocol,
                 duration: float | None = None) -> _CasePhase:  # fmt: skip
-    """References of the case from the state the preparation left, as :func:`wbj.simulate.run`."""
+    """References of the case from the state the preparation left, as :func:`wbj.simulation.run`."""
     dt = world.config.dt
     start = world.state()
     points = kinematics.world_points(start.x_b, start.R_b, start.q_a)
@@ -269,9 +269,9 @@ def feedback_run(
 ) -> Recording:
     """The hybrid controller on ``case`` under ``mismatch``, with the servo command it sent.
 
-    The loop of :func:`wbj.simulate.run`, except that the controller is given the measured state
+    The loop of :func:`wbj.simulation.run`, except that the controller is given the measured state
     ``mismatch.latency`` old and the friction is changed when the case starts. With
-    ``Mismatch()`` (nominal) the run is bitwise that of ``wbj.simulate.run(case, "hybrid")``.
+    ``Mismatch()`` (nominal) the run is bitwise that of ``wbj.simulation.run(case, "hybrid")``.
     The logged tracked point is measured on the current state. With ``stop_after_fall=False``
     the whole case is simulated even after a fall (a command for every sample, for a replay);
     the metrics, which end at the fall, are the same either way.

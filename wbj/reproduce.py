@@ -2,7 +2,7 @@
 
 For each (case, controller) pair, in a process pool (longest runs first):
 
-1. simulate the case (:func:`wbj.simulate.run`) with a snapshot at mid-trajectory;
+1. simulate the case (:func:`wbj.simulation.run`) with a snapshot at mid-trajectory;
 2. if the run fell before mid-trajectory, run it again up to its fall time only, with the
    snapshot at the fall (the simulation is deterministic: the re-run's samples are checked to be
    bitwise those of the first run);
@@ -45,6 +45,7 @@ from wbj.figures.paper import (
 from wbj.figures.style import RunView
 from wbj.figures.tracking import FigureInfo
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
+from wbj.report import claim_checks, claims_markdown, claims_table
 from wbj.results import SimResult
 
 __all__ = ["QUICK_CASE_TIME", "RunOutput", "RunSpec", "main", "reproduce", "summary_table"]
@@ -107,7 +108,7 @@ def run_one(spec: RunSpec) -> RunOutput:
 
     A top-level function of picklable arguments, so it runs under any start method (spawn too).
     """
-    from wbj.simulate import run  # imported in the worker: PyBullet lives there only
+    from wbj.simulation import run  # imported in the worker: PyBullet lives there only
 
     start = time.perf_counter()
     case = paper_case(spec.case)
@@ -160,7 +161,7 @@ def summary_table(results: Sequence[SimResult]) -> pd.DataFrame:
     rows = []
     for r in results:
         row = r.summary_row()
-        n = int(r.case_name.removeprefix("case"))
+        n = _case_number(r)
         row["paper_claim"] = PAPER_CLAIMS.get(n, {}).get(r.controller, "")
         rows.append(row)
     return pd.DataFrame(rows)
@@ -386,7 +387,17 @@ def _write_summary(
             f"files: {', '.join(f'{r.case_name} {r.controller}' for r in earlier)}."
         )
     write_text(results_dir / "summary.md", summary_markdown(table, mode))
+    runs = {(_case_number(r), r.controller): r for r in [*results, *earlier]}
+    if all((n, c) in runs for n in (1, 2, 3, 4) for c in CONTROLLERS):
+        checks = claim_checks(runs)
+        write_frame(results_dir / "claims.csv", claims_table(checks))
+        header = "# The paper's claims against this run\n\n" + mode + "\n\n"
+        write_text(results_dir / "claims.md", header + claims_markdown(checks))
     return table
+
+
+def _case_number(r: SimResult) -> int:
+    return int(r.case_name.removeprefix("case"))
 
 
 def _order_key(r: SimResult) -> tuple[str, int]:

@@ -55,11 +55,13 @@ def scaled_case(n: int, scale: float) -> Case:
     f = case.trajectory
     assert isinstance(f, Lemniscate)
     g = replace(f, a=f.a * scale, b=f.b * scale)
-    return replace(case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity)
+    return replace(
+        case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity
+    )
 
 
 def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
-    from wbj.simulate import simulate
+    from wbj.simulation import simulate
 
     n, scale, controller, protocol = job
     r = simulate(scaled_case(n, scale), controller, protocol=protocol)
@@ -149,7 +151,10 @@ def write(points: list[SweepPoint], out: Path) -> list[Path]:
     _write_whole(md, (df.to_markdown(index=False, floatfmt=".4g") + "\n").encode())
     paths += [csv, md]
     fig = figure(points)
-    for ext, meta in (("png", {"Software": None}), ("pdf", {"CreationDate": None, "Producer": None})):
+    for ext, meta in (
+        ("png", {"Software": None}),
+        ("pdf", {"CreationDate": None, "Producer": None}),
+    ):
         buf = io.BytesIO()
         fig.savefig(buf, format=ext, dpi=120, metadata=meta)
         path = out / "figures" / f"fig7_amplitude_sweep.{ext}"

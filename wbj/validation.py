@@ -1,4 +1,4 @@
-"""Input checks shared by the public API: every bad input is a ``ValueError`` that says what is wrong."""
+"""Input checks of the public API: each bad input is a ``ValueError`` saying what is wrong."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The one set of controller gains used for every controller and every case (docs/control_law.md)."""
+"""The one set of controller gains for every controller and every case (docs/control_law.md)."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ class ControllerGains:
     K_rot: float = 2.0  # [1/s] body-orientation feedback of partial IK
     k_center: float = 5.0  # [1/s] workspace centering, q'_ref = -k (q_a - q_0)
     lam: float = 1e-2  # [m/rad] largest damping of the task pseudo-inverses J^T (J J^T + l^2 I)^-1
-    sigma_sing: float = 1e-2  # [m/rad] damping starts when J's smallest singular value is below this
+    sigma_sing: float = 1e-2  # [m/rad] damping starts as J's smallest singular value drops below
     d_lim: float = 0.15  # [rad] width of the zone next to a joint limit where its task is active
     k_lim: float = 10.0  # [1/s] joint-limit task: velocity back into the free zone
     lam_lim: float = 0.1  # [-] damping of the joint-limit task's pseudo-inverse

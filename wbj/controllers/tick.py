@@ -77,9 +77,7 @@ class Tick:
         self._R_ref.reshape(3, 3, order="F")[:] = validation.rotation(R_ref, "R_ref")
         self._q_0[:] = validation.as_array(q_0, (N_JOINTS,), "q_0")
 
-    def __call__(
-        self, x_b, R_b, q_a, com_ref, swing_ref, R_ref=None, q_0=None
-    ) -> TickOutput:
+    def __call__(self, x_b, R_b, q_a, com_ref, swing_ref, R_ref=None, q_0=None) -> TickOutput:
         """One tick.
 
         Args:
@@ -150,7 +148,7 @@ PACKED_SIZE = 36  # x_b (3), R_b (9, column-major), q_a (12), com_ref (6), swing
 
 
 def pack(x_b, R_b, q_a, com_ref, swing_ref) -> np.ndarray:
-    """The (36,) input of :meth:`Tick.packed`; ``ValueError`` on a wrong shape or a non-finite value."""
+    """The (36,) input of :meth:`Tick.packed`; ``ValueError`` on a bad shape or value."""
     x_b, R_b, q_a, com_ref, swing_ref = Tick._checked(x_b, R_b, q_a, com_ref, swing_ref)
     return np.concatenate([x_b, R_b.ravel(order="F"), q_a, com_ref, swing_ref])
 
@@ -158,7 +156,9 @@ def pack(x_b, R_b, q_a, com_ref, swing_ref) -> np.ndarray:
 def unpack(packed: np.ndarray) -> tuple[np.ndarray, ...]:
     """Inverse of :func:`pack`: ``(x_b, R_b, q_a, com_ref, swing_ref)``."""
     if np.shape(packed) != (PACKED_SIZE,):
-        raise ValueError(f"packed tick input must have shape ({PACKED_SIZE},), got {np.shape(packed)}")
+        raise ValueError(
+            f"packed tick input must have shape ({PACKED_SIZE},), got {np.shape(packed)}"
+        )
     return (
         packed[0:3], packed[3:12].reshape(3, 3, order="F"), packed[12:24], packed[24:30],
         packed[30:36],

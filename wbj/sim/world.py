@@ -434,7 +434,8 @@ class World:
     def render(
         self, width: int = 640, height: int = 480, highlight_leg: str | None = None
     ) -> np.ndarray:
-        """Image (height, width, 3) uint8 from a camera at the robot's front left (TinyRenderer).
+        """Image (height, width, 3) uint8 from a camera at the robot's front (TinyRenderer), on the
+        side of ``highlight_leg`` (front left without one).
 
         ``highlight_leg`` (a name in ``wbj.LEGS``, e.g. the swing leg) is drawn red.
         """
@@ -451,7 +452,10 @@ class World:
                 )
         target = np.array(pb.getBasePositionAndOrientation(robot, physicsClientId=cid)[0])
         target[2] *= 0.6
-        eye = target + np.array([0.38, 0.30, 0.20])  # [m] front left, above
+        # [m] camera in front and above, on the side of the highlighted leg (front left without
+        # one), so that a raised swing leg is not hidden behind the body
+        side = -1.0 if highlight_leg is not None and highlight_leg[1] == "R" else 1.0
+        eye = target + np.array([0.38, 0.30 * side, 0.20])
         view = pb.computeViewMatrix(eye.tolist(), target.tolist(), [0, 0, 1], physicsClientId=cid)
         proj = pb.computeProjectionMatrixFOV(
             fov=45.0, aspect=width / height, nearVal=0.02, farVal=5.0, physicsClientId=cid
