@@ -1,0 +1,67 @@
+"""Why the COM runs away: gravity through soft position servos, measured open loop.
+
+With every feedback gain at zero, a controller commands the body 10 mm forward at 1 cm/s on four
+feet. Kinematically (trilateration of :mod:`wbj.constrained`) the body moves exactly 10 mm. In the
+simulator it moves further, because as the body moves the load on each leg changes, the servo
+errors ``τ / k`` of LittleDog's soft PD servos change with it, and gravity pushes the body on in
+the direction it is going — a negative horizontal stiffness that the task feedback has to beat.
+:func:`open_loop_body_gain` measures the ratio of actual to commanded displacement, so the effect
+can be seen shrinking with gravity. Used by ``REPRODUCTION.md``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from wbj import constrained, kinematics
+from wbj.controllers import ControllerGains, Tick
+from wbj.model import LEGS, Q_NOMINAL
+from wbj.sim import World
+from wbj.sim.config import SimConfig
+
+COMMAND_SPEED = 0.01  # [m/s] forward body command
+COMMAND_TIME = 1.0  # [s]
+
+
+class BodyGain(NamedTuple):
+    """Body displacement for a 10 mm forward command with all task feedback off."""
+
+    commanded: float  # [m]
+    kinematic: float  # [m] rigid legs, exact joint tracking
+    simulated: float  # [m] in the simulator
+
+    @property
+    def ratio(self) -> float:
+        """Simulated over commanded displacement [-]."""
+        return self.simulated / self.commanded
+
+
+def open_loop_body_gain(controller: str = "partial-ik", gravity: float = 9.81) -> BodyGain:
+    """Command the body forward with ``controller``, feedback gains zero, on four feet."""
+    gains = ControllerGains(K_com=0.0, K_swing=0.0, K_rot=0.0)
+    tick = Tick(controller, LEGS, gains, R_ref=np.eye(3), q_0=Q_NOMINAL)
+    steps = round(COMMAND_TIME / 1e-3)
+    # Kinematic: integrate q'_a exactly and find the body by trilateration from fixed feet.
+    x, R, q = np.array([0.0, 0.0, 0.135]), np.eye(3), Q_NOMINAL.copy()
+    feet = x + kinematics.feet_body(q) @ R.T
+    com = np.concatenate([kinematics.world_points(x, R, q).com_world, [COMMAND_SPEED, 0, 0]])
+    for _ in range(steps):
+        q = q + tick(x, R, q, com, np.zeros(6)).qd_a * 1e-3
+        pose = constrained.body_pose(q, LEGS, feet, x)
+        u, _, vt = np.linalg.svd(pose.R_b)
+        x, R = pose.x_b, u @ vt
+    kinematic = float(x[0] - 0.0)
+    # Simulated: the same commands to the servos.
+    with World(SimConfig(gravity=gravity)) as world:
+        world.reset()
+        s = world.settle(0.5)
+        x0, q_cmd = s.x_b.copy(), Q_NOMINAL.copy()
+        for _ in range(steps):
+            s = world.state()
+            qd = tick(s.x_b, s.R_b, s.q_a, com, np.zeros(6)).qd_a
+            q_cmd = q_cmd + qd * 1e-3
+            world.step(q_cmd, qd)
+        simulated = float(world.state().x_b[0] - x0[0])
+    return BodyGain(COMMAND_SPEED * COMMAND_TIME, kinematic, simulated)
