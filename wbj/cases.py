@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from numbers import Real
 
 import numpy as np
@@ -509,3 +509,16 @@ stance legs and whole-body involvement in a swing-leg task."""
 PAPER_FIG1_RMS: tuple[float, float, float] = (0.0147, 0.00711, 0.00311)
 """RMS errors [m, presumably] printed in Fig. 1 (case 1), left to right as the OCR reads them
 (partial IK, centering, hybrid); 0.00311 is the hybrid's, the order of the other two is unsure."""
+
+
+def scaled_case(n: int, scale: float) -> Case:
+    """Paper case ``n`` with its figure-8 scaled by ``scale`` (both axes)."""
+    if not scale > 0:
+        raise ValueError(f"scale must be > 0, got {scale}")
+    case = paper_case(n)
+    f = case.trajectory
+    assert isinstance(f, Lemniscate)  # every paper case is a figure-8
+    g = replace(f, a=f.a * scale, b=f.b * scale)
+    return replace(
+        case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity
+    )

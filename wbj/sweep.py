@@ -18,14 +18,13 @@ import multiprocessing as mp
 import os
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from wbj.cases import Case, Lemniscate, paper_case
+from wbj.cases import paper_case, scaled_case
 from wbj.controllers import CONTROLLERS
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 
@@ -45,19 +44,6 @@ class SweepPoint(NamedTuple):
     fell: bool
     fall_time: float | None  # [s]
     duration: float  # [s] commanded
-
-
-def scaled_case(n: int, scale: float) -> Case:
-    """Paper case ``n`` with its figure-8 scaled by ``scale`` (both axes)."""
-    if not scale > 0:
-        raise ValueError(f"scale must be > 0, got {scale}")
-    case = paper_case(n)
-    f = case.trajectory
-    assert isinstance(f, Lemniscate)
-    g = replace(f, a=f.a * scale, b=f.b * scale)
-    return replace(
-        case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity
-    )
 
 
 def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
