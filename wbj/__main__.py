@@ -11,6 +11,7 @@ _COMMANDS = {
     "bench": "time the controller tick against the reference and peers",
     "sweep": "every controller on the paper cases at 0.2-1.0 of their size (fig. 7)",
     "realrobot": "the paper's real-robot experiment (recorded trajectories replayed)",
+    "sensitivity": "case 2 under one changed parameter at a time (gains, servos, friction)",
 }
 
 
@@ -39,6 +40,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from wbj import sweep
 
         return sweep.main(rest)
+    if command == "sensitivity":
+        from wbj import sensitivity
+
+        return sensitivity.main(rest)
     if command == "realrobot":
         try:  # written separately: a missing module fails this subcommand only
             from wbj import realrobot

@@ -1,0 +1,140 @@
+"""What the results are sensitive to: ``python -m wbj sensitivity``.
+
+One parameter at a time, the same for every controller, on case 2 (three feet, where the paper's
+claims are sharpest) at the paper's size and at a fifth of it, plus the three-foot stance held
+still for the feedback gain. Writes ``results/sensitivity.csv`` and ``results/sensitivity.md``.
+
+Variations: the task feedback gain ``K`` (COM, swing, rotation); the servo torque limits (×1.5,
+×3); the servo stiffness (×2, damping ×√2 to keep the damping ratio); foot friction; the servo
+command's anti-windup off.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from wbj.cases import Case, paper_case, scaled_case
+from wbj.controllers import CONTROLLERS, DEFAULT_GAINS
+from wbj.model import SERVO_DAMPING, SERVO_STIFFNESS, TORQUE_LIMIT
+from wbj.protocol import DEFAULT_PROTOCOL
+from wbj.sim.config import DEFAULT_CONFIG
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+class Variation(NamedTuple):
+    """One change from the defaults."""
+
+    name: str
+    gains: dict  # ControllerGains fields to replace
+    sim: dict  # SimConfig fields to replace
+    anti_windup: bool = True
+
+
+def variations() -> list[Variation]:
+    """The one-at-a-time variations, the defaults first."""
+    out = [Variation("defaults", {}, {})]
+    for k in (1.0, 3.0, 4.0, 5.0):
+        out.append(Variation(f"K = {k:g} 1/s", {"K_com": k, "K_swing": k, "K_rot": k}, {}))
+    for f in (1.5, 3.0):
+        out.append(
+            Variation(f"torque limits ×{f:g}", {}, {"torque_limit": tuple(TORQUE_LIMIT * f)})
+        )
+    stiff = {
+        "servo_stiffness": tuple(SERVO_STIFFNESS * 2),
+        "servo_damping": tuple(SERVO_DAMPING * 2**0.5),
+    }
+    out.append(Variation("servo stiffness ×2", {}, stiff))
+    out.append(Variation("friction 0.4", {}, {"ground_friction": 0.4}))
+    out.append(Variation("no anti-windup", {}, {}, anti_windup=False))
+    return out
+
+
+def _hold_case() -> Case:
+    base = paper_case(2)
+    return Case("hold3", base.stance, "com", lambda t: np.zeros(3), 3.0)
+
+
+def _one(job: tuple[Variation, str, str]):
+    from wbj import simulation
+
+    var, label, controller = job
+    case = {
+        "case2 x1": paper_case(2),
+        "case2 x0.2": scaled_case(2, 0.2),
+        "stand on 3 feet": _hold_case(),
+    }[label]
+    gains = replace(DEFAULT_GAINS, **var.gains)
+    sim = replace(DEFAULT_CONFIG, **var.sim)
+    original = simulation._Drive.__init__
+
+    def init(self, world, q_cmd, anti_windup=var.anti_windup):
+        original(self, world, q_cmd, anti_windup)
+
+    simulation._Drive.__init__ = init
+    try:
+        r = simulation.simulate(
+            case, controller, gains=gains, sim_config=sim, protocol=DEFAULT_PROTOCOL
+        )
+    finally:
+        simulation._Drive.__init__ = original
+    return {
+        "variation": var.name, "run": label, "controller": controller, "rms_m": r.rms,
+        "fell": r.fell, "fall_time_s": r.fall_time, "slip_m": r.slip,
+    }  # fmt: skip
+
+
+def run(workers: int | None = None) -> pd.DataFrame:
+    """Every variation × (case 2 full size, a fifth, standing on three feet) × controller."""
+    runs = ("case2 x1", "case2 x0.2", "stand on 3 feet")
+    jobs = [(v, label, c) for v in variations() for label in runs for c in CONTROLLERS]
+    with mp.get_context("spawn").Pool(workers or os.cpu_count() or 1) as pool:
+        rows = pool.map(_one, jobs, chunksize=1)
+    return pd.DataFrame(rows)
+
+
+def markdown(df: pd.DataFrame) -> str:
+    """One row per variation and run: each controller's outcome."""
+    lines = ["| variation | run | " + " | ".join(CONTROLLERS) + " |", "|---|---|" + "---|" * 3]
+    for (var, label), group in df.groupby(["variation", "run"], sort=False):
+        cells = []
+        for c in CONTROLLERS:
+            row = group[group.controller == c].iloc[0]
+            fell = f"fell {row.fall_time_s:.2f} s" if row.fell else "completed"
+            cells.append(f"{1000 * row.rms_m:.1f} mm, {fell}")
+        lines.append(f"| {var} | {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m wbj sensitivity", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument("--out", type=Path, default=REPO_ROOT)
+    parser.add_argument("--workers", type=int, default=None)
+    args = parser.parse_args(argv)
+    from wbj.sweep import _write_whole
+
+    start = time.perf_counter()
+    df = run(args.workers)
+    results = args.out / "results"
+    _write_whole(results / "sensitivity.csv", df.to_csv(index=False, float_format="%.9g").encode())
+    header = (
+        "# Sensitivity of case 2 to one parameter at a time\n\n"
+        "Generated by `python -m wbj sensitivity`. Each cell: RMS tracking error before any fall, "
+        "and whether the run fell. 'stand on 3 feet' holds the COM still over the support "
+        "triangle for 3 s after the lift.\n\n"
+    )
+    _write_whole(results / "sensitivity.md", (header + markdown(df)).encode())
+    print(markdown(df))
+    print(f"sensitivity took {time.perf_counter() - start:.1f} s")
+    return 0
