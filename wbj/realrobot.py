@@ -47,17 +47,14 @@ from typing import NamedTuple
 import numpy as np
 import pybullet as pb
 
-from wbj import kinematics
 from wbj.cases import Case, paper_case, scaled_case
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
-from wbj.metrics.falls import MAX_TILT
-from wbj.model import LEGS
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
-from wbj.simulation import prepare
+from wbj.simulation import CaseReferences, RunLog, case_references, is_fallen, prepare
 
 __all__ = [
     "FEEDBACK",
@@ -80,7 +77,6 @@ FEEDBACK = "feedback"  # mode: the hybrid controller closes the loop on the (del
 FEEDFORWARD = "feedforward"  # mode: open-loop replay of the recorded hybrid servo command
 CONTROLLER = "hybrid"  # the paper recorded and ran the hybrid controller
 
-_COS_MAX_TILT = math.cos(MAX_TILT)
 
 
 # ---------------------------------------------------------------------------- types
@@ -181,90 +177,9 @@ def _set_friction(world: World, friction: float) -> None:
     )  # fmt: skip
 
 
-class _Logs:
-    """The raw per-sample logs of a case phase, as :func:`wbj.simulation.run` keeps them."""
-
-    def __init__(self, n: int) -> None:
-        self.actual = np.zeros((n, 3))
-        self.com = np.zeros((n, 3))
-        self.q_a = np.zeros((n, 12))
-        self.q_cmd = np.zeros((n, 12))
-        self.qd_cmd = np.zeros((n, 12))
-        self.x_b = np.zeros((n, 3))
-        self.R_b = np.zeros((n, 3, 3))
-        self.contact_force = np.zeros((n, 4, 3))
-        self.contact_point = np.zeros((n, 4, 3))
-        self.non_foot_contact = np.zeros(n, dtype=bool)
-
-    def put(self, k: int, state: MeasuredState, actual: np.ndarray, com: np.ndarray,
-            q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:  # fmt: skip
-        self.actual[k] = actual
-        self.com[k] = com
-        self.q_a[k] = state.q_a
-        self.q_cmd[k] = q_cmd
-        self.qd_cmd[k] = qd_cmd
-        self.x_b[k] = state.x_b
-        self.R_b[k] = state.R_b
-        self.contact_force[k] = state.contact_force
-        self.contact_point[k] = state.contact_point
-        self.non_foot_contact[k] = state.non_foot_contact
-
-    def result(self, case: Case, controller: str, t: np.ndarray, desired: np.ndarray,
-               m: int) -> SimResult:  # fmt: skip
-        names = ("actual", "com", "q_a", "q_cmd", "x_b", "R_b", "contact_force", "contact_point",
-                 "non_foot_contact")  # fmt: skip
-        return SimResult.from_logs(
-            case, controller, t=t[:m], desired=desired[:m],
-            **{name: getattr(self, name)[:m] for name in names},
-        )  # fmt: skip
-
-
-class _CasePhase(NamedTuple):
-    """What every case-phase loop needs after the preparation."""
-
-    start: MeasuredState
-    meter: Tick  # hybrid tick evaluated on the *current* state: the measured tracked point
-    t: np.ndarray  # (n,) [s]
-    desired: np.ndarray  # (n, 3) [m]
-    velocity: np.ndarray  # (n, 3) [m/s]
-    com_hold: np.ndarray  # (6,) the COM task's reference when the swing foot is tracked
-    swing_hold: np.ndarray  # (6,) the swing task's reference when the COM is tracked
-
-
-def _case_phase(world: World, case: Case, gains: ControllerGains, protocol: Protocol,
-                duration: float | None = None) -> _CasePhase:  # fmt: skip
-    """References of the case from the state the preparation left, as :func:`wbj.simulation.run`."""
-    dt = world.config.dt
-    start = world.state()
-    points = kinematics.world_points(start.x_b, start.R_b, start.q_a)
-    swing = case.swing_leg
-    swing_start = points.feet_world[LEGS.index(swing)] if swing else np.zeros(3)
-    tracked_start = points.com_world if case.tracked == "com" else swing_start
-    meter = Tick(CONTROLLER, case.stance, gains, R_ref=start.R_b, q_0=start.q_a)
-    if duration is None:
-        duration = case.duration
-        if protocol.max_case_time is not None:
-            duration = min(duration, protocol.max_case_time)
-    n = round(duration / dt) + 1
-    t = np.arange(n) * dt
-    offset, velocity = case.desired(t)
-    hold = np.zeros(3)
-    return _CasePhase(
-        start, meter, t, tracked_start + offset, velocity,
-        np.concatenate([points.com_world, hold]), np.concatenate([swing_start, hold]),
-    )  # fmt: skip
-
-
-def _references(case: Case, phase: _CasePhase, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """(COM reference, swing reference), each (6,), at sample ``k``."""
-    ref = np.concatenate([phase.desired[k], phase.velocity[k]])
-    if case.tracked == "com":
-        return ref, phase.swing_hold
-    return phase.com_hold, ref
-
-
-def _fallen(state: MeasuredState) -> bool:
-    return bool(state.non_foot_contact or state.R_b[2, 2] < _COS_MAX_TILT)
+def _meter(case: Case, gains: ControllerGains, refs: CaseReferences) -> Tick:
+    """A hybrid tick evaluated on the *current* state, to measure the tracked point."""
+    return Tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
 
 
 def feedback_run(
@@ -287,34 +202,35 @@ def feedback_run(
     """
     with World(sim_config) as world:
         drive = prepare(world, case, protocol, gains)
-        phase = _case_phase(world, case, gains, protocol)
+        refs = case_references(world, case, protocol)
+        meter = _meter(case, gains, refs)
         if mismatch.friction != sim_config.ground_friction * sim_config.foot_friction:
             _set_friction(world, mismatch.friction)
         q_cmd_start = drive.q_cmd.copy()
-        tick = Tick(CONTROLLER, case.stance, gains, R_ref=phase.start.R_b, q_0=phase.start.q_a)
+        tick = Tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
         delay = mismatch.latency_steps(world.config.dt)
-        past: deque[MeasuredState] = deque([phase.start] * (delay + 1), maxlen=delay + 1)
-        n = len(phase.t)
-        logs = _Logs(n)
+        past: deque[MeasuredState] = deque([refs.start] * (delay + 1), maxlen=delay + 1)
+        n = len(refs.t)
+        logs = RunLog(n)
         stop_at = n
         for k in range(n):
             state = world.state()
             past.append(state)
             seen = past[0]  # the state `delay` periods ago (the start state early on)
-            com_ref, swing_ref = _references(case, phase, k)
+            com_ref, swing_ref = refs.at(case, k)
             out = drive.step(tick, seen, com_ref, swing_ref)
             if delay:
-                out_now = phase.meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
+                out_now = meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
             else:
                 out_now = out
             actual = out_now.com_world if case.tracked == "com" else out_now.swing_world
             logs.put(k, state, actual, out_now.com_world, drive.q_cmd, out.qd_a)
-            if stop_after_fall and _fallen(state) and stop_at == n:
+            if stop_after_fall and is_fallen(state) and stop_at == n:
                 stop_at = min(n, k + 1 + round(protocol.stop_after_fall / world.config.dt))
             if k + 1 >= stop_at:
                 break
         m = min(stop_at, n)
-        result = logs.result(case, CONTROLLER, phase.t, phase.desired, m)
+        result = logs.result(case, CONTROLLER, refs, m)
     return Recording(result, logs.q_cmd[:m].copy(), logs.qd_cmd[:m].copy(), q_cmd_start)
 
 
@@ -366,32 +282,33 @@ def replay(
     with World(sim_config) as world:
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
-        phase = _case_phase(world, case, gains, protocol)
+        refs = case_references(world, case, protocol)
+        meter = _meter(case, gains, refs)
         if friction is not None:
             Mismatch(friction=friction)  # validates
             _set_friction(world, friction)
-        n = min(len(phase.t), len(q_cmd))
+        n = min(len(refs.t), len(q_cmd))
         if qd_cmd is None:
             qd = finite_difference_velocity(q_cmd[:n], drive.q_cmd, dt)
         else:
             qd = np.asarray(qd_cmd, dtype=float)[:n]
             if qd.shape != (n, 12):
                 raise ValueError(f"qd_cmd must have shape {(n, 12)}, got {qd.shape}")
-        logs = _Logs(n)
+        logs = RunLog(n)
         stop_at = n
         for k in range(n):
             state = world.state()
-            com_ref, swing_ref = _references(case, phase, k)
-            out = phase.meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
+            com_ref, swing_ref = refs.at(case, k)
+            out = meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
             world.step(q_cmd[k], qd[k])
             actual = out.com_world if case.tracked == "com" else out.swing_world
             logs.put(k, state, actual, out.com_world, q_cmd[k], qd[k])
-            if _fallen(state) and stop_at == n:
+            if is_fallen(state) and stop_at == n:
                 stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
             if k + 1 >= stop_at:
                 break
         m = min(stop_at, n)
-        return logs.result(case, FEEDFORWARD, phase.t, phase.desired, m)
+        return logs.result(case, FEEDFORWARD, refs, m)
 
 
 # ---------------------------------------------------------------------------- experiment

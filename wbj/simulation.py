@@ -104,6 +104,91 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     return drive
 
 
+class CaseReferences(NamedTuple):
+    """The references of a case phase, fixed when the preparation ends (t = 0 of the case)."""
+
+    start: MeasuredState  # the measured state at t = 0
+    t: np.ndarray  # (n,) [s] case time of each sample
+    desired: np.ndarray  # (n, 3) [m] start point of the tracked point + the case's displacement
+    velocity: np.ndarray  # (n, 3) [m/s] the displacement's time derivative
+    com_hold: np.ndarray  # (6,) COM reference while the swing foot is tracked
+    swing_hold: np.ndarray  # (6,) swing-foot reference while the COM is tracked
+
+    def at(self, case: Case, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(com_ref, swing_ref)``, each (6,) position and velocity, at sample ``k``."""
+        ref = np.concatenate([self.desired[k], self.velocity[k]])
+        if case.tracked == "com":
+            return ref, self.swing_hold
+        return self.com_hold, ref
+
+
+def case_references(world: World, case: Case, protocol: Protocol) -> CaseReferences:
+    """The references of ``case`` from the state the preparation left in ``world``.
+
+    The tracked point (COM or swing foot) follows its start position plus ``case.trajectory(t)``
+    for the case's duration (cut at ``protocol.max_case_time``); the other task holds its start.
+    """
+    dt = world.config.dt
+    start = world.state()
+    points = kinematics.world_points(start.x_b, start.R_b, start.q_a)
+    swing = case.swing_leg
+    swing_start = points.feet_world[LEGS.index(swing)] if swing else np.zeros(3)
+    tracked_start = points.com_world if case.tracked == "com" else swing_start
+    duration = case.duration
+    if protocol.max_case_time is not None:
+        duration = min(duration, protocol.max_case_time)
+    t = np.arange(round(duration / dt) + 1) * dt
+    offset, velocity = case.desired(t)
+    return CaseReferences(
+        start, t, tracked_start + offset, velocity, _hold(points.com_world), _hold(swing_start)
+    )
+
+
+class RunLog:
+    """The raw per-sample logs of a case phase, preallocated for ``n`` samples."""
+
+    NAMES = ("actual", "com", "q_a", "q_cmd", "x_b", "R_b", "contact_force", "contact_point",
+             "non_foot_contact")  # fmt: skip
+
+    def __init__(self, n: int) -> None:
+        self.actual = np.zeros((n, 3))  # [m] the tracked point, measured
+        self.com = np.zeros((n, 3))  # [m] world COM, measured
+        self.q_a = np.zeros((n, 12))  # [rad]
+        self.q_cmd = np.zeros((n, 12))  # [rad] servo position command sent
+        self.qd_cmd = np.zeros((n, 12))  # [rad/s] servo velocity command sent
+        self.x_b = np.zeros((n, 3))  # [m]
+        self.R_b = np.zeros((n, 3, 3))
+        self.contact_force = np.zeros((n, 4, 3))  # [N]
+        self.contact_point = np.zeros((n, 4, 3))  # [m]
+        self.non_foot_contact = np.zeros(n, dtype=bool)
+
+    def put(self, k: int, state: MeasuredState, actual: np.ndarray, com: np.ndarray,
+            q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:  # fmt: skip
+        """Record sample ``k``: the state the controller saw and what was sent."""
+        self.actual[k] = actual
+        self.com[k] = com
+        self.q_a[k] = state.q_a
+        self.q_cmd[k] = q_cmd
+        self.qd_cmd[k] = qd_cmd
+        self.x_b[k] = state.x_b
+        self.R_b[k] = state.R_b
+        self.contact_force[k] = state.contact_force
+        self.contact_point[k] = state.contact_point
+        self.non_foot_contact[k] = state.non_foot_contact
+
+    def result(self, case: Case, controller: str, refs: CaseReferences, m: int) -> SimResult:
+        """The :class:`SimResult` of the first ``m`` samples."""
+        return SimResult.from_logs(
+            case, controller, t=refs.t[:m], desired=refs.desired[:m],
+            **{name: getattr(self, name)[:m] for name in self.NAMES},
+        )  # fmt: skip
+
+
+def is_fallen(state: MeasuredState) -> bool:
+    """The run-stopping part of the fall criteria: tilt past 45° or any non-foot contact."""
+    return bool(state.non_foot_contact or state.R_b[2, 2] < _COS_MAX_TILT)
+
+
 def run(
     case: Case,
     controller: str = "hybrid",
@@ -122,60 +207,28 @@ def run(
     with World(sim_config) as world:
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
-        start = world.state()
-        points = kinematics.world_points(start.x_b, start.R_b, start.q_a)
-        swing = case.swing_leg
-        swing_start = points.feet_world[LEGS.index(swing)] if swing else np.zeros(3)
-        tracked_start = points.com_world if case.tracked == "com" else swing_start
-        tick = Tick(controller, case.stance, gains, R_ref=start.R_b, q_0=start.q_a)
-
-        duration = case.duration
-        if protocol.max_case_time is not None:
-            duration = min(duration, protocol.max_case_time)
-        n = round(duration / dt) + 1
-        t = np.arange(n) * dt
-        offset, velocity = case.desired(t)
-        desired = tracked_start + offset
-        logs = {
-            "actual": np.zeros((n, 3)), "com": np.zeros((n, 3)), "q_a": np.zeros((n, 12)),
-            "q_cmd": np.zeros((n, 12)), "x_b": np.zeros((n, 3)), "R_b": np.zeros((n, 3, 3)),
-            "contact_force": np.zeros((n, 4, 3)), "contact_point": np.zeros((n, 4, 3)),
-            "non_foot_contact": np.zeros(n, dtype=bool),
-        }  # fmt: skip
+        refs = case_references(world, case, protocol)
+        tick = Tick(controller, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+        n = len(refs.t)
+        log = RunLog(n)
         snapshots: dict[float, np.ndarray] = {}
         pending = sorted(float(s) for s in snapshot_times)
-        com_hold, swing_hold = _hold(points.com_world), _hold(swing_start)
         stop_at = n
         for k in range(n):
             state = world.state()
-            ref = np.concatenate([desired[k], velocity[k]])
-            if case.tracked == "com":
-                out = drive.step(tick, state, ref, swing_hold)
-                logs["actual"][k] = out.com_world
-            else:
-                out = drive.step(tick, state, com_hold, ref)
-                logs["actual"][k] = out.swing_world
-            logs["com"][k] = out.com_world
-            logs["q_a"][k] = state.q_a
-            logs["q_cmd"][k] = drive.q_cmd
-            logs["x_b"][k] = state.x_b
-            logs["R_b"][k] = state.R_b
-            logs["contact_force"][k] = state.contact_force
-            logs["contact_point"][k] = state.contact_point
-            logs["non_foot_contact"][k] = state.non_foot_contact
-            while pending and pending[0] <= t[k] + 0.5 * dt:
-                snapshots[pending.pop(0)] = world.render(*snapshot_size, highlight_leg=swing)
-            fallen = state.non_foot_contact or state.R_b[2, 2] < _COS_MAX_TILT
-            if fallen and stop_at == n:
+            com_ref, swing_ref = refs.at(case, k)
+            out = drive.step(tick, state, com_ref, swing_ref)
+            actual = out.com_world if case.tracked == "com" else out.swing_world
+            log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
+            while pending and pending[0] <= refs.t[k] + 0.5 * dt:
+                snapshots[pending.pop(0)] = world.render(*snapshot_size,
+                                                         highlight_leg=case.swing_leg)  # fmt: skip
+            if is_fallen(state) and stop_at == n:
                 stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
             if k + 1 >= stop_at:
                 break
-        m = min(stop_at, n)
-        result = SimResult.from_logs(
-            case, controller, t=t[:m], desired=desired[:m],
-            **{name: values[:m] for name, values in logs.items()},
-        )  # fmt: skip
-    return Run(result, snapshots, start)
+        result = log.result(case, controller, refs, min(stop_at, n))
+    return Run(result, snapshots, refs.start)
 
 
 def simulate(
