@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import random_configurations
 
 from wbj import constrained, jacobians
 from wbj.model import LEGS, STANCE_SETS, leg_slice
+from wbj.sampling import random_configurations
 
 FD_STEP = 3e-5  # [rad] five-point stencil, truncation O(h^4)
 FD_TOL = 1e-6  # relative to max(1, |J|): measured median 2e-11, worst 1e-7 (see notebook 02)

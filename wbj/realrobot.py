@@ -78,7 +78,6 @@ FEEDFORWARD = "feedforward"  # mode: open-loop replay of the recorded hybrid ser
 CONTROLLER = "hybrid"  # the paper recorded and ran the hybrid controller
 
 
-
 # ---------------------------------------------------------------------------- types
 @dataclass(frozen=True)
 class Mismatch:

@@ -1,4 +1,8 @@
-"""Shared fixtures: seeded random configurations inside the joint limits."""
+"""Seeded random configurations for checking the Jacobians: joints uniform inside their limits.
+
+Used by the finite-difference tests (``tests/test_jacobians.py``) and notebook 02. (The
+reference's sampler, :mod:`wbj.reference.sampling`, draws near the nominal posture instead.)
+"""
 
 from __future__ import annotations
 
@@ -12,7 +16,7 @@ MAX_CONDITION = 50.0  # stance sets worse conditioned than this are resampled (a
 
 
 def random_rotation(rng: np.random.Generator, max_angle: float = MAX_TILT) -> np.ndarray:
-    """A rotation about a uniformly random axis by an angle uniform in [0, max_angle]."""
+    """A rotation (3, 3) about a uniformly random axis by an angle uniform in [0, max_angle]."""
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     angle = rng.uniform(0.0, max_angle)
@@ -29,7 +33,8 @@ def stance_condition(q_a: np.ndarray, stance: tuple[str, ...]) -> float:
 
 def random_configurations(n: int, seed: int):
     """``n`` tuples ``(x_b, R_b, q_a, stance)``: joints uniform inside the limits, tilt ≤ 30°,
-    stance sets in turn; returns the samples and how many were resampled for conditioning."""
+    the stance sets in turn. Returns the samples and how many were resampled because their
+    stance was worse conditioned than :data:`MAX_CONDITION`."""
     rng = np.random.default_rng(seed)
     samples, rejected = [], 0
     while len(samples) < n:
