@@ -37,7 +37,7 @@ class Variation(NamedTuple):
     name: str
     gains: dict  # ControllerGains fields to replace
     sim: dict  # SimConfig fields to replace
-    anti_windup: bool = True
+    protocol: dict | None = None  # Protocol fields to replace
 
 
 def variations() -> list[Variation]:
@@ -55,7 +55,7 @@ def variations() -> list[Variation]:
     }
     out.append(Variation("servo stiffness ×2", {}, stiff))
     out.append(Variation("friction 0.4", {}, {"ground_friction": 0.4}))
-    out.append(Variation("no anti-windup", {}, {}, anti_windup=False))
+    out.append(Variation("no anti-windup", {}, {}, {"anti_windup": False}))
     return out
 
 
@@ -75,18 +75,8 @@ def _one(job: tuple[Variation, str, str]):
     }[label]
     gains = replace(DEFAULT_GAINS, **var.gains)
     sim = replace(DEFAULT_CONFIG, **var.sim)
-    original = simulation._Drive.__init__
-
-    def init(self, world, q_cmd, anti_windup=var.anti_windup):
-        original(self, world, q_cmd, anti_windup)
-
-    simulation._Drive.__init__ = init
-    try:
-        r = simulation.simulate(
-            case, controller, gains=gains, sim_config=sim, protocol=DEFAULT_PROTOCOL
-        )
-    finally:
-        simulation._Drive.__init__ = original
+    protocol = replace(DEFAULT_PROTOCOL, **(var.protocol or {}))
+    r = simulation.simulate(case, controller, gains=gains, sim_config=sim, protocol=protocol)
     return {
         "variation": var.name, "run": label, "controller": controller, "rms_m": r.rms,
         "fell": r.fell, "fall_time_s": r.fall_time, "slip_m": r.slip,

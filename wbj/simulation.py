@@ -42,7 +42,9 @@ class Run(NamedTuple):
 
 
 class _Drive:
-    """Sends a tick's joint velocities to the servos as an integrated position command."""
+    """Sends a tick's joint velocities to the servos as an integrated position command:
+    ``q_cmd += q'_a dt``, clipped to the joint limits and (``anti_windup``) to within
+    ``τ_max / k`` of the measured angle."""
 
     def __init__(self, world: World, q_cmd: np.ndarray, anti_windup: bool = True) -> None:
         self.world = world
@@ -81,7 +83,7 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     dt = world.config.dt
     world.reset(Q_NOMINAL)
     state = world.settle(protocol.settle_time)
-    drive = _Drive(world, Q_NOMINAL)
+    drive = _Drive(world, Q_NOMINAL, protocol.anti_windup)
     swing = case.swing_leg
     if swing is None:
         return drive
