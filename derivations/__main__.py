@@ -8,13 +8,14 @@ from pathlib import Path
 
 from derivations import codegen
 from derivations.urdf import urdf_text
+from wbj.io import write_bytes
 
 URDF_PATH = Path(__file__).resolve().parent.parent / "wbj" / "assets" / "littledog.urdf"
 
 
 def main() -> int:
     start = time.perf_counter()
-    codegen._write_whole(URDF_PATH, urdf_text().encode())
+    write_bytes(URDF_PATH, urdf_text().encode())
     written = codegen.generate()
     for path in [URDF_PATH, *written]:
         print(f"wrote {path.relative_to(URDF_PATH.parents[2])} ({path.stat().st_size} bytes)")

@@ -26,6 +26,7 @@ import casadi as ca
 from derivations import controllers
 from derivations.wholebody import leg_terms, whole_body
 from wbj import model
+from wbj.io import write_bytes
 
 GENERATED_DIR = Path(__file__).resolve().parent.parent / "wbj" / "generated"
 BASENAME = "wbj_generated"
@@ -82,19 +83,6 @@ def _signature(f: ca.Function) -> dict:
     }
 
 
-def _write_whole(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file, then rename)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def generate(out_dir: Path = GENERATED_DIR) -> list[Path]:
     """Generate every file of ``wbj/generated/`` into ``out_dir``; returns the paths written."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -128,5 +116,5 @@ def generate(out_dir: Path = GENERATED_DIR) -> list[Path]:
         out_dir / "manifest.json": (json.dumps(manifest, indent=2) + "\n").encode(),
     }
     for path, data in files.items():
-        _write_whole(path, data)
+        write_bytes(path, data)
     return list(files)

@@ -34,9 +34,7 @@ from __future__ import annotations
 import argparse
 import math
 import multiprocessing
-import os
 import sys
-import tempfile
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -49,6 +47,7 @@ import pybullet as pb
 
 from wbj.cases import Case, paper_case, scaled_case
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
+from wbj.io import write_bytes, write_text
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
 from wbj.sim import World
@@ -433,25 +432,6 @@ def _fmt(value: object) -> str:
     return f'"{text}"' if ("," in text or '"' in text) else text
 
 
-def _write_atomic(path: Path, data: str | bytes) -> None:
-    """Write ``data`` to ``path`` whole (temporary file in the same directory + os.replace)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def csv_text(rows: Sequence[RowResult]) -> str:
     """The CSV of ``rows`` (header + one line per row; floats in shortest round-trip form)."""
     lines = [",".join(_FIELDS)]
@@ -547,13 +527,13 @@ def write_outputs(rows: Sequence[RowResult], grid: Grid, out: Path) -> list[Path
 
     results_dir, figures_dir = out / "results", out / "figures"
     csv_path, md_path = results_dir / "realrobot.csv", results_dir / "realrobot.md"
-    _write_atomic(csv_path, csv_text(rows))
-    _write_atomic(md_path, markdown_text(rows, grid))
+    write_text(csv_path, csv_text(rows))
+    write_text(md_path, markdown_text(rows, grid))
     images = render(rows, grid.frictions, [round(d * 1e3, 6) for d in grid.latencies])
     paths = [csv_path, md_path]
     for ext, data in images.items():
         path = figures_dir / f"fig6_feedforward.{ext}"
-        _write_atomic(path, data)
+        write_bytes(path, data)
         paths.append(path)
     return paths
 

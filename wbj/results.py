@@ -16,7 +16,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from wbj import metrics
+from wbj.io import write_text
 from wbj.metrics._validate import as_array, as_bool_array
 from wbj.model import JOINT_NAMES, LEGS
 
@@ -259,8 +259,8 @@ class SimResult:
         meta = self._meta()
         text_json = json.dumps(meta, indent=2, allow_nan=True) + "\n"
         text_csv = frame.to_csv(index=False, lineterminator="\n")
-        _write_atomic(self.sidecar_path(csv_path), text_json)
-        _write_atomic(csv_path, text_csv)
+        write_text(self.sidecar_path(csv_path), text_json)
+        write_text(csv_path, text_csv)
 
     @classmethod
     def from_csv(cls, path: str | os.PathLike[str]) -> SimResult:
@@ -343,23 +343,6 @@ class SimResult:
         }
         meta.update({k: float(getattr(self, k)) for k in _SCALARS})
         return meta
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` whole: temp file in the same directory, fsync, os.replace."""
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide the results from other users
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def metrics_from_logs(

@@ -13,10 +13,8 @@ Writes ``results/sweep.csv``, ``results/sweep.md`` and ``figures/fig7_amplitude_
 from __future__ import annotations
 
 import argparse
-import io
 import multiprocessing as mp
 import os
-import tempfile
 import time
 from pathlib import Path
 from typing import NamedTuple
@@ -26,6 +24,7 @@ import pandas as pd
 
 from wbj.cases import paper_case, scaled_case
 from wbj.controllers import CONTROLLERS
+from wbj.figures.io import save_figure, write_frame, write_text
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -66,18 +65,6 @@ def sweep(
     return sorted(points, key=lambda p: (p.case, p.scale, CONTROLLERS.index(p.controller)))
 
 
-def _write_whole(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def table(points: list[SweepPoint]) -> pd.DataFrame:
     """The sweep as a table, one row per run."""
     return pd.DataFrame(
@@ -114,7 +101,9 @@ def figure(points: list[SweepPoint]):
             ax.plot(s[~fell], rms[~fell], "o", color=colour)
             ax.plot(s[fell], rms[fell], "x", color=colour, markersize=8)
             ax = axes[1, col]
-            ax.plot(s, frac, "-o", color=colour, label=controller)
+            ax.plot(s, frac, "-", color=colour, label=controller)
+            ax.plot(s[~fell], frac[~fell], "o", color=colour)
+            ax.plot(s[fell], frac[fell], "x", color=colour, markersize=8)
         axes[0, col].set_title(f"case {n}")
         axes[0, col].set_ylabel("RMS error before any fall [mm]")
         axes[1, col].set_ylabel("fraction of the case run before a fall")
@@ -130,23 +119,12 @@ def figure(points: list[SweepPoint]):
 def write(points: list[SweepPoint], out: Path) -> list[Path]:
     """Write the table and the figure under ``out`` (whole files only)."""
     df = table(points)
-    paths = []
-    csv = out / "results" / "sweep.csv"
-    _write_whole(csv, df.to_csv(index=False, float_format="%.9g").encode())
-    md = out / "results" / "sweep.md"
-    _write_whole(md, (df.to_markdown(index=False, floatfmt=".4g") + "\n").encode())
-    paths += [csv, md]
-    fig = figure(points)
-    for ext, meta in (
-        ("png", {"Software": None}),
-        ("pdf", {"CreationDate": None, "Producer": None}),
-    ):
-        buf = io.BytesIO()
-        fig.savefig(buf, format=ext, dpi=120, metadata=meta)
-        path = out / "figures" / f"fig7_amplitude_sweep.{ext}"
-        _write_whole(path, buf.getvalue())
-        paths.append(path)
-    return paths
+    results = out / "results"
+    paths = [
+        write_frame(results / "sweep.csv", df),
+        write_text(results / "sweep.md", df.to_markdown(index=False, floatfmt=".4g") + "\n"),
+    ]
+    return paths + save_figure(figure(points), out / "figures" / "fig7_amplitude_sweep")
 
 
 def main(argv: list[str] | None = None) -> int:
