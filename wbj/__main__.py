@@ -9,7 +9,7 @@ from collections.abc import Sequence
 _COMMANDS = {
     "reproduce": "run the paper's cases, write figures/ and results/",
     "bench": "time the controller tick against the reference and peers",
-    "sweep": "every controller on the paper cases at 0.2-1.0 of their size (fig. 7)",
+    "sweep": "every controller on the paper cases at 0.2-1.0 of their size, case 3 to 4x",
     "realrobot": "the paper's real-robot experiment (recorded trajectories replayed)",
     "sensitivity": "case 2 under one changed parameter at a time (gains, servos, friction)",
 }

@@ -3,9 +3,10 @@
 The paper does not give the size of its trajectories, and the sizes wbj reads off its figures
 (:func:`wbj.cases.paper_case`) are at or past what the simulated LittleDog — soft servos with the
 hardware's torque limits — can do. This sweep scales each paper case's figure-8 by a factor
-(``0.2 … 1.0`` of the paper-sized one), runs every controller at every scale with the same gains
-and protocol, and reports which runs complete, their RMS error and their fall times: a comparison
-of the controllers that does not depend on one chosen amplitude.
+(``0.2 … 1.0`` of the paper-sized one; case 3, small for the leg, also ×2, ×3, ×4), runs every
+controller at every scale with the same gains and protocol, and reports which runs complete,
+their RMS error, their fall times and how much of the run some joint spends near its limit: a
+comparison of the controllers that does not depend on one chosen amplitude.
 
 Writes ``results/sweep.csv``, ``results/sweep.md`` and ``figures/fig7_amplitude_sweep.{png,pdf}``.
 """
@@ -23,12 +24,16 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import paper_case, scaled_case
-from wbj.controllers import CONTROLLERS
+from wbj.controllers import CONTROLLERS, DEFAULT_GAINS
 from wbj.figures.io import save_figure, write_frame, write_text
+from wbj.metrics.limits import joint_limit_activity
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCALES = (0.2, 0.4, 0.6, 0.8, 1.0)
+# Case 3's figure-8 read off the paper (4 x 2 cm) is small for the leg; it is also run larger, to
+# the size at which its joints reach their limits (the paper's explanation for partial IK there).
+EXTRA_SCALES = {3: (2.0, 3.0, 4.0)}
 CASES = (1, 2, 3)  # case 4 takes 15 s of robot time per run; pass --case 4 to include it
 COLOURS = {"partial-ik": "tab:green", "centering": "tab:orange", "hybrid": "tab:blue"}
 
@@ -43,6 +48,7 @@ class SweepPoint(NamedTuple):
     fell: bool
     fall_time: float | None  # [s]
     duration: float  # [s] commanded
+    near_limits: float  # [-] share of the samples with some joint within d_lim of a limit
 
 
 def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
@@ -50,14 +56,25 @@ def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
 
     n, scale, controller, protocol = job
     r = simulate(scaled_case(n, scale), controller, protocol=protocol)
-    return SweepPoint(n, scale, controller, r.rms, r.fell, r.fall_time, r.duration)
+    near, _ = joint_limit_activity(r.q_a[: r.end_index], DEFAULT_GAINS.d_lim)
+    return SweepPoint(n, scale, controller, r.rms, r.fell, r.fall_time, r.duration, near)
 
 
 def sweep(
-    cases=CASES, scales=SCALES, controllers=CONTROLLERS, protocol=DEFAULT_PROTOCOL, workers=None
+    cases=CASES,
+    scales=SCALES,
+    controllers=CONTROLLERS,
+    protocol=DEFAULT_PROTOCOL,
+    workers=None,
+    extra=EXTRA_SCALES,
 ) -> list[SweepPoint]:
     """Run every (case, scale, controller) and return the points, longest cases first."""
-    jobs = [(n, s, c, protocol) for n in cases for s in scales for c in controllers]
+    jobs = [
+        (n, s, c, protocol)
+        for n in cases
+        for s in (*scales, *extra.get(n, ()))
+        for c in controllers
+    ]
     jobs.sort(key=lambda j: -paper_case(j[0]).duration)
     workers = workers or os.cpu_count() or 1
     with mp.get_context("spawn").Pool(workers) as pool:
@@ -75,6 +92,7 @@ def table(points: list[SweepPoint]) -> pd.DataFrame:
             "rms_m": [p.rms for p in points],
             "fell": [p.fell for p in points],
             "fall_time_s": [p.fall_time for p in points],
+            "near_joint_limits": [p.near_limits for p in points],
         }
     )
 
@@ -137,7 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     protocol = Protocol(max_case_time=0.3) if args.quick else DEFAULT_PROTOCOL
     scales = (0.5, 1.0) if args.quick else SCALES
     start = time.perf_counter()
-    points = sweep(tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers)
+    extra = {} if args.quick else EXTRA_SCALES
+    points = sweep(
+        tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers, extra=extra
+    )
     for path in write(points, args.out):
         print(f"wrote {path}")
     print(table(points).to_string(index=False))
