@@ -56,8 +56,11 @@ def _compile() -> Path | None:
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         return None
-    library.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=library.parent, suffix=".so")
+    try:
+        library.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=library.parent, suffix=".so")
+    except OSError:  # no writable cache: use the pure fallback rather than fail
+        return None
     os.close(fd)
     try:
         subprocess.run(
