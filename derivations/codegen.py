@@ -38,11 +38,19 @@ BANNER = (
 
 
 def kinematics_function() -> ca.Function:
-    """``kinematics(q_a) -> (feet_body (3, 4), com_body (3,))``: eq. 1's FP_L and eq. 13's X_ML."""
+    """``kinematics(q_a) -> (feet_body (3, 4), com_body (3,), leg_jacobians (3, 12))``: eq. 1's
+    FP_L, eq. 13's X_ML and the four J_leg,i side by side."""
     q_a = ca.SX.sym("q_a", 12)
     terms = leg_terms(q_a)
     feet = ca.horzcat(*[terms.foot[leg] for leg in model.LEGS])
-    return ca.Function("kinematics", [q_a], [feet, terms.com], ["q_a"], ["feet_body", "com_body"])
+    leg_jacobians = ca.densify(ca.horzcat(*[terms.jac[leg] for leg in model.LEGS]))
+    return ca.Function(
+        "kinematics",
+        [q_a],
+        [feet, terms.com, leg_jacobians],
+        ["q_a"],
+        ["feet_body", "com_body", "leg_jacobians"],
+    )
 
 
 def jacobians_function(stance: tuple[str, ...]) -> ca.Function:

@@ -22,3 +22,16 @@ def test_generated_jacobians_match_pinocchio_floating_base(stance):
     assert len(worst) == (3 if len(stance) == 4 else 4)
     for name, err in worst.items():
         assert err <= TOL, f"{name}: {err:.2e}"
+
+
+def test_leg_jacobians_match_pinocchio():
+    """J_leg,i (eq. 3) from the generated code against Pinocchio's frame Jacobians."""
+    import numpy as np
+
+    from wbj import kinematics
+    from wbj.reference import pinocchio_model
+
+    for st in STATES:
+        got = kinematics.leg_jacobians(st.q_a)
+        assert got.shape == (4, 3, 3)
+        np.testing.assert_allclose(got, pinocchio_model.leg_jacobians(st.q_a), rtol=0, atol=1e-12)

@@ -154,30 +154,17 @@ def stance_velocity_residual(R_b, q_a, qd_a, stance: Sequence[str]) -> StanceRes
     q = validation.as_array(q_a, (N_JOINTS,), "q_a")
     qd = validation.as_array(qd_a, (N_JOINTS,), "qd_a")
     feet = kinematics.feet_body(q)
+    leg_jacobians = kinematics.leg_jacobians(q)
     rows, rhs = [], []
     for leg in legs:
         i = LEGS.index(leg)
         r = R @ feet[i]
         skew_r = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
         rows.append(np.hstack([np.eye(3), -skew_r]))  # v + ω × r = v − [r]× ω
-        rhs.append(-(R @ (leg_jacobian(q, leg) @ qd[3 * i : 3 * i + 3])))
+        rhs.append(-(R @ (leg_jacobians[i] @ qd[3 * i : 3 * i + 3])))
     A, b = np.vstack(rows), np.concatenate(rhs)
     twist = np.linalg.lstsq(A, b, rcond=None)[0]
     foot_velocity = A @ twist - b
     return StanceResidual(
         float(np.sqrt(np.mean(foot_velocity.reshape(-1, 3) ** 2 * 3))), twist[:3], twist[3:]
     )
-
-
-def leg_jacobian(q_a: np.ndarray, leg: str, step: float = 1e-6) -> np.ndarray:
-    """``J_leg,i`` of ``leg`` (3, 3) [m/rad], from the generated swing-foot Jacobian's block.
-
-    With the body held (R_B = I) the swing-foot Jacobian's own three columns are
-    ``J_XB + R_B J_leg + …`` restricted to the swing leg, where ``J_XB`` and the rotation term have
-    zero columns; so the block is exactly ``J_leg``.
-    """
-    from wbj import jacobians
-
-    stance = tuple(x for x in LEGS if x != validation.leg(leg))
-    i = LEGS.index(leg)
-    return jacobians.swing_foot(np.eye(3), q_a, stance, leg)[:, 3 * i : 3 * i + 3]

@@ -112,16 +112,17 @@ CASADI_SYMBOL_EXPORT int wbj_generated_casadi_real_size(void) { return (int) siz
 static const casadi_int casadi_s0[3] = {12, 1, 1};
 static const casadi_int casadi_s1[3] = {3, 4, 1};
 static const casadi_int casadi_s2[3] = {3, 1, 1};
-static const casadi_int casadi_s3[3] = {3, 3, 1};
-static const casadi_int casadi_s4[3] = {3, 12, 1};
+static const casadi_int casadi_s3[3] = {3, 12, 1};
+static const casadi_int casadi_s4[3] = {3, 3, 1};
 static const casadi_int casadi_s5[3] = {6, 1, 1};
 static const casadi_int casadi_s6[3] = {9, 1, 1};
 static const casadi_int casadi_s7[3] = {1, 1, 1};
 
-/* kinematics:(q_a[12])->(feet_body[3x4],com_body[3]) */
+/* kinematics:(q_a[12])->(feet_body[3x4],com_body[3],leg_jacobians[3x12]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
   a00=-9.8500000000000004e-02;
   a01=arg[0]? arg[0][1] : 0;
   a02=arg[0]? arg[0][2] : 0;
@@ -179,191 +180,354 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a17=cos(a16);
   a18=(a15*a17);
   a19=sin(a16);
-  a13=(a13*a11);
+  a11=(a13*a11);
   a04=(a14*a04);
-  a13=(a13+a04);
+  a11=(a11+a04);
   a04=cos(a12);
   a04=(a07*a04);
-  a13=(a13+a04);
-  a04=(a19*a13);
+  a11=(a11+a04);
+  a04=(a19*a11);
   a18=(a18+a04);
   a18=(a18-a03);
   if (res[0]!=0) res[0][4]=a18;
-  a17=(a17*a13);
+  a17=(a17*a11);
   a19=(a05*a19);
   a17=(a17+a19);
   a17=(-a17);
   if (res[0]!=0) res[0][5]=a17;
   a17=arg[0]? arg[0][7] : 0;
   a19=arg[0]? arg[0][8] : 0;
-  a13=(a17+a19);
-  a18=sin(a13);
+  a11=(a17+a19);
+  a18=sin(a11);
   a04=(a00*a18);
-  a13=cos(a13);
-  a11=(a06*a13);
-  a04=(a04+a11);
-  a11=sin(a17);
-  a11=(a07*a11);
-  a04=(a04-a11);
+  a11=cos(a11);
+  a20=(a06*a11);
+  a04=(a04+a20);
+  a20=sin(a17);
+  a20=(a07*a20);
+  a04=(a04-a20);
   a04=(a04-a08);
   if (res[0]!=0) res[0][6]=a04;
   a04=arg[0]? arg[0][6] : 0;
-  a11=cos(a04);
-  a20=(a05*a11);
-  a21=sin(a04);
+  a20=cos(a04);
+  a21=(a05*a20);
+  a22=sin(a04);
   a18=(a06*a18);
-  a13=(a14*a13);
-  a18=(a18+a13);
-  a13=cos(a17);
-  a13=(a07*a13);
-  a18=(a18+a13);
-  a13=(a21*a18);
-  a20=(a20+a13);
-  a20=(a20+a03);
-  if (res[0]!=0) res[0][7]=a20;
-  a21=(a05*a21);
-  a11=(a11*a18);
-  a21=(a21-a11);
-  if (res[0]!=0) res[0][8]=a21;
-  a21=arg[0]? arg[0][10] : 0;
-  a11=arg[0]? arg[0][11] : 0;
-  a18=(a21+a11);
-  a20=sin(a18);
-  a00=(a00*a20);
+  a11=(a14*a11);
+  a18=(a18+a11);
+  a11=cos(a17);
+  a11=(a07*a11);
+  a18=(a18+a11);
+  a11=(a22*a18);
+  a21=(a21+a11);
+  a21=(a21+a03);
+  if (res[0]!=0) res[0][7]=a21;
+  a22=(a05*a22);
+  a20=(a20*a18);
+  a22=(a22-a20);
+  if (res[0]!=0) res[0][8]=a22;
+  a22=arg[0]? arg[0][10] : 0;
+  a20=arg[0]? arg[0][11] : 0;
+  a18=(a22+a20);
+  a21=sin(a18);
+  a00=(a00*a21);
   a18=cos(a18);
-  a13=(a06*a18);
-  a00=(a00+a13);
-  a13=sin(a21);
-  a13=(a07*a13);
-  a00=(a00-a13);
+  a11=(a06*a18);
+  a00=(a00+a11);
+  a11=sin(a22);
+  a11=(a07*a11);
+  a00=(a00-a11);
   a00=(a00-a08);
   if (res[0]!=0) res[0][9]=a00;
   a00=arg[0]? arg[0][9] : 0;
   a08=cos(a00);
   a15=(a15*a08);
-  a13=sin(a00);
-  a06=(a06*a20);
-  a14=(a14*a18);
-  a06=(a06+a14);
-  a14=cos(a21);
-  a07=(a07*a14);
-  a06=(a06+a07);
-  a07=(a13*a06);
-  a15=(a15+a07);
+  a11=sin(a00);
+  a21=(a06*a21);
+  a18=(a14*a18);
+  a21=(a21+a18);
+  a18=cos(a22);
+  a18=(a07*a18);
+  a21=(a21+a18);
+  a18=(a11*a21);
+  a15=(a15+a18);
   a15=(a15-a03);
   if (res[0]!=0) res[0][10]=a15;
-  a08=(a08*a06);
-  a05=(a05*a13);
-  a08=(a08+a05);
+  a08=(a08*a21);
+  a11=(a05*a11);
+  a08=(a08+a11);
   a08=(-a08);
   if (res[0]!=0) res[0][11]=a08;
   a08=-2.0418657151179700e-03;
-  a05=sin(a17);
-  a08=(a08*a05);
-  a05=2.0418657151179700e-03;
-  a13=sin(a21);
-  a13=(a05*a13);
-  a08=(a08-a13);
-  a13=sin(a01);
-  a13=(a05*a13);
-  a08=(a08-a13);
-  a13=sin(a12);
-  a13=(a05*a13);
-  a08=(a08-a13);
-  a13=3.4127585202446800e-04;
-  a19=(a17+a19);
-  a06=sin(a19);
-  a06=(a13*a06);
-  a08=(a08-a06);
-  a11=(a21+a11);
-  a06=sin(a11);
-  a06=(a13*a06);
-  a08=(a08-a06);
-  a02=(a01+a02);
-  a06=sin(a02);
-  a06=(a13*a06);
-  a08=(a08-a06);
-  a10=(a12+a10);
-  a06=sin(a10);
-  a06=(a13*a06);
-  a08=(a08-a06);
+  a11=sin(a17);
+  a08=(a08*a11);
+  a11=2.0418657151179700e-03;
+  a21=sin(a22);
+  a21=(a11*a21);
+  a08=(a08-a21);
+  a21=sin(a01);
+  a21=(a11*a21);
+  a08=(a08-a21);
+  a21=sin(a12);
+  a21=(a11*a21);
+  a08=(a08-a21);
+  a21=3.4127585202446800e-04;
+  a15=(a17+a19);
+  a03=sin(a15);
+  a03=(a21*a03);
+  a08=(a08-a03);
+  a03=(a22+a20);
+  a18=sin(a03);
+  a18=(a21*a18);
+  a08=(a08-a18);
+  a18=(a01+a02);
+  a23=sin(a18);
+  a23=(a21*a23);
+  a08=(a08-a23);
+  a23=(a12+a10);
+  a24=sin(a23);
+  a24=(a21*a24);
+  a08=(a08-a24);
   if (res[1]!=0) res[1][0]=a08;
   a08=sin(a00);
-  a21=cos(a21);
-  a21=(a05*a21);
-  a06=(a08*a21);
-  a11=cos(a11);
-  a11=(a13*a11);
-  a15=(a08*a11);
-  a06=(a06+a15);
-  a15=sin(a09);
-  a01=cos(a01);
-  a01=(a05*a01);
-  a03=(a15*a01);
-  a06=(a06+a03);
+  a24=cos(a22);
+  a24=(a11*a24);
+  a25=(a08*a24);
+  a03=cos(a03);
+  a03=(a21*a03);
+  a26=(a08*a03);
+  a25=(a25+a26);
+  a26=sin(a09);
+  a27=cos(a01);
+  a27=(a11*a27);
+  a28=(a26*a27);
+  a25=(a25+a28);
+  a18=cos(a18);
+  a18=(a21*a18);
+  a28=(a26*a18);
+  a25=(a25+a28);
+  a28=sin(a16);
+  a29=cos(a12);
+  a29=(a11*a29);
+  a30=(a28*a29);
+  a25=(a25+a30);
+  a23=cos(a23);
+  a23=(a21*a23);
+  a30=(a28*a23);
+  a25=(a25+a30);
+  a15=cos(a15);
+  a21=(a21*a15);
+  a15=sin(a04);
+  a30=(a21*a15);
+  a25=(a25+a30);
+  a30=1.5635559277599801e-03;
+  a31=cos(a04);
+  a32=(a30*a31);
+  a25=(a25+a32);
+  a32=cos(a00);
+  a33=(a30*a32);
+  a25=(a25-a33);
+  a33=cos(a09);
+  a34=(a30*a33);
+  a25=(a25+a34);
+  a34=cos(a16);
+  a35=(a30*a34);
+  a25=(a25-a35);
+  a35=cos(a17);
+  a11=(a11*a35);
+  a35=(a15*a11);
+  a25=(a25+a35);
+  a35=7.8954425610654300e-20;
+  a25=(a25-a35);
+  if (res[1]!=0) res[1][1]=a25;
+  a25=-1.5635559277599801e-03;
+  a25=(a25*a08);
+  a24=(a24*a32);
+  a25=(a25-a24);
+  a26=(a30*a26);
+  a25=(a25+a26);
+  a27=(a27*a33);
+  a25=(a25-a27);
+  a28=(a30*a28);
+  a25=(a25-a28);
+  a29=(a29*a34);
+  a25=(a25-a29);
+  a21=(a21*a31);
+  a25=(a25-a21);
+  a03=(a03*a32);
+  a25=(a25-a03);
+  a18=(a18*a33);
+  a25=(a25-a18);
+  a23=(a23*a34);
+  a25=(a25-a23);
+  a31=(a31*a11);
+  a25=(a25-a31);
+  a30=(a30*a15);
+  a25=(a25+a30);
+  if (res[1]!=0) res[1][2]=a25;
+  a25=0.;
+  if (res[2]!=0) res[2][0]=a25;
+  a02=(a01+a02);
+  a30=sin(a02);
+  a15=(a13*a30);
   a02=cos(a02);
-  a02=(a13*a02);
-  a03=(a15*a02);
-  a06=(a06+a03);
-  a03=sin(a16);
-  a12=cos(a12);
-  a12=(a05*a12);
-  a07=(a03*a12);
-  a06=(a06+a07);
+  a31=(a14*a02);
+  a15=(a15+a31);
+  a11=cos(a01);
+  a11=(a07*a11);
+  a15=(a15+a11);
+  a11=cos(a09);
+  a23=(a15*a11);
+  a09=sin(a09);
+  a34=(a05*a09);
+  a23=(a23-a34);
+  if (res[2]!=0) res[2][1]=a23;
+  a23=(a15*a09);
+  a34=(a05*a11);
+  a23=(a23+a34);
+  if (res[2]!=0) res[2][2]=a23;
+  a15=(-a15);
+  if (res[2]!=0) res[2][3]=a15;
+  a15=(a14*a30);
+  a02=(a06*a02);
+  a15=(a15+a02);
+  a01=sin(a01);
+  a01=(a07*a01);
+  a01=(a15+a01);
+  a02=(a09*a01);
+  a02=(-a02);
+  if (res[2]!=0) res[2][4]=a02;
+  a01=(a11*a01);
+  if (res[2]!=0) res[2][5]=a01;
+  a30=(a06*a30);
+  a30=(a30-a31);
+  if (res[2]!=0) res[2][6]=a30;
+  a09=(a09*a15);
+  a09=(-a09);
+  if (res[2]!=0) res[2][7]=a09;
+  a11=(a11*a15);
+  if (res[2]!=0) res[2][8]=a11;
+  if (res[2]!=0) res[2][9]=a25;
+  a10=(a12+a10);
+  a11=sin(a10);
+  a13=(a13*a11);
   a10=cos(a10);
-  a10=(a13*a10);
-  a07=(a03*a10);
-  a06=(a06+a07);
+  a15=(a14*a10);
+  a13=(a13+a15);
+  a09=cos(a12);
+  a09=(a07*a09);
+  a13=(a13+a09);
+  a09=cos(a16);
+  a30=(a13*a09);
+  a16=sin(a16);
+  a31=(a05*a16);
+  a30=(a30+a31);
+  if (res[2]!=0) res[2][10]=a30;
+  a30=(a13*a16);
+  a31=(a05*a09);
+  a30=(a30-a31);
+  if (res[2]!=0) res[2][11]=a30;
+  a13=(-a13);
+  if (res[2]!=0) res[2][12]=a13;
+  a13=(a14*a11);
+  a10=(a06*a10);
+  a13=(a13+a10);
+  a12=sin(a12);
+  a12=(a07*a12);
+  a12=(a13+a12);
+  a10=(a16*a12);
+  a10=(-a10);
+  if (res[2]!=0) res[2][13]=a10;
+  a12=(a09*a12);
+  if (res[2]!=0) res[2][14]=a12;
+  a11=(a06*a11);
+  a11=(a11-a15);
+  if (res[2]!=0) res[2][15]=a11;
+  a16=(a16*a13);
+  a16=(-a16);
+  if (res[2]!=0) res[2][16]=a16;
+  a09=(a09*a13);
+  if (res[2]!=0) res[2][17]=a09;
+  if (res[2]!=0) res[2][18]=a25;
+  a19=(a17+a19);
+  a09=sin(a19);
+  a13=(a06*a09);
   a19=cos(a19);
-  a13=(a13*a19);
-  a19=sin(a04);
-  a07=(a13*a19);
-  a06=(a06+a07);
-  a07=1.5635559277599801e-03;
-  a04=cos(a04);
-  a14=(a07*a04);
-  a06=(a06+a14);
-  a00=cos(a00);
-  a14=(a07*a00);
-  a06=(a06-a14);
-  a09=cos(a09);
-  a14=(a07*a09);
-  a06=(a06+a14);
-  a16=cos(a16);
-  a14=(a07*a16);
-  a06=(a06-a14);
-  a17=cos(a17);
-  a05=(a05*a17);
-  a17=(a19*a05);
-  a06=(a06+a17);
-  a17=7.8954425610654300e-20;
-  a06=(a06-a17);
-  if (res[1]!=0) res[1][1]=a06;
-  a06=-1.5635559277599801e-03;
-  a06=(a06*a08);
-  a21=(a21*a00);
-  a06=(a06-a21);
-  a15=(a07*a15);
-  a06=(a06+a15);
-  a01=(a01*a09);
-  a06=(a06-a01);
-  a03=(a07*a03);
-  a06=(a06-a03);
-  a12=(a12*a16);
-  a06=(a06-a12);
-  a13=(a13*a04);
-  a06=(a06-a13);
-  a11=(a11*a00);
-  a06=(a06-a11);
-  a02=(a02*a09);
-  a06=(a06-a02);
-  a10=(a10*a16);
-  a06=(a06-a10);
-  a04=(a04*a05);
-  a06=(a06-a04);
-  a07=(a07*a19);
-  a06=(a06+a07);
-  if (res[1]!=0) res[1][2]=a06;
+  a16=(a14*a19);
+  a13=(a13+a16);
+  a16=cos(a17);
+  a16=(a07*a16);
+  a16=(a13+a16);
+  a11=cos(a04);
+  a15=(a16*a11);
+  a04=sin(a04);
+  a12=(a05*a04);
+  a15=(a15-a12);
+  if (res[2]!=0) res[2][19]=a15;
+  a15=(a16*a04);
+  a12=(a05*a11);
+  a15=(a15+a12);
+  if (res[2]!=0) res[2][20]=a15;
+  a16=(-a16);
+  if (res[2]!=0) res[2][21]=a16;
+  a09=(a14*a09);
+  a19=(a06*a19);
+  a09=(a09-a19);
+  a17=sin(a17);
+  a17=(a07*a17);
+  a17=(a09+a17);
+  a19=(a04*a17);
+  a19=(-a19);
+  if (res[2]!=0) res[2][22]=a19;
+  a17=(a11*a17);
+  if (res[2]!=0) res[2][23]=a17;
+  a13=(-a13);
+  if (res[2]!=0) res[2][24]=a13;
+  a04=(a04*a09);
+  a04=(-a04);
+  if (res[2]!=0) res[2][25]=a04;
+  a11=(a11*a09);
+  if (res[2]!=0) res[2][26]=a11;
+  if (res[2]!=0) res[2][27]=a25;
+  a20=(a22+a20);
+  a25=sin(a20);
+  a11=(a06*a25);
+  a20=cos(a20);
+  a09=(a14*a20);
+  a11=(a11+a09);
+  a09=cos(a22);
+  a09=(a07*a09);
+  a09=(a11+a09);
+  a04=cos(a00);
+  a13=(a09*a04);
+  a00=sin(a00);
+  a17=(a05*a00);
+  a13=(a13+a17);
+  if (res[2]!=0) res[2][28]=a13;
+  a13=(a09*a00);
+  a05=(a05*a04);
+  a13=(a13-a05);
+  if (res[2]!=0) res[2][29]=a13;
+  a09=(-a09);
+  if (res[2]!=0) res[2][30]=a09;
+  a14=(a14*a25);
+  a06=(a06*a20);
+  a14=(a14-a06);
+  a22=sin(a22);
+  a07=(a07*a22);
+  a07=(a14+a07);
+  a22=(a00*a07);
+  a22=(-a22);
+  if (res[2]!=0) res[2][31]=a22;
+  a07=(a04*a07);
+  if (res[2]!=0) res[2][32]=a07;
+  a11=(-a11);
+  if (res[2]!=0) res[2][33]=a11;
+  a00=(a00*a14);
+  a00=(-a00);
+  if (res[2]!=0) res[2][34]=a00;
+  a04=(a04*a14);
+  if (res[2]!=0) res[2][35]=a04;
   return 0;
 }
 
@@ -386,7 +550,7 @@ CASADI_SYMBOL_EXPORT void kinematics_decref(void) {
 
 CASADI_SYMBOL_EXPORT casadi_int kinematics_n_in(void) { return 1;}
 
-CASADI_SYMBOL_EXPORT casadi_int kinematics_n_out(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int kinematics_n_out(void) { return 3;}
 
 CASADI_SYMBOL_EXPORT casadi_real kinematics_default_in(casadi_int i) {
   switch (i) {
@@ -405,6 +569,7 @@ CASADI_SYMBOL_EXPORT const char* kinematics_name_out(casadi_int i) {
   switch (i) {
     case 0: return "feet_body";
     case 1: return "com_body";
+    case 2: return "leg_jacobians";
     default: return 0;
   }
 }
@@ -420,13 +585,14 @@ CASADI_SYMBOL_EXPORT const casadi_int* kinematics_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s1;
     case 1: return casadi_s2;
+    case 2: return casadi_s3;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT int kinematics_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1;
-  if (sz_res) *sz_res = 2;
+  if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
   return 0;
@@ -434,7 +600,7 @@ CASADI_SYMBOL_EXPORT int kinematics_work(casadi_int *sz_arg, casadi_int* sz_res,
 
 CASADI_SYMBOL_EXPORT int kinematics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 1*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
@@ -3834,7 +4000,7 @@ CASADI_SYMBOL_EXPORT const char* jacobians_FL_FR_BL_BR_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -3842,10 +4008,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_BR_sparsity_in(casadi_
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_BR_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    case 3: return casadi_s4;
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s3;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -6453,7 +6619,7 @@ CASADI_SYMBOL_EXPORT const char* jacobians_FR_BL_BR_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -6461,10 +6627,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FR_BL_BR_sparsity_in(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FR_BL_BR_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    case 3: return casadi_s4;
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s3;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -9078,7 +9244,7 @@ CASADI_SYMBOL_EXPORT const char* jacobians_FL_BL_BR_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -9086,10 +9252,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_BL_BR_sparsity_in(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_BL_BR_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    case 3: return casadi_s4;
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s3;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -11697,7 +11863,7 @@ CASADI_SYMBOL_EXPORT const char* jacobians_FL_FR_BR_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BR_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -11705,10 +11871,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BR_sparsity_in(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BR_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    case 3: return casadi_s4;
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s3;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -14328,7 +14494,7 @@ CASADI_SYMBOL_EXPORT const char* jacobians_FL_FR_BL_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -14336,10 +14502,10 @@ CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_sparsity_in(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* jacobians_FL_FR_BL_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s4;
-    case 1: return casadi_s4;
-    case 2: return casadi_s4;
-    case 3: return casadi_s4;
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s3;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -15975,11 +16141,11 @@ CASADI_SYMBOL_EXPORT const char* tick_partial_ik_FL_FR_BL_BR_name_out(casadi_int
 CASADI_SYMBOL_EXPORT const casadi_int* tick_partial_ik_FL_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -17643,11 +17809,11 @@ CASADI_SYMBOL_EXPORT const char* tick_partial_ik_FR_BL_BR_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* tick_partial_ik_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -19311,11 +19477,11 @@ CASADI_SYMBOL_EXPORT const char* tick_partial_ik_FL_BL_BR_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* tick_partial_ik_FL_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -20978,11 +21144,11 @@ CASADI_SYMBOL_EXPORT const char* tick_partial_ik_FL_FR_BR_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* tick_partial_ik_FL_FR_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -22645,11 +22811,11 @@ CASADI_SYMBOL_EXPORT const char* tick_partial_ik_FL_FR_BL_name_out(casadi_int i)
 CASADI_SYMBOL_EXPORT const casadi_int* tick_partial_ik_FL_FR_BL_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -25298,11 +25464,11 @@ CASADI_SYMBOL_EXPORT const char* tick_centering_FL_FR_BL_BR_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_centering_FL_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -28364,11 +28530,11 @@ CASADI_SYMBOL_EXPORT const char* tick_centering_FR_BL_BR_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_centering_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -31428,11 +31594,11 @@ CASADI_SYMBOL_EXPORT const char* tick_centering_FL_BL_BR_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_centering_FL_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -34492,11 +34658,11 @@ CASADI_SYMBOL_EXPORT const char* tick_centering_FL_FR_BR_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_centering_FL_FR_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -37556,11 +37722,11 @@ CASADI_SYMBOL_EXPORT const char* tick_centering_FL_FR_BL_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_centering_FL_FR_BL_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -40949,11 +41115,11 @@ CASADI_SYMBOL_EXPORT const char* tick_hybrid_FL_FR_BL_BR_name_out(casadi_int i) 
 CASADI_SYMBOL_EXPORT const casadi_int* tick_hybrid_FL_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -44758,11 +44924,11 @@ CASADI_SYMBOL_EXPORT const char* tick_hybrid_FR_BL_BR_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* tick_hybrid_FR_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -48565,11 +48731,11 @@ CASADI_SYMBOL_EXPORT const char* tick_hybrid_FL_BL_BR_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* tick_hybrid_FL_BL_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -52370,11 +52536,11 @@ CASADI_SYMBOL_EXPORT const char* tick_hybrid_FL_FR_BR_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* tick_hybrid_FL_FR_BR_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;
@@ -56175,11 +56341,11 @@ CASADI_SYMBOL_EXPORT const char* tick_hybrid_FL_FR_BL_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* tick_hybrid_FL_FR_BL_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s2;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s0;
     case 3: return casadi_s5;
     case 4: return casadi_s5;
-    case 5: return casadi_s3;
+    case 5: return casadi_s4;
     case 6: return casadi_s0;
     case 7: return casadi_s6;
     default: return 0;

@@ -35,7 +35,7 @@ const casadi_int* kinematics_sparsity_out(casadi_int i);
 int kinematics_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int kinematics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 #define kinematics_SZ_ARG 1
-#define kinematics_SZ_RES 2
+#define kinematics_SZ_RES 3
 #define kinematics_SZ_IW 0
 #define kinematics_SZ_W 0
 int jacobians_FL_FR_BL_BR(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
