@@ -28,6 +28,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from wbj.controllers import make_tick, pack
 from wbj.controllers.gains import ControllerGains
 from wbj.model import Q_NOMINAL, STANCE_SETS
 from wbj.reference.control_law import CONTROLLERS, reference_tick
@@ -51,26 +52,6 @@ def _blas_info() -> str:
     return f"numpy {np.__version__}, BLAS {name}{extra}"
 
 
-def _make_wbj_tick(controller: str, stance: Sequence[str], gains: ControllerGains):
-    """wbj's tick, and a caller ``f(state, R_ref, q_0)`` adapting to its signature."""
-    from wbj.controllers import make_tick  # the contract API under test
-
-    tick = make_tick(controller, tuple(stance), gains=gains)
-    if hasattr(tick, "set_reference"):  # tick(x_b, R_b, q_a, com_ref, swing_ref)
-
-        def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
-            if set_ref:
-                tick.set_reference(R_ref, q_0)
-            return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance))
-
-    else:  # tick(x_b, R_b, q_a, com_ref, swing_ref, R_ref, q_0)
-
-        def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
-            return tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance), R_ref, q_0)
-
-    return call
-
-
 def _reference_call(controller: str, stance: Sequence[str], gains: ControllerGains):
     def call(st: State, R_ref: np.ndarray, q_0: np.ndarray, set_ref: bool = True):
         return reference_tick(
@@ -90,15 +71,17 @@ def _reference_call(controller: str, stance: Sequence[str], gains: ControllerGai
 
 
 def check_agreement(states: Sequence[State], gains: ControllerGains) -> dict[str, float]:
-    """Largest |wbj − reference| over states, per ``controller/stance`` (all five stance sets)."""
+    """Largest |wbj − reference| over ``states`` of ``qd_a``, ``com_world`` and ``swing_world``,
+    per ``controller/stance`` (all three controllers, all five stance sets)."""
     worst: dict[str, float] = {}
     for controller in CONTROLLERS:
         for stance in STANCE_SETS:
-            wbj_call = _make_wbj_tick(controller, stance, gains)
+            tick = make_tick(controller, stance, gains=gains)
             ref_call = _reference_call(controller, stance, gains)
             err = 0.0
             for st in states:
-                a = wbj_call(st, st.R_ref, st.q_0)
+                tick.set_reference(st.R_ref, st.q_0)
+                a = tick(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(stance))
                 b = ref_call(st, st.R_ref, st.q_0)
                 for field in ("qd_a", "com_world", "swing_world"):
                     diff = np.asarray(getattr(a, field)) - getattr(b, field)
@@ -162,36 +145,28 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"warm-up {warmup} calls; each call timed alone (perf_counter_ns)")  # fmt: skip
 
     status = 0
-    try:
-        worst = check_agreement(states, gains)
-        bad = {k: v for k, v in worst.items() if not v <= AGREEMENT_TOL}
-        print(f"agreement wbj vs reference: max |diff| = {max(worst.values()):.2e} over "
-              f"{len(worst)} controller/stance pairs (tolerance {AGREEMENT_TOL:g})")  # fmt: skip
-        if bad:
-            status = 1
-            for k, v in sorted(bad.items()):
-                print(f"  DISAGREE {k}: {v:.3e}", file=sys.stderr)
-            print(f"FAIL: {len(bad)} controller/stance pairs differ by more than "
-                  f"{AGREEMENT_TOL:g}", file=sys.stderr)  # fmt: skip
-        wbj_available = True
-    except ImportError as exc:
-        print(f"FAIL: wbj.controllers.make_tick is not importable ({exc})", file=sys.stderr)
-        status, wbj_available = 1, False
+    worst = check_agreement(states, gains)
+    bad = {k: v for k, v in worst.items() if not v <= AGREEMENT_TOL}
+    print(f"agreement wbj vs reference: max |diff| = {max(worst.values()):.2e} over "
+          f"{len(worst)} controller/stance pairs (tolerance {AGREEMENT_TOL:g})")  # fmt: skip
+    if bad:
+        status = 1
+        for k, v in sorted(bad.items()):
+            print(f"  DISAGREE {k}: {v:.3e}", file=sys.stderr)
+        print(f"FAIL: {len(bad)} controller/stance pairs differ by more than "
+              f"{AGREEMENT_TOL:g}", file=sys.stderr)  # fmt: skip
 
     R_ref, q_0 = np.eye(3), Q_NOMINAL.copy()  # fixed per run, as in a simulated case
     results: dict[str, np.ndarray] = {}
     # Inputs are prepared before timing, so that a timed call is the tick alone.
     arrays = [(st.x_b, st.R_b, st.q_a, st.com_ref, st.swing_ref(STANCE)) for st in states]
     for controller in CONTROLLERS:
-        if wbj_available:
-            from wbj.controllers import make_tick, pack
-
-            tick = make_tick(controller, STANCE, gains=gains, R_ref=R_ref, q_0=q_0)
-            packed = [pack(*a) for a in arrays]
-            results[f"wbj {controller} (packed)"] = time_calls(tick.packed, packed, n_ticks, warmup)
-            results[f"wbj {controller}"] = time_calls(
-                lambda a, tick=tick: tick(*a), arrays, n_ticks, warmup
-            )
+        tick = make_tick(controller, STANCE, gains=gains, R_ref=R_ref, q_0=q_0)
+        packed = [pack(*a) for a in arrays]
+        results[f"wbj {controller} (packed)"] = time_calls(tick.packed, packed, n_ticks, warmup)
+        results[f"wbj {controller}"] = time_calls(
+            lambda a, tick=tick: tick(*a), arrays, n_ticks, warmup
+        )
         ref = _reference_call(controller, STANCE, gains)
 
         def ref_tick(st: State, ref=ref) -> object:
@@ -209,11 +184,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, samples in results.items():
         print(_row(name, samples))
 
-    nan = float("nan")
-    tick_us = float(np.median(results["wbj hybrid (packed)"])) if wbj_available else nan
+    tick_us = float(np.median(results["wbj hybrid (packed)"]))
     baseline_us = float(np.median(results["reference hybrid"]))
     placo_us = float(np.median(results["PlaCo step"]))
-    speedup = baseline_us / tick_us if wbj_available else nan
+    speedup = baseline_us / tick_us
     print(f"tick_us={tick_us:.2f} baseline_us={baseline_us:.2f} speedup={speedup:.1f} "
           f"placo_us={placo_us:.2f}")  # fmt: skip
     return status
