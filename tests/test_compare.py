@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from wbj import compare
 from wbj.controllers import ALL_CONTROLLERS
+from wbj.experiments import compare
 
 
 def test_quick_compare_writes_every_file(tmp_path, capsys):

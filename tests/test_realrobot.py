@@ -1,4 +1,5 @@
-"""The real-robot experiment in simulation (wbj.realrobot): replay, latency, friction, main.
+"""The real-robot experiment in simulation (wbj.experiments.realrobot): replay, latency, friction,
+main.
 
 Runs are case 3 cut at 0.3 s of case time (plus the ~2.6 s preparation): the robot does not fall
 there, so a rounding-level difference in the command stays at rounding level (in the cases that
@@ -14,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wbj import realrobot as rr
 from wbj.cases import paper_case
+from wbj.experiments import realrobot as rr
 from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.simulation import run
 

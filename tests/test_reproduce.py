@@ -15,8 +15,8 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
-from wbj import reproduce as rep
 from wbj.controllers import CONTROLLERS
+from wbj.experiments import reproduce as rep
 from wbj.figures import FIGURES, load_view, paper_figures
 from wbj.results import SimResult
 

@@ -1,6 +1,6 @@
 """The pieces of the 1 kHz loop in wbj/simulation.py, on their own: the fall check that stops a run
 (``is_fallen``) and the servo drive that integrates the tick into a position command with
-anti-windup (``_Drive``). Both are checked against their definitions, not against a recorded run.
+anti-windup (``Drive``). Both are checked against their definitions, not against a recorded run.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from wbj.model import JOINT_LOWER, JOINT_UPPER, Q_NOMINAL
 from wbj.reference.sampling import rotation_about
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG
-from wbj.simulation import _Drive, is_fallen
+from wbj.simulation import Drive, is_fallen
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +98,7 @@ ZERO6 = np.zeros(6)
 def test_the_command_integrates_the_tick():
     """Away from the limits and the window: q_cmd += q'_a dt, and (q_cmd, q'_a) is sent."""
     world = _RecordingWorld()
-    drive = _Drive(world, Q_NOMINAL)
+    drive = Drive(world, Q_NOMINAL)
     dt = world.config.dt
     qd = np.linspace(-0.5, 0.5, 12)  # [rad/s]
     for k in range(1, 6):
@@ -117,8 +117,8 @@ def test_anti_windup_keeps_the_command_within_the_window():
     qd = np.tile([50.0, -50.0, 50.0], 4)  # [rad/s]
     steps = int(np.ceil((window / (50.0 * DEFAULT_CONFIG.dt)).max())) + 5
     stuck = _state(Q_NOMINAL)
-    held = _Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=True)
-    free = _Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=False)
+    held = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=True)
+    free = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=False)
     for _ in range(steps):
         held.step(_tick(qd), stuck, ZERO6, ZERO6)
         free.step(_tick(qd), stuck, ZERO6, ZERO6)
@@ -134,7 +134,7 @@ def test_anti_windup_keeps_the_command_within_the_window():
 
 
 def test_anti_windup_is_on_by_default():
-    drive = _Drive(_RecordingWorld(), list(Q_NOMINAL))
+    drive = Drive(_RecordingWorld(), list(Q_NOMINAL))
     assert drive.anti_windup is True
     assert drive.q_cmd.dtype == np.float64 and drive.q_cmd is not Q_NOMINAL
     np.testing.assert_array_equal(drive.max_error, DEFAULT_CONFIG.command_window())
@@ -143,7 +143,7 @@ def test_anti_windup_is_on_by_default():
 
 def test_the_command_never_leaves_the_joint_limits():
     for anti_windup in (True, False):
-        drive = _Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=anti_windup)
+        drive = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=anti_windup)
         for sign in (1.0, -1.0):
             for _ in range(300):
                 q = np.clip(drive.q_cmd, JOINT_LOWER, JOINT_UPPER)  # joints follow the command

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wbj import sensitivity, sweep
 from wbj.cases import paper_case, scaled_case
+from wbj.experiments import sensitivity, sweep
 
 
 def test_scaled_case_scales_the_figure_eight():

@@ -135,7 +135,7 @@ def test_a_repeated_walk_is_identical():
 
 
 def test_the_command_ends_with_the_stated_line(capsys):
-    from wbj.locomotion.experiment import main
+    from wbj.experiments.walk import main
 
     assert main(["--terrain", "flat", "--steps", "1"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()

@@ -1,5 +1,5 @@
-"""``python -m wbj <command>``: ``reproduce`` (figures and tables), ``bench``, ``sweep``,
-``realrobot``."""
+"""``python -m wbj <command>``: the drivers of :mod:`wbj.experiments` (``reproduce``, ``sweep``,
+``realrobot``, ``sensitivity``, ``compare``, ``walk``) and ``bench``."""
 
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0 if args else 2
     command, rest = args[0], args[1:]
     if command == "reproduce":
-        from wbj import reproduce
+        from wbj.experiments import reproduce
 
         return reproduce.main(rest)
     if command == "bench":
@@ -39,27 +39,24 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         return bench.main(rest)
     if command == "sweep":
-        from wbj import sweep
+        from wbj.experiments import sweep
 
         return sweep.main(rest)
     if command == "sensitivity":
-        from wbj import sensitivity
+        from wbj.experiments import sensitivity
 
         return sensitivity.main(rest)
     if command == "compare":
-        from wbj import compare
+        from wbj.experiments import compare
 
         return compare.main(rest)
     if command == "walk":
-        from wbj.locomotion import experiment
+        from wbj.experiments import walk
 
-        return experiment.main(rest)
+        return walk.main(rest)
     if command == "realrobot":
-        try:  # written separately: a missing module fails this subcommand only
-            from wbj import realrobot
-        except ImportError as exc:
-            print(f"python -m wbj realrobot: not available ({exc})", file=sys.stderr)
-            return 1
+        from wbj.experiments import realrobot
+
         return realrobot.main(rest)
     print(f"unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
     return 2

@@ -13,7 +13,7 @@ the limits, body rotated up to 30°) it
    checks, a named output of three copies);
 3. times one IK step of pink (daqp) and PlaCo on the same three-stance COM + swing-foot task;
 4. times a whole 1 ms control period in a run (state, tick, servo command, step, log) against
-   PyBullet's bare step (:func:`wbj.sim.timing.measure_period`), with the hybrid, task-priority
+   PyBullet's bare step (:func:`wbj.timing.measure_period`), with the hybrid, task-priority
    and hqp ticks.
 
 The last line is ``tick_us=<wbj hybrid median, packed> baseline_us=<reference hybrid median>
@@ -195,7 +195,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for name, samples in results.items():
         print(_row(name, samples))
 
-    from wbj.sim.timing import measure_period
+    from wbj.timing import measure_period
 
     n_periods = 50 if args.quick else 2000
     for controller in ("hybrid",) if args.quick else PERIOD_CONTROLLERS:

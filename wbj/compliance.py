@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj import constrained, kinematics
-from wbj.controllers import ControllerGains, Tick
+from wbj.controllers import ControllerGains, make_tick
 from wbj.model import LEGS, Q_NOMINAL
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
@@ -46,7 +46,7 @@ def open_loop_body_gain(
     """Command the body forward with ``controller``, feedback gains zero, on four feet, in the
     model ``config`` with its gravity replaced by ``gravity`` [m/s²]."""
     gains = ControllerGains(K_com=0.0, K_swing=0.0, K_rot=0.0)
-    tick = Tick(controller, LEGS, gains, R_ref=np.eye(3), q_0=Q_NOMINAL)
+    tick = make_tick(controller, LEGS, gains, R_ref=np.eye(3), q_0=Q_NOMINAL)
     steps = round(COMMAND_TIME / 1e-3)
     # Kinematic: integrate q'_a exactly and find the body by trilateration from fixed feet.
     x, R, q = np.array([0.0, 0.0, 0.135]), np.eye(3), Q_NOMINAL.copy()

@@ -19,7 +19,7 @@ import numpy as np
 
 from wbj import kinematics
 from wbj.cases import Case
-from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
+from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.controllers.tick import controller_name
 from wbj.metrics.falls import MAX_TILT, MIN_BODY_HEIGHT
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL
@@ -41,7 +41,7 @@ class Run(NamedTuple):
     start_state: MeasuredState  # the measured state when the case's trajectory began
 
 
-class _Drive:
+class Drive:
     """Sends a tick's joint velocities to the servos as an integrated position command:
     ``q_cmd += q'_a dt``, clipped to the joint limits and (``anti_windup``) to within
     :meth:`~wbj.sim.config.SimConfig.command_window` of the measured angle."""
@@ -74,7 +74,7 @@ def _hold(point: np.ndarray) -> np.ndarray:
     return np.concatenate([point, np.zeros(3)])
 
 
-def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains) -> _Drive:
+def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains) -> Drive:
     """Settle, shift the COM over the support triangle and lift the swing foot (three feet).
 
     Returns the servo drive with its current command, the robot ready for the case at t = 0.
@@ -82,7 +82,7 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     dt = world.config.dt
     world.reset(Q_NOMINAL)
     state = world.settle(protocol.settle_time)
-    drive = _Drive(world, Q_NOMINAL, protocol.anti_windup)
+    drive = Drive(world, Q_NOMINAL, protocol.anti_windup)
     swing = case.swing_leg
     if swing is None:
         return drive
@@ -91,12 +91,12 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     stance_idx = [LEGS.index(leg) for leg in case.stance]
     centroid = state.foot_world[stance_idx, :2].mean(axis=0)
     com_goal = np.array([centroid[0], centroid[1], com_start[2]])
-    four = Tick(protocol.prep_controller, LEGS, gains, R_ref=level, q_0=Q_NOMINAL)
+    four = make_tick(protocol.prep_controller, LEGS, gains, R_ref=level, q_0=Q_NOMINAL)
     n_shift = round(protocol.shift_time / dt)
     for k in range(n_shift + round(protocol.shift_hold / dt)):
         drive.step(four, world.state(), _blend(com_start, com_goal, k * dt, protocol.shift_time),
                    _ZERO6)  # fmt: skip
-    three = Tick(protocol.prep_controller, case.stance, gains, R_ref=level, q_0=Q_NOMINAL)
+    three = make_tick(protocol.prep_controller, case.stance, gains, R_ref=level, q_0=Q_NOMINAL)
     foot_start = world.state().foot_world[LEGS.index(swing)].copy()
     foot_goal = foot_start + np.array([0.0, 0.0, case.swing_lift])
     for k in range(round(protocol.lift_time / dt) + round(protocol.lift_hold / dt)):
@@ -220,7 +220,7 @@ def run(
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
         refs = case_references(world, case, protocol)
-        tick = Tick(controller, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+        tick = make_tick(controller, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
         n = len(refs.t)
         log = RunLog(n, world.config.torque_limit)
         snapshots: dict[float, np.ndarray] = {}

@@ -59,8 +59,8 @@ def controller_name(controller: str) -> str:
 class Tick:
     """The tick of one controller for one stance set.
 
-    ``Tick("hqp", ...)`` returns a :class:`wbj.controllers.hqp.HqpTick`, which has the same
-    interface (and a control period ``dt``).
+    ``hqp`` has its own class, :class:`wbj.controllers.hqp.HqpTick`, with the same interface (and
+    a control period ``dt``); :func:`wbj.controllers.make_tick` picks the class for a name.
 
     Args:
         controller: one of :data:`ALL_CONTROLLERS`.
@@ -74,13 +74,6 @@ class Tick:
             the COB starts on its reference. The other controllers ignore it.
     """
 
-    def __new__(cls, controller: str, *args, **kwargs):
-        if cls is Tick and controller == "hqp":
-            from wbj.controllers.hqp import HqpTick
-
-            return super().__new__(HqpTick)
-        return super().__new__(cls)
-
     def __init__(
         self,
         controller: str,
@@ -91,6 +84,8 @@ class Tick:
         cob_offset=None,
     ) -> None:
         self.controller = controller_name(controller)
+        if self.controller == "hqp" and type(self) is Tick:
+            raise ValueError("'hqp' has its own tick: make_tick('hqp', ...) or HqpTick")
         self.stance = validation.stance(stance)
         self.gains = gains
         self._f = FastFunction(self._function_name())
@@ -225,11 +220,3 @@ def unpack(packed: np.ndarray) -> tuple[np.ndarray, ...]:
         packed[0:3], packed[3:12].reshape(3, 3, order="F"), packed[12:24], packed[24:30],
         packed[30:36],
     )  # fmt: skip
-
-
-def make_tick(
-    controller: str, stance: Sequence[str], gains: ControllerGains = DEFAULT_GAINS, **kwargs
-) -> Tick:
-    """The :class:`Tick` of ``controller`` for ``stance`` (keywords: ``R_ref``, ``q_0``,
-    ``cob_offset``; ``dt`` for ``hqp``)."""
-    return Tick(controller, stance, gains, **kwargs)

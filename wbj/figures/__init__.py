@@ -10,7 +10,7 @@
 * :mod:`wbj.figures.walk` — Fig. 9, side-view snapshots of a walk and the COM's ground track in
   the sequence of support triangles;
 * Figs. 6–8 are drawn by their experiments: :mod:`wbj.figures.fig6_feedforward`,
-  :mod:`wbj.sweep` (Fig. 7), :mod:`wbj.compare` (Fig. 8);
+  :mod:`wbj.experiments.sweep` (Fig. 7), :mod:`wbj.experiments.compare` (Fig. 8);
 * :mod:`wbj.figures.io` / :mod:`wbj.figures.style` — whole-file writes; shared look.
 """
 

@@ -54,7 +54,8 @@ def _plot_series(ax, xs: Sequence[float], series: Sequence[Any], name: str, colo
 
 def render(rows: Sequence[Any], frictions: Sequence[float],
            latencies_ms: Sequence[float]) -> dict[str, bytes]:  # fmt: skip
-    """The figure for ``rows`` (:class:`wbj.realrobot.RowResult`), friction values [-] and
+    """The figure for ``rows`` (:class:`wbj.experiments.realrobot.RowResult`), friction values
+    [-] and
     latencies [ms] of the grid; ``{"png": bytes, "pdf": bytes}``."""
     cases = sorted({r.case for r in rows})
     names = (("rms", "tracking RMS before a fall [mm]"),

@@ -124,7 +124,7 @@ def _render_camera(x_b: np.ndarray, highlight_leg: str | None, size: tuple[int, 
     """The view and projection of :meth:`wbj.sim.World.render` for a body at ``x_b`` (3,) [m]."""
     import pybullet as pb
 
-    from wbj.locomotion.camera import CameraImage
+    from wbj.sim.camera import CameraImage
 
     target = np.array(x_b, dtype=float)
     target[2] *= 0.6
@@ -152,9 +152,9 @@ def case_overlay(result, commanded: np.ndarray | None = None,
     the render (it sets the camera's side). In ``reproduce``: ``write_gif(path, run.snapshots,
     overlay=case_overlay(run.result, highlight_leg=case.swing_leg))``.
     """
-    from wbj.locomotion.camera import project
     from wbj.metrics.support import support_polygon
     from wbj.model import LEGS
+    from wbj.sim.camera import project
 
     idx = [LEGS.index(leg) for leg in result.stance]
     t_log = np.asarray(result.t, dtype=float)
@@ -184,7 +184,7 @@ def case_overlay(result, commanded: np.ndarray | None = None,
 class WalkGifRecorder:
     """Collects the frames of a walk: pass it as ``walk(..., on_sample=recorder)``, then
     :meth:`write`. Every ``1 / fps`` s of robot time it renders the side view
-    (:func:`wbj.locomotion.camera.side_view`, the swing leg red) and draws the commanded COM path
+    (:func:`wbj.sim.camera.side_view`, the swing leg red) and draws the commanded COM path
     so far (red, on the ground), the support polygon of the feet down (grey) and the measured
     COM's ground point and trail (blue)."""
 
@@ -200,7 +200,7 @@ class WalkGifRecorder:
         self._samples = 0
 
     def __call__(self, walker, state) -> None:
-        from wbj.locomotion.camera import project, side_view
+        from wbj.sim.camera import project, side_view
 
         row = walker.log._rows[-1]  # (t, com, com_ref, x_b, ...) of this sample
         t, com, com_ref = row[0], row[1], row[2]

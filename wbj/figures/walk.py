@@ -50,7 +50,7 @@ class SnapshotTaker:
         if walker.phase == "replay":
             mid += gait.shift_time + gait.shift_hold
         if walker.phase_samples * walker.dt + 1e-9 >= mid:
-            from wbj.locomotion.camera import side_view
+            from wbj.sim.camera import side_view
 
             image = side_view(
                 walker.world,

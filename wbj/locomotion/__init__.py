@@ -8,7 +8,6 @@ whole-body controllers (issue 10).
 * :mod:`~wbj.locomotion.feedforward`, :mod:`~wbj.locomotion.potential` — the paper's two
   proposals, as options;
 * :mod:`~wbj.locomotion.walk` — the walking loop; :mod:`~wbj.locomotion.measures` — its measures;
-* :mod:`~wbj.locomotion.experiment` — ``python -m wbj walk`` and the batch table.
 """
 
 from wbj.locomotion.gait import CRAWL_SEQUENCE, DEFAULT_GAIT, GaitParams

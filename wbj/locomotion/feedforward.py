@@ -20,7 +20,6 @@ a little, as a plan made in simulation and run on hardware would by more.
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
 
 from wbj.controllers import DEFAULT_GAINS, ControllerGains
 from wbj.locomotion.gait import GaitParams
@@ -33,26 +32,8 @@ __all__ = ["StepRecorder", "transfer_state"]
 
 def transfer_state(source: World, target: World) -> None:
     """Put ``target``'s robot in ``source``'s state: body pose and velocity, joint angles and
-    velocities (``World.snapshot``/``World.restore`` when the world has them)."""
-    if hasattr(source, "snapshot") and hasattr(target, "restore"):
-        target.restore(source.snapshot())
-        return
-    state = source.state()
-    target.reset(np.array(state.q_a))  # the world's own caches start at these joint angles
-    src, dst = (source.client, source.robot), (target.client, target.robot)
-    pos, orn = pb.getBasePositionAndOrientation(src[1], physicsClientId=src[0])
-    lin, ang = pb.getBaseVelocity(src[1], physicsClientId=src[0])
-    pb.resetBasePositionAndOrientation(dst[1], pos, orn, physicsClientId=dst[0])
-    pb.resetBaseVelocity(dst[1], lin, ang, physicsClientId=dst[0])
-    for j in range(pb.getNumJoints(src[1], physicsClientId=src[0])):
-        q, qd = pb.getJointState(src[1], j, physicsClientId=src[0])[:2]
-        pb.resetJointState(dst[1], j, q, qd, physicsClientId=dst[0])
-    pb.getLinkStates(
-        dst[1],
-        list(range(pb.getNumJoints(dst[1], physicsClientId=dst[0]))),
-        computeForwardKinematics=True,
-        physicsClientId=dst[0],
-    )
+    velocities, the servo's held command and the clock (``World.snapshot``/``World.restore``)."""
+    target.restore(source.snapshot())
 
 
 class StepRecorder:

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj import kinematics
-from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
+from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.locomotion.footholds import Foothold, FootholdPlanner, highest_ground
 from wbj.locomotion.gait import (
     CRAWL_SEQUENCE,
@@ -26,11 +26,13 @@ from wbj.locomotion.gait import (
 )
 from wbj.locomotion.log import WalkLog
 from wbj.locomotion.potential import POTENTIAL_MARGIN_EXTRA, FlatRegionPotential
+from wbj.metrics import falls
 from wbj.metrics.support import stability_margin, support_polygon
 from wbj.model import LEGS, Q_NOMINAL, STANCE_SETS
 from wbj.protocol import minimum_jerk
 from wbj.sim import World
 from wbj.sim.state import MeasuredState
+from wbj.simulation import Drive, is_fallen
 
 __all__ = ["OPTIONS", "StepOutcome", "StepPlan", "Walker", "fall_cause", "plan_step"]
 
@@ -44,18 +46,8 @@ _LEVEL = np.eye(3)
 _ALL_DOWN = np.ones(4, dtype=bool)
 
 
-def _drive_class():
-    """The servo-command integrator of :mod:`wbj.simulation` (``Drive``, formerly ``_Drive``)."""
-    from wbj import simulation
-
-    return getattr(simulation, "Drive", None) or simulation._Drive
-
-
 def fall_cause(state: MeasuredState) -> str | None:
     """Why ``state`` counts as a fall under :func:`wbj.simulation.is_fallen`, or ``None``."""
-    from wbj.metrics import falls
-    from wbj.simulation import is_fallen
-
     if not is_fallen(state):
         return None
     tilt = float(np.degrees(np.arccos(np.clip(state.R_b[2, 2], -1.0, 1.0))))
@@ -166,9 +158,9 @@ class Walker:
         self.controller = controller
         self.gait = gait
         self.dt = world.config.dt
-        self.drive = _drive_class()(world, q_cmd)
+        self.drive = Drive(world, q_cmd)
         self.ticks = {
-            s: Tick(controller, s, gains, R_ref=_LEVEL, q_0=Q_NOMINAL) for s in STANCE_SETS
+            s: make_tick(controller, s, gains, R_ref=_LEVEL, q_0=Q_NOMINAL) for s in STANCE_SETS
         }
         self.log = log
         self.t = 0.0  # [s] walk time

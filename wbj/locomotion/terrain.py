@@ -2,9 +2,9 @@
 
 Both classes follow the protocol :class:`wbj.sim.World` takes as ``terrain``:
 
-* ``build(client) -> tuple[int, ...]``: create static PyBullet bodies in that client and return
-  their ids (the world treats foot contacts with them as ground contacts and gives them the
-  ground's contact stiffness, damping and friction);
+* ``boxes() -> tuple[TerrainBox, ...]``: the static boxes, as data, that every engine builds (the
+  world treats foot contacts with them as ground contacts and gives them the ground's contact
+  stiffness, damping and friction);
 * ``height_at(x, y) -> float``: the terrain's top surface [m] under the world point ``(x, y)``.
 
 :class:`BlockTerrain` is a grid of square blocks (boxes) with seeded random heights, in the spirit
@@ -18,9 +18,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import NamedTuple, Protocol
+from typing import NamedTuple
 
 import numpy as np
+
+from wbj.sim import Terrain, TerrainBox
 
 __all__ = ["BLOCK_SIZE", "BlockTerrain", "FlatTerrain", "Terrain", "make_terrain"]
 
@@ -35,20 +37,12 @@ _RGBA_LOW = np.array([0.55, 0.50, 0.42, 1.0])  # colour of a block at the plane'
 _RGBA_HIGH = np.array([0.86, 0.80, 0.62, 1.0])  # colour of a block at max_height
 
 
-class Terrain(Protocol):
-    """What :class:`wbj.sim.World` needs of a terrain."""
-
-    def build(self, client: int) -> tuple[int, ...]: ...
-
-    def height_at(self, x: float, y: float) -> float: ...
-
-
 class FlatTerrain:
     """Flat ground: no bodies beyond the world's own plane; height 0 everywhere."""
 
     name = "flat"
 
-    def build(self, client: int) -> tuple[int, ...]:
+    def boxes(self) -> tuple[TerrainBox, ...]:
         """Nothing to add: the world's plane is the terrain. Returns ``()``."""
         return ()
 
@@ -156,16 +150,14 @@ class BlockTerrain:
             return self._rows[ix][iy]
         return 0.0
 
-    # ------------------------------------------------------------------ PyBullet
-    def build(self, client: int) -> tuple[int, ...]:
-        """Create one static box per block in PyBullet client ``client``; returns their ids.
+    # ------------------------------------------------------------------ the engine's bodies
+    def boxes(self) -> tuple[TerrainBox, ...]:
+        """One static box per block, for the world to build.
 
         Each box spans from ``BLOCK_DEPTH`` below the plane to its top; its colour shades from
         dark (low) to light (high). Contact parameters are left to the world.
         """
-        import pybullet as pb
-
-        ids = []
+        out = []
         half = self.block_size / 2
         for b in self.blocks():
             half_z = (b.top + BLOCK_DEPTH) / 2
@@ -173,16 +165,9 @@ class BlockTerrain:
             rgba = (_RGBA_LOW + share * (_RGBA_HIGH - _RGBA_LOW)).tolist()
             if (b.ix + b.iy) % 2:  # checkerboard shading so that equal neighbours stay visible
                 rgba = [0.92 * v for v in rgba[:3]] + [1.0]
-            extents = [half, half, half_z]
-            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=extents, physicsClientId=client)
-            vis = pb.createVisualShape(
-                pb.GEOM_BOX, halfExtents=extents, rgbaColor=rgba, physicsClientId=client
-            )
-            centre = [b.x_min + half, b.y_min + half, b.top - half_z]
-            ids.append(
-                pb.createMultiBody(0.0, col, vis, basePosition=centre, physicsClientId=client)
-            )
-        return tuple(ids)
+            centre = (b.x_min + half, b.y_min + half, b.top - half_z)
+            out.append(TerrainBox(centre, (half, half, half_z), tuple(rgba)))
+        return tuple(out)
 
 
 def make_terrain(kind: str, seed: int = 0) -> FlatTerrain | BlockTerrain:

@@ -3,13 +3,14 @@ terrain, measured state."""
 
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
-from wbj.sim.world import Terrain, World, WorldSnapshot, urdf_path
+from wbj.sim.world import Terrain, TerrainBox, World, WorldSnapshot, urdf_path
 
 __all__ = [
     "DEFAULT_CONFIG",
     "MeasuredState",
     "SimConfig",
     "Terrain",
+    "TerrainBox",
     "World",
     "WorldSnapshot",
     "urdf_path",

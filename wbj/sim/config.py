@@ -58,7 +58,7 @@ class SimConfig:
     the swing predictor, and a foot *sliding* on the ground is treated as in contact (explicit).
     Set ``implicit_swing_damping=False`` to get the plain explicit PD (for measurements only).
 
-    Wall time of one 1 ms control period (``wbj.sim.timing.measure_period``, printed by
+    Wall time of one 1 ms control period (``wbj.timing.measure_period``, printed by
     ``python -m wbj bench``): with the stiff servo, a whole period (state, tick, servo command,
     step, log) costs about 1.9x PyBullet's bare step (measured 160 µs against 85 µs on the shared
     2-core machine); the PD variant costs more, its swing legs' implicit damping runs in Python.

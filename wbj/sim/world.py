@@ -8,6 +8,7 @@ Conventions (SI units, world axes, z up): ``q_a`` and every ``(12,)`` array foll
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 from types import TracebackType
@@ -35,15 +36,24 @@ def urdf_path(foot: str = "point") -> Path:
     return Path(str(resources.files("wbj") / "assets" / model.URDF_FILES[foot]))
 
 
-class Terrain(Protocol):
-    """Static ground geometry besides the plane z = 0 (for example a grid of blocks).
+class TerrainBox(NamedTuple):
+    """One static box of a terrain, world frame [m]; the world gives it the ground's contact
+    stiffness, damping and friction."""
 
-    ``build`` creates static bodies in a PyBullet client and returns their ids; foot contacts with
-    any of them count as ground contacts, like the plane's. ``height_at`` is the terrain's top
-    surface [m] at a world point (used to put the feet on it at a reset).
+    centre: tuple[float, float, float]  # [m]
+    half_extents: tuple[float, float, float]  # [m]
+    rgba: tuple[float, float, float, float]  # colour [-]
+
+
+class Terrain(Protocol):
+    """Static ground geometry besides the plane z = 0 (for example a grid of blocks), as data.
+
+    ``boxes`` lists the static boxes every engine builds (foot contacts with any of them count as
+    ground contacts, like the plane's). ``height_at`` is the terrain's top surface [m] at a world
+    point (used to put the feet on it at a reset).
     """
 
-    def build(self, client: int) -> tuple[int, ...]: ...
+    def boxes(self) -> Sequence[TerrainBox]: ...
 
     def height_at(self, x: float, y: float) -> float: ...
 
@@ -111,7 +121,8 @@ class World:
         self._plane = self._make_ground()
         self._ground = {self._plane}
         if terrain is not None:
-            for body in terrain.build(cid):
+            for box in terrain.boxes():
+                body = self._make_box(box)
                 self._set_ground_dynamics(body)
                 self._ground.add(body)
         path = str(urdf if urdf is not None else urdf_path(config.foot))
@@ -156,6 +167,16 @@ class World:
         plane = pb.createMultiBody(0.0, collision, visual, physicsClientId=cid)
         self._set_ground_dynamics(plane)
         return plane
+
+    def _make_box(self, box: TerrainBox) -> int:
+        cid = self._client
+        col = pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=box.half_extents, physicsClientId=cid
+        )
+        vis = pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=box.half_extents, rgbaColor=box.rgba, physicsClientId=cid
+        )
+        return pb.createMultiBody(0.0, col, vis, basePosition=box.centre, physicsClientId=cid)
 
     def _set_ground_dynamics(self, body: int) -> None:
         """Friction of a ground body; its stiffness stays Bullet's rigid default, in series with
@@ -369,6 +390,11 @@ class World:
         q_cmd = self._check(q_cmd, "q_cmd")
         qd_cmd = self._check(qd_cmd, "qd_cmd")
         self._advance(q_cmd, qd_cmd)
+
+    def bare_step(self) -> None:
+        """One engine step alone (no servo update, no state read): the floor a control period is
+        timed against (:func:`wbj.timing.measure_period`)."""
+        pb.stepSimulation(physicsClientId=self._client)
 
     def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
         """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity

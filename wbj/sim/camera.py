@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import pybullet as pb
 
-from wbj.sim import World
+from wbj.sim.world import World
 
 __all__ = ["CameraImage", "project", "side_view"]
 

@@ -51,7 +51,8 @@ from wbj.sim.config import CONFIGS
 
 __all__ = ["QUICK_CASE_TIME", "RunOutput", "RunSpec", "main", "reproduce", "summary_table"]
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from wbj.experiments import REPO_ROOT
+
 QUICK_CASE_TIME = 0.3  # [s] case time of the short test mode (--quick)
 SNAPSHOT_SIZE = (480, 360)  # [px] width, height of the rendered snapshots
 CASES = (1, 2, 3, 4)

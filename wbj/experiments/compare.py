@@ -41,12 +41,12 @@ import pandas as pd
 from wbj.cases import Case, lemniscate, paper_case
 from wbj.constrained import stance_velocity_residual
 from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS
+from wbj.experiments import REPO_ROOT
 from wbj.figures.io import save_figure, write_frame, write_text
 from wbj.metrics.limits import joint_limit_activity
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 CONTROLLERS: tuple[str, ...] = ALL_CONTROLLERS
 PAPER_CASES: tuple[int, ...] = (1, 2, 3, 4)
 FIGURE_CASES: tuple[str, ...] = ("case2", "case4")

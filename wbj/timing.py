@@ -12,7 +12,6 @@ import time
 from typing import NamedTuple
 
 import numpy as np
-import pybullet as pb
 
 N_PERIODS = 2000  # [-] timed periods of each kind
 
@@ -32,7 +31,7 @@ class PeriodTiming(NamedTuple):
 def measure_period(controller: str = "hybrid", n: int = N_PERIODS) -> PeriodTiming:
     """Median cost [µs] of the bare step and of a whole period, three feet, ``controller``."""
     from wbj.cases import paper_case
-    from wbj.controllers import DEFAULT_GAINS, Tick
+    from wbj.controllers import DEFAULT_GAINS, make_tick
     from wbj.protocol import DEFAULT_PROTOCOL
     from wbj.sim.world import World
     from wbj.simulation import RunLog, case_references, prepare
@@ -41,7 +40,7 @@ def measure_period(controller: str = "hybrid", n: int = N_PERIODS) -> PeriodTimi
     with World() as world:
         drive = prepare(world, case, DEFAULT_PROTOCOL, DEFAULT_GAINS)
         refs = case_references(world, case, DEFAULT_PROTOCOL)
-        tick = Tick(controller, case.stance, DEFAULT_GAINS, R_ref=refs.start.R_b,
+        tick = make_tick(controller, case.stance, DEFAULT_GAINS, R_ref=refs.start.R_b,
                     q_0=refs.start.q_a)  # fmt: skip
         log = RunLog(n, world.config.torque_limit)
         whole = np.empty(n)
@@ -53,9 +52,8 @@ def measure_period(controller: str = "hybrid", n: int = N_PERIODS) -> PeriodTimi
             log.put(k, state, out.swing_world, out.com_world, drive.q_cmd, out.qd_a)
             whole[k] = time.perf_counter_ns() - t0
         bare = np.empty(n)
-        cid = world.client
         for k in range(n):
             t0 = time.perf_counter_ns()
-            pb.stepSimulation(physicsClientId=cid)
+            world.bare_step()
             bare[k] = time.perf_counter_ns() - t0
     return PeriodTiming(float(np.median(bare)) / 1e3, float(np.median(whole)) / 1e3)

@@ -36,7 +36,8 @@ __all__ = [
     "summary_table",
 ]
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+from wbj.experiments import REPO_ROOT
+
 FLAT_STEPS = 16  # [-] steps of the flat walk (the done-when criterion)
 ROUGH_STEPS = 12  # [-] steps per rough-terrain walk: three gait cycles, the last on the blocks
 ROUGH_SEEDS = 20  # [-] rough terrains per controller and option

@@ -46,7 +46,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj.cases import Case, paper_case, scaled_case
-from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
+from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.io import write_bytes, write_text
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
@@ -178,7 +178,7 @@ def _with_friction(sim_config: SimConfig, friction: float | None) -> SimConfig:
 
 def _meter(case: Case, gains: ControllerGains, refs: CaseReferences) -> Tick:
     """A hybrid tick evaluated on the *current* state, to measure the tracked point."""
-    return Tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+    return make_tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
 
 
 def feedback_run(
@@ -204,7 +204,7 @@ def feedback_run(
         refs = case_references(world, case, protocol)
         meter = _meter(case, gains, refs)
         q_cmd_start = drive.q_cmd.copy()
-        tick = Tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+        tick = make_tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
         delay = mismatch.latency_steps(world.config.dt)
         past: deque[MeasuredState] = deque([refs.start] * (delay + 1), maxlen=delay + 1)
         n = len(refs.t)

@@ -25,12 +25,11 @@ import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, Case, paper_case
 from wbj.controllers import DEFAULT_GAINS
+from wbj.experiments import REPO_ROOT
 from wbj.figures.io import write_frame, write_text
 from wbj.model import SOFT_TORQUE_LIMIT, TORQUE_LIMIT
 from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.sim.config import DEFAULT_CONFIG, SOFT_SERVO_CONFIG
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 class Variation(NamedTuple):

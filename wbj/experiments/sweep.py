@@ -25,11 +25,11 @@ import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, paper_case, scaled_case
 from wbj.controllers import DEFAULT_GAINS
+from wbj.experiments import REPO_ROOT
 from wbj.figures.io import save_figure, write_frame, write_text
 from wbj.metrics.limits import joint_limit_activity
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 SCALES = (0.2, 0.4, 0.6, 0.8, 1.0)
 # Case 3's figure-8 read off the paper (4 x 2 cm) is small for the leg; it is also run larger, to
 # the size at which its joints reach their limits (the paper's explanation for partial IK there).

@@ -1,0 +1,16 @@
+"""The experiment drivers: what ``python -m wbj <command>`` runs, apart from the library they drive.
+
+* :mod:`~wbj.experiments.reproduce` — the paper's figures 1–5, the summary and the claims;
+* :mod:`~wbj.experiments.sweep` — every controller over a range of case sizes (fig. 7);
+* :mod:`~wbj.experiments.realrobot` — the paper's real-robot experiment in simulation (fig. 6);
+* :mod:`~wbj.experiments.sensitivity` — one model parameter changed at a time;
+* :mod:`~wbj.experiments.compare` — every controller on every case and custom ones (fig. 8);
+* :mod:`~wbj.experiments.walk` — ``python -m wbj walk`` and its batch table (fig. 9).
+
+Nothing in the library imports this package.
+"""
+
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+"""The checkout's root: the drivers' default ``--out`` (``figures/`` and ``results/`` below it)."""
