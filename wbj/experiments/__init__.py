@@ -5,7 +5,8 @@
 * :mod:`~wbj.experiments.realrobot` — the paper's real-robot experiment in simulation (fig. 6);
 * :mod:`~wbj.experiments.sensitivity` — one model parameter changed at a time;
 * :mod:`~wbj.experiments.compare` — every controller on every case and custom ones (fig. 8);
-* :mod:`~wbj.experiments.walk` — ``python -m wbj walk`` and its batch table (fig. 9).
+* :mod:`~wbj.experiments.walk` — ``python -m wbj walk`` (one walk; ``--batch``: fig. 9 and
+  :mod:`~wbj.experiments.walk_batch`, the table).
 
 Nothing in the library imports this package.
 """
