@@ -2,11 +2,12 @@
 
 The URDF is generated, not hand-written, so that the kinematic and inertial numbers exist in one
 place only. Every link carries its real ``<inertial>`` (PyBullet gives a link without one a mass of
-1 kg). Collision shapes: a box for the body, a cylinder for each upper leg and a sphere of radius
-``FOOT_RADII[foot]`` at each foot point (two files: point feet, the default, and LittleDog's 11 mm
-ball); the lower leg has no other collision shape, so any contact that
-is not on a lower-leg link is a non-foot contact. Visual shapes are simple primitives for the
-TinyRenderer snapshots.
+1 kg). Collision shapes, all from :mod:`wbj.model`: the body box (``BODY_BOX``), the legs' cylinders
+(``LEG_CYLINDERS``: the whole upper leg, and the shin from the knee to ``SHIN_FOOT_GAP`` above
+the foot) and a sphere of radius ``FOOT_RADII[foot]`` at each foot point (two files: point feet,
+the default, and LittleDog's 11 mm ball). The world tells a foot contact from a shin contact on
+the lower-leg link by where it lies (``FOOT_CONTACT_TOLERANCE``). Visual shapes are simple
+primitives for the TinyRenderer snapshots.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ import math
 
 from wbj import model
 
-BODY_BOX = (0.24, 0.10, 0.05)  # [m] visual and collision box of the body
-LEG_RADIUS = 0.008  # [m] visual cylinder / collision cylinder radius of the leg links
+BODY_BOX = model.BODY_BOX  # [m] visual and collision box of the body
+LEG_RADIUS = model.LEG_RADIUS  # [m] visual cylinder radius of the leg links
 
 
 def _v(xyz) -> str:
@@ -35,28 +36,40 @@ def _inertial(inertia: model.LinkInertia) -> str:
     )
 
 
-def _segment(start, end, material: str, collide: bool, shrink: float = 0.0) -> str:
-    """A cylinder from ``start`` to ``end`` (in the x-z plane of the link frame)."""
+def _cylinder_origin(start, end) -> tuple[str, float]:
+    """``<origin>`` and length of a cylinder from ``start`` to ``end`` (x-z plane of the link)."""
     dx, dz = end[0] - start[0], end[2] - start[2]
-    length = math.hypot(dx, dz) - shrink
     mid = [start[0] + dx / 2, start[1], start[2] + dz / 2]
     pitch = math.atan2(dx, dz)
-    origin = f'<origin xyz="{_v(mid)}" rpy="0 {pitch:.6g} 0"/>'
-    out = (
+    return f'<origin xyz="{_v(mid)}" rpy="0 {pitch:.6g} 0"/>', math.hypot(dx, dz)
+
+
+def _visual_segment(start, end, material: str) -> str:
+    """A visual cylinder from ``start`` to ``end`` (in the x-z plane of the link frame)."""
+    origin, length = _cylinder_origin(start, end)
+    return (
         "    <visual>\n"
         f"      {origin}\n"
         f'      <geometry><cylinder radius="{LEG_RADIUS}" length="{length:.6g}"/></geometry>\n'
         f'      <material name="{material}"/>\n'
         "    </visual>\n"
     )
-    if collide:
-        out += (
-            "    <collision>\n"
-            f"      {origin}\n"
-            f'      <geometry><cylinder radius="{LEG_RADIUS}" length="{length:.6g}"/></geometry>\n'
-            "    </collision>\n"
-        )
-    return out
+
+
+def _collision_cylinder(shape: model.LegCylinder) -> str:
+    """A collision cylinder of :data:`wbj.model.LEG_CYLINDERS`."""
+    origin, length = _cylinder_origin(shape.start, shape.end)
+    return (
+        "    <collision>\n"
+        f"      {origin}\n"
+        f'      <geometry><cylinder radius="{shape.radius:.6g}" length="{length:.6g}"/>'
+        "</geometry>\n"
+        "    </collision>\n"
+    )
+
+
+def _collisions(leg: str, link: str) -> str:
+    return "".join(_collision_cylinder(c) for c in model.LEG_CYLINDERS[leg] if c.link == link)
 
 
 def _joint(name: str, parent: str, child: str, origin, axis, lim, effort: float) -> str:
@@ -114,11 +127,13 @@ def urdf_text(foot: str = "point") -> str:
             "  </link>\n",
             f'  <link name="{leg}_upper_leg">\n',
             _inertial(model.UPPER_LEG_INERTIA),
-            _segment((0, 0, 0), model.KNEE_ORIGIN_UPPER, "leg", collide=True, shrink=0.02),
+            _visual_segment((0, 0, 0), model.KNEE_ORIGIN_UPPER, "leg"),
+            _collisions(leg, "upper_leg"),
             "  </link>\n",
             f'  <link name="{leg}_lower_leg">\n',
             _inertial(model.LOWER_LEG_INERTIA),
-            _segment((0, 0, 0), foot, "leg", collide=False),
+            _visual_segment((0, 0, 0), foot, "leg"),
+            _collisions(leg, "lower_leg"),
             "    <visual>\n",
             f'      <origin xyz="{_v(foot)}" rpy="0 0 0"/>\n',
             f'      <geometry><sphere radius="{radius:.6g}"/></geometry>\n',

@@ -527,3 +527,49 @@ def scaled_case(n: int, scale: float) -> Case:
     return replace(
         case, name=f"{case.name}_x{scale:g}", trajectory=g, trajectory_velocity=g.velocity
     )
+
+
+@dataclass(frozen=True)
+class _TimeScaled:
+    """``f(factor t)`` (``derivative``: ``factor f'(factor t)``): a trajectory run ``factor`` times
+    faster. A plain frozen dataclass (not a closure) so that the case pickles to workers."""
+
+    f: Callable[[float], np.ndarray]
+    factor: float  # [-]
+    derivative: bool = False
+
+    def __call__(self, t):
+        value = np.asarray(self.f(np.asarray(t, dtype=float) * self.factor), dtype=float)
+        return self.factor * value if self.derivative else value
+
+
+def time_scaled(case: Case, factor: float) -> Case:
+    """``case`` run ``factor`` times faster: the same path in ``duration / factor`` seconds
+    (``factor = 2``: twice as fast, half the duration; velocities ×2, accelerations ×4).
+
+    A figure-8 (:class:`Lemniscate`) keeps its analytic form (its duration divided); any other
+    trajectory is wrapped, ``f(factor t)``. ``factor = 1`` returns ``case`` itself.
+
+    Raises:
+        ValueError: ``factor`` not a finite number > 0.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, Real) or not math.isfinite(factor):
+        raise ValueError(f"time_scale must be a finite number > 0, got {factor!r}")
+    if not factor > 0:
+        raise ValueError(f"time_scale must be > 0, got {factor!r}")
+    factor = float(factor)
+    if factor == 1.0:
+        return case
+    duration = case.duration / factor
+    name = f"{case.name}_t{factor:g}"
+    f = case.trajectory
+    if isinstance(f, Lemniscate):
+        g = replace(f, duration=f.duration / factor)
+        return replace(
+            case, name=name, trajectory=g, duration=duration, trajectory_velocity=g.velocity
+        )
+    velocity = case.trajectory_velocity
+    return replace(
+        case, name=name, trajectory=_TimeScaled(f, factor), duration=duration,
+        trajectory_velocity=None if velocity is None else _TimeScaled(velocity, factor, True),
+    )  # fmt: skip

@@ -11,6 +11,7 @@ Each leg is the chain body → ``hip_roll`` (axis x) → hip link → ``hip_pitc
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -72,6 +73,79 @@ still takes the load at ~1 mm of penetration). The 11 mm ball is kept for the ha
 """
 URDF_FILES: dict[str, str] = {"point": "littledog.urdf", "ball": "littledog_ball.urdf"}
 """The generated URDF of each foot variant, in ``wbj/assets/`` (``derivations/urdf.py``)."""
+
+
+# --- collision shapes [m] -----------------------------------------------------------------
+# littledog.md gives no link dimensions beyond the joint origins; the shapes below are chosen, each
+# with its reason. Every robot file (URDF, MJCF) is generated from these numbers.
+BODY_BOX = (0.24, 0.08, 0.05)  # [m] body box, full sizes along body x, y, z, centred on the COB
+"""Chosen (littledog.md publishes no body dimension): 0.24 m spans the hip_roll origins
+(x = ±0.101 m) with 1.9 cm to spare; 0.05 m thick. The width 0.08 m reaches just past the
+hip_roll axes (|y| = 0.03625 m) and leaves the upper legs, which hang in the hip_pitch planes
+(|y| = 0.0599 m), 1.2 cm of room at zero hip roll: with it the upper leg first touches the body
+at an inward hip roll of -0.49 rad (hip pitch 0 or 1 rad; -0.59 at -1 rad), inside the joint
+range of ±0.6 rad the hardware allows (hard stop 0.59). The box used before, 0.10 m wide, was
+touched at -0.04 rad, 0.14 rad inward from the nominal posture: a range the hardware has and a
+body that wide could not leave (measured with ``getClosestPoints``, tests/test_collision.py)."""
+
+LEG_RADIUS = 0.008  # [m] radius of the leg links' collision (and visual) cylinders
+"""Chosen (no published figure): the radius the independent review of the crawl measured its
+clearances against, and the legs' visual cylinders'."""
+
+SHIN_FOOT_GAP = 0.02  # [m] the shin cylinder ends this far from the foot centre, along the shin
+"""Chosen: the last 2 cm of the lower leg belong to the foot (the real foot is a rubber ball on
+the shin's end; the point-foot model puts its contact at that ball's centre). With the cylinder
+ending 2 cm above the foot centre, the point foot stays the lowest point of the leg for every
+shin tilt up to 60 deg from vertical (the cylinder's lowest rim is then 3.1 mm above the foot
+centre); in the crawl's stance the shins tilt ~17 deg."""
+
+FOOT_CONTACT_TOLERANCE = 0.003  # [m]
+"""A contact on a lower-leg link counts as the foot's when it lies within the foot radius plus
+this of the foot centre (the ground spring's penetration is ~1 mm); anywhere else on the lower
+leg (the shin cylinder) it is a non-foot contact. Chosen below the 12 mm between the foot centre
+and the nearest point of the shin cylinder."""
+
+
+class LegCylinder(NamedTuple):
+    """One collision cylinder of a leg link: axis from ``start`` to ``end`` in the link frame."""
+
+    link: str  # "upper_leg" or "lower_leg"
+    start: tuple[float, float, float]  # [m] axis start, link frame
+    end: tuple[float, float, float]  # [m] axis end, link frame
+    radius: float  # [m]
+    reason: str  # why it is there and this long
+
+
+def _shin_end(leg: str) -> tuple[float, float, float]:
+    foot = np.array(FOOT_POINT_LOWER[leg])
+    end = foot * (1.0 - SHIN_FOOT_GAP / float(np.linalg.norm(foot)))
+    return (float(end[0]), float(end[1]), float(end[2]))
+
+
+LEG_CYLINDERS: dict[str, tuple[LegCylinder, ...]] = {
+    leg: (
+        LegCylinder(
+            "upper_leg",
+            (0.0, 0.0, 0.0),
+            KNEE_ORIGIN_UPPER,
+            LEG_RADIUS,
+            "hip_pitch axis to knee axis (littledog.md joint origins): the whole upper leg",
+        ),
+        LegCylinder(
+            "lower_leg",
+            (0.0, 0.0, 0.0),
+            _shin_end(leg),
+            LEG_RADIUS,
+            "knee axis towards the foot point (littledog.md), ending SHIN_FOOT_GAP short of it",
+        ),
+    )
+    for leg in LEGS
+}
+"""The legs' collision cylinders, per leg. The hip link has none (it is the hip_roll to
+hip_pitch motor block inside the body box's corner). Self-collision is on between every pair of
+links except a link and its parent (``URDF_USE_SELF_COLLISION_EXCLUDE_PARENT``): upper and lower
+leg of one leg share the knee and never count; body and upper leg do, when an inward hip roll
+swings the upper leg into the body box (see ``BODY_BOX``)."""
 
 
 # --- inertia ------------------------------------------------------------------------------

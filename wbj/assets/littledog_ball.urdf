@@ -13,12 +13,12 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.24 0.1 0.05"/></geometry>
+      <geometry><box size="0.24 0.08 0.05"/></geometry>
       <material name="body"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.24 0.1 0.05"/></geometry>
+      <geometry><box size="0.24 0.08 0.05"/></geometry>
     </collision>
   </link>
   <link name="FL_hip">
@@ -36,12 +36,12 @@
     </inertial>
     <visual>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
       <material name="leg"/>
     </visual>
     <collision>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
     </collision>
   </link>
   <link name="FL_lower_leg">
@@ -55,6 +55,10 @@
       <geometry><cylinder radius="0.008" length="0.102002"/></geometry>
       <material name="leg"/>
     </visual>
+    <collision>
+      <origin xyz="-0.010652 0 -0.0395934" rpy="0 -2.87878 0"/>
+      <geometry><cylinder radius="0.008" length="0.0820025"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.0265 0 -0.0985" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
@@ -101,12 +105,12 @@
     </inertial>
     <visual>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
       <material name="leg"/>
     </visual>
     <collision>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
     </collision>
   </link>
   <link name="FR_lower_leg">
@@ -120,6 +124,10 @@
       <geometry><cylinder radius="0.008" length="0.102002"/></geometry>
       <material name="leg"/>
     </visual>
+    <collision>
+      <origin xyz="-0.010652 0 -0.0395934" rpy="0 -2.87878 0"/>
+      <geometry><cylinder radius="0.008" length="0.0820025"/></geometry>
+    </collision>
     <visual>
       <origin xyz="-0.0265 0 -0.0985" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
@@ -166,12 +174,12 @@
     </inertial>
     <visual>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
       <material name="leg"/>
     </visual>
     <collision>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
     </collision>
   </link>
   <link name="BL_lower_leg">
@@ -185,6 +193,10 @@
       <geometry><cylinder radius="0.008" length="0.102002"/></geometry>
       <material name="leg"/>
     </visual>
+    <collision>
+      <origin xyz="0.010652 0 -0.0395934" rpy="0 2.87878 0"/>
+      <geometry><cylinder radius="0.008" length="0.0820025"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.0265 0 -0.0985" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
@@ -231,12 +243,12 @@
     </inertial>
     <visual>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
       <material name="leg"/>
     </visual>
     <collision>
       <origin xyz="0 0 -0.03755" rpy="0 3.14159 0"/>
-      <geometry><cylinder radius="0.008" length="0.0551"/></geometry>
+      <geometry><cylinder radius="0.008" length="0.0751"/></geometry>
     </collision>
   </link>
   <link name="BR_lower_leg">
@@ -250,6 +262,10 @@
       <geometry><cylinder radius="0.008" length="0.102002"/></geometry>
       <material name="leg"/>
     </visual>
+    <collision>
+      <origin xyz="0.010652 0 -0.0395934" rpy="0 2.87878 0"/>
+      <geometry><cylinder radius="0.008" length="0.0820025"/></geometry>
+    </collision>
     <visual>
       <origin xyz="0.0265 0 -0.0985" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>

@@ -126,9 +126,15 @@ class World:
                 self._set_ground_dynamics(body)
                 self._ground.add(body)
         path = str(urdf if urdf is not None else urdf_path(config.foot))
-        self._robot = pb.loadURDF(
-            path, [0.0, 0.0, 0.5], flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
+        # Self-collision between every pair of links but a link and its parent (the upper and
+        # lower leg share the knee); body and upper leg collide where geometry says so
+        # (wbj.model.LEG_CYLINDERS). Any robot-robot contact is a non-foot contact.
+        flags = (
+            pb.URDF_USE_INERTIA_FROM_FILE
+            | pb.URDF_USE_SELF_COLLISION
+            | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
         )
+        self._robot = pb.loadURDF(path, [0.0, 0.0, 0.5], flags=flags, physicsClientId=cid)
         self._map_joints()
         self._set_dynamics()
         self._k = np.array(config.servo_stiffness)
@@ -357,12 +363,7 @@ class World:
         pb.getLinkStates(robot, self._pb_joint, computeForwardKinematics=True, physicsClientId=cid)
         pb.performCollisionDetection(physicsClientId=cid)
         self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
-        down = [False] * 4
-        for c in self._contacts:
-            leg = self._foot_link_to_leg.get(c[3])
-            if leg is not None and c[2] in self._ground:
-                down[leg] = True
-        self._foot_down = np.array(down)
+        self._foot_down = self._feet_down(-np.inf)  # after collision detection alone: no force yet
         self._q, self._qd = np.array(snap.q), np.array(snap.qd)
         self._q_hold = np.array(snap.q_hold)
         self._tau = np.zeros(model.N_JOINTS)
@@ -432,17 +433,39 @@ class World:
             self._qd = np.array([s[1] for s in js])
             tau_sum += [s[3] for s in js] if position else tau
             self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
-            down = [False] * 4
-            for c in self._contacts:
-                leg = self._foot_link_to_leg.get(c[3])
-                if leg is not None and c[9] > 0.0 and c[2] in self._ground:
-                    down[leg] = True
-            self._foot_down = np.array(down)
+            self._foot_down = self._feet_down(0.0)
         self._step_count += 1
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
         self._tau = tau_sum / n_sub  # mean torque over the period (impulse / dt)
         self._state = None
+
+    def _foot_contact_leg(self, contact: tuple, feet: np.ndarray) -> int | None:
+        """The leg whose *foot* makes ``contact`` (a PyBullet contact point of the robot as body
+        A) with the ground, or ``None``: a contact on a lower-leg link counts as the foot's only
+        within the foot radius plus ``model.FOOT_CONTACT_TOLERANCE`` of the foot centre (the
+        rest of that link is the shin, ``model.LEG_CYLINDERS``)."""
+        leg = self._foot_link_to_leg.get(contact[3])
+        if leg is None or contact[2] not in self._ground:
+            return None
+        f, p = feet[leg], contact[5]
+        reach = self.config.foot_radius + model.FOOT_CONTACT_TOLERANCE
+        dx, dy, dz = p[0] - f[0], p[1] - f[1], p[2] - f[2]
+        return leg if dx * dx + dy * dy + dz * dz <= reach * reach else None
+
+    def _feet_down(self, min_force: float) -> np.ndarray:
+        """(4,) bool: each foot has a ground contact of normal force above ``min_force`` [N] in
+        the last contact set."""
+        down = [False] * 4
+        feet = None
+        for c in self._contacts:
+            if c[9] > min_force and c[3] in self._foot_link_to_leg and c[2] in self._ground:
+                if feet is None:
+                    feet = self._foot_centres(compute_fk=False)
+                leg = self._foot_contact_leg(c, feet)
+                if leg is not None:
+                    down[leg] = True
+        return np.array(down)
 
     def _pd_torque(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> np.ndarray:
         """The "pd" servo's torques (12,) [N m] for the current physics step, clipped."""
@@ -538,9 +561,9 @@ class World:
         normal_sum = [0.0] * 4
         non_foot = False
         for c in self._contacts:
-            leg = self._foot_link_to_leg.get(c[3])
+            leg = self._foot_contact_leg(c, feet)
             fn = c[9]
-            if leg is None or c[2] not in self._ground:
+            if leg is None:  # body, upper leg, shin, or the robot on itself
                 if fn > 0.0 or c[8] < 0.0:
                     non_foot = True
                 continue
