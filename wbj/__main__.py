@@ -1,5 +1,5 @@
 """``python -m wbj <command>``: the drivers of :mod:`wbj.experiments` (``reproduce``, ``sweep``,
-``realrobot``, ``sensitivity``, ``compare``, ``walk``) and ``bench``."""
+``realrobot``, ``sensitivity``, ``compare``, ``walk``, ``study``) and ``bench``."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ _COMMANDS = {
     "sensitivity": "case 2 under one changed parameter at a time (gains, servos, friction)",
     "compare": "every controller, paper's and beyond, on cases 1-4 and custom cases",
     "walk": "a crawl on flat or rough terrain; --batch: the whole table results/walk.*",
+    "study": "a study of many runs (a TOML spec) on a Dask cluster: DIR/runs.parquet",
 }
 
 
@@ -54,6 +55,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from wbj.experiments import walk
 
         return walk.main(rest)
+    if command == "study":
+        from wbj.experiments.study import cli
+
+        return cli.main(rest)
     if command == "realrobot":
         from wbj.experiments import realrobot
 

@@ -6,7 +6,9 @@
 * :mod:`~wbj.experiments.sensitivity` — one model parameter changed at a time;
 * :mod:`~wbj.experiments.compare` — every controller on every case and custom ones (fig. 8);
 * :mod:`~wbj.experiments.walk` — ``python -m wbj walk`` (one walk; ``--batch``: fig. 9 and
-  :mod:`~wbj.experiments.walk_batch`, the table).
+  :mod:`~wbj.experiments.walk_batch`, the table);
+* :mod:`~wbj.experiments.study` — the study engine under them: runs as data, one Dask runner,
+  ``python -m wbj study SPEC --store DIR``.
 
 Nothing in the library imports this package.
 """

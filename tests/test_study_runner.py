@@ -1,0 +1,153 @@
+"""The study engine's runner on a real Dask LocalCluster (2 workers, 127.0.0.1): a small study
+runs, a second run computes nothing, a raising run is a row with its error, a killed worker loses
+no run and duplicates none, an interrupted study resumes. Tiny runs: paper case 3 under a
+shortened preparation, cut to a few tens of ms of case time."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from wbj.experiments.study import Run, Store, Study, register_case, run_study
+from wbj.experiments.study import keys as keys_module
+from wbj.experiments.study.kinds import CASES, KINDS, Kind, register_kind
+from wbj.experiments.study.runner import _tasks, study_keys
+
+SHORT = {"settle_time": 0.1, "shift_time": 0.2, "shift_hold": 0.02, "lift_time": 0.1,
+         "lift_hold": 0.02, "max_case_time": 0.05}  # fmt: skip
+"""[s] a shortened preparation and 50 ms of the case: about 0.5 s of robot time per run."""
+
+
+def tiny_study(n_gains: int = 3, name: str = "tiny", **extra) -> Study:
+    runs = [Run(target=3, controller=c, protocol=SHORT, gains={"K_com": 1.0 + k}, **extra)
+            for k in range(n_gains) for c in ("partial-ik", "hybrid")]  # fmt: skip
+    return Study(tuple(runs), name=name)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as c:  # fmt: skip
+        yield c
+
+
+@pytest.fixture
+def frozen_code(monkeypatch):
+    """The code digest taken once for the test: the tree is shared with engineers editing it,
+    and a key computed after their edit is (rightly) a new key."""
+    digest = keys_module.code_digest
+    fixed: dict = {}
+
+    def once(targets=()):
+        return fixed.setdefault(tuple(targets), digest(targets))
+
+    monkeypatch.setattr(keys_module, "code_digest", once)
+
+
+def _check_table(report, study):
+    frame = report.frame
+    assert len(frame) == len(study.runs)
+    assert frame.key.is_unique
+    assert list(frame.key) == study_keys(study)  # in the study's order, one row per run
+    return frame
+
+
+def test_a_small_study_runs_and_a_second_run_computes_nothing(cluster, tmp_path, frozen_code):
+    study = tiny_study()
+    first = run_study(study, tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert (first.runs, first.computed, first.cached, first.failed) == (6, 6, 0, 0)
+    frame = _check_table(first, study)
+    assert frame.error.isna().all() and (frame.rms_m > 0).all()
+    assert set(frame.K_com) == {1.0, 2.0, 3.0} and set(frame.controller) == {"partial-ik", "hybrid"}
+    assert first.line().startswith("runs=6 computed=6 cached=0 failed=0 seconds=")
+    second = run_study(study, tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert (second.computed, second.cached, second.failed, second.workers) == (0, 6, 0, 0)
+    assert second.frame.drop(columns="seconds").equals(frame.drop(columns="seconds"))
+    assert Store(tmp_path).table().equals(second.frame)
+
+
+def test_a_raising_run_is_a_row_with_its_error_and_the_others_complete(cluster, tmp_path,
+                                                                      monkeypatch):  # fmt: skip
+    monkeypatch.setitem(CASES, "not_a_case", "os:getcwd")
+    register_case("not_a_case", "os:getcwd")  # a factory that gives a path, not a wbj.Case
+    runs = (*tiny_study(1).runs, Run(target="not_a_case", controller="hybrid", protocol=SHORT))
+    report = run_study(Study(runs), tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert (report.computed, report.failed) == (3, 1)
+    frame = report.frame.set_index("case")
+    assert "did not give a wbj.Case" in frame.loc["not_a_case", "error"]
+    assert frame.loc["case3", "error"].isna().all()
+    assert (frame.loc["case3", "rms_m"] > 0).all()
+
+
+def test_a_run_past_its_time_limit_is_stopped_and_recorded(cluster, tmp_path):
+    study = Study(tiny_study(1).runs[:1], time_limit_s=0.01)
+    report = run_study(study, tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert report.failed == 1
+    assert report.frame.error[0].startswith("TimeoutError: time limit 0.01 s passed")
+
+
+def test_a_killed_worker_loses_no_run_and_duplicates_none(cluster, tmp_path, frozen_code):
+    from dask.distributed import Client
+
+    study = tiny_study(5, name="kill")
+    with Client(cluster) as client:
+        pids = client.run(os.getpid)  # worker address -> process id
+    victim = sorted(pids.values())[0]
+    records = Store(tmp_path).records
+    out = {}
+
+    def run():
+        out["report"] = run_study(study, tmp_path, scheduler=cluster.scheduler_address,
+                                  progress=False)  # fmt: skip
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    deadline = time.monotonic() + 60
+    while not (records.exists() and any(records.iterdir())) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.kill(victim, signal.SIGKILL)  # mid-study: one run recorded, the others pending
+    thread.join(timeout=240)
+    report = out["report"]
+    assert (report.computed, report.failed) == (10, 0)
+    frame = _check_table(report, study)
+    assert frame.error.isna().all()
+    assert len(list(records.iterdir())) == 10
+    with Client(cluster) as client:  # the nanny restarted the worker
+        client.wait_for_workers(2, timeout=60)
+        assert victim not in client.run(os.getpid).values()
+
+
+def test_an_interrupted_study_resumes_where_it_stopped(cluster, tmp_path, frozen_code):
+    study = tiny_study(2)
+    part = run_study(study, tmp_path, scheduler=cluster.scheduler_address, progress=False,
+                     limit=1)  # fmt: skip
+    assert (part.computed, part.cached) == (1, 0) and len(part.frame) == 1
+    rest = run_study(study, tmp_path, scheduler=cluster.scheduler_address, progress=False)
+    assert (rest.computed, rest.cached, rest.failed) == (3, 1, 0)
+    _check_table(rest, study)
+
+
+def test_runs_sharing_a_preparation_go_in_one_task_with_the_same_results(
+    cluster, tmp_path, frozen_code, monkeypatch
+):
+    case = KINDS["case"]
+    monkeypatch.setitem(KINDS, "case-shared", case)
+    register_kind(Kind("case-shared", run=case.run, options=case.options, check=case.check,
+                       share="wbj.experiments.study.case_kind:preparation",
+                       run_many="wbj.experiments.study.case_kind:run_cases"))  # fmt: skip
+    plain = tiny_study(1)
+    shared = Study(tuple(Run(kind="case-shared", target=3, controller=r.controller,
+                             protocol=SHORT, gains={"K_com": 1.0})
+                         for r in plain.runs))  # fmt: skip
+    tasks = _tasks(dict(zip(study_keys(shared), shared.runs, strict=True)), None)
+    assert len(tasks) == 1 and len(tasks[0][0].runs) == 2
+    a = run_study(plain, tmp_path / "a", scheduler=cluster.scheduler_address, progress=False)
+    b = run_study(shared, tmp_path / "b", scheduler=cluster.scheduler_address, progress=False)
+    assert list(a.frame.rms_m) == list(b.frame.rms_m)  # same code path: bitwise
+    assert b.failed == 0

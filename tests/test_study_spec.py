@@ -1,0 +1,140 @@
+"""The study engine's spec and keys (no cluster): TOML to runs, every bad spec refused with its
+name before any run, content addresses that change with an input and only then."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wbj.cases import paper_case, time_scaled
+from wbj.experiments.study import Run, Study, study_from_mapping
+from wbj.experiments.study.keys import code_digest, run_key
+from wbj.experiments.study.spec import load_study
+
+TINY = {"cases": [1, 3], "controllers": ["partial-ik", "hybrid"], "model": "stiff",
+        "vary": {"servo_bandwidth": [50.0, 100.0], "K_com": [2.0, 4.0]}}  # fmt: skip
+
+
+def test_vary_is_every_combination_of_every_case_and_controller():
+    study = study_from_mapping(TINY)
+    assert len(study.runs) == 2 * 2 * 2 * 2
+    combos = {(r.target, r.controller, r.sim_config().servo_bandwidth, r.controller_gains().K_com)
+              for r in study.runs}  # fmt: skip
+    assert len(combos) == 16
+    assert all(r.sim_config().foot == "point" for r in study.runs)  # the rest from the model
+
+
+@pytest.mark.parametrize("method", ["sobol", "lhs"])
+def test_sample_draws_n_robots_in_the_ranges_on_a_log_scale(method):
+    spec = {"cases": [2], "controllers": ["hybrid"], "sample": {
+        "n": 64, "method": method, "seed": 3,
+        "ranges": {"servo_bandwidth": {"low": 5.0, "high": 400.0, "log": True},
+                   "ground_friction": {"low": 0.3, "high": 1.2}}}}  # fmt: skip
+    study = study_from_mapping(spec)
+    bw = np.array([r.sim_config().servo_bandwidth for r in study.runs])
+    mu = np.array([r.sim_config().ground_friction for r in study.runs])
+    assert len(study.runs) == 64 and len(set(bw)) == 64
+    assert bw.min() >= 5.0 and bw.max() <= 400.0 and mu.min() >= 0.3 and mu.max() <= 1.2
+    # log: as many points below the geometric mid-range sqrt(5 * 400) as above it
+    below = np.mean(bw < math.sqrt(5.0 * 400.0))
+    assert 0.4 < below < 0.6
+    again = study_from_mapping(spec)
+    assert [r.sim for r in again.runs] == [r.sim for r in study.runs]  # seeded: the same points
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [({"vary": {"servo_bandwith": [1.0]}}, "servo_bandwith"),
+     ({"gains": {"K_comm": 1.0}}, "K_comm"),
+     ({"cases": [5]}, "case 5"), ({"cases": ["nope"]}, "'nope'"),
+     ({"controllers": ["hqq"]}, "hqq"), ({"model": "rubber"}, "rubber"),
+     ({"vary": {"servo_bandwidth": ["fast"]}}, "servo_bandwidth must be a finite number"),
+     ({"vary": {"foot": [1]}}, "foot must be a string"), ({"sim": {"foot": "square"}}, "square"),
+     ({"protocol": {"anti_windup": 1}}, "anti_windup must be true or false"),
+     ({"sample": {"n": 4, "ranges": {"K_com": {"low": 2.0, "high": 2.0}}}}, "must be < high"),
+     ({"sample": {"n": 4, "method": "grid", "ranges": {"K_com": {"low": 1, "high": 2}}}}, "grid"),
+     ({"sample": {"n": 4, "ranges": {"K_com": {"low": 0.0, "high": 2.0, "log": True}}}}, "low > 0"),
+     ({"vary": {"time_scale": [0.0]}}, "time_scale must be > 0"),
+     ({"colour": "red"}, "colour"), ({"options": {"steps": 3}}, "steps"),
+     ({"vary": {"K_com": 2.0}}, "vary.K_com must be a non-empty list")],
+)  # fmt: skip
+def test_a_bad_spec_is_refused_naming_what_is_wrong(change, message):
+    with pytest.raises(ValueError, match=None) as info:
+        study_from_mapping({**TINY, **change})
+    assert message in str(info.value)
+
+
+def test_the_command_refuses_a_bad_spec_before_writing_anything(tmp_path):
+    spec = tmp_path / "bad.toml"
+    spec.write_text('cases = [1]\ncontrollers = ["hybrid"]\n[sample]\nn = 4\n'
+                    "ranges = { K_com = { low = 3.0, high = 1.0 } }\n")  # fmt: skip
+    store = tmp_path / "store"
+    out = subprocess.run([sys.executable, "-m", "wbj", "study", str(spec), "--store", str(store)],
+                         capture_output=True, text=True, check=False)  # fmt: skip
+    assert out.returncode == 2
+    assert "sample.ranges.K_com: low (3.0) must be < high (1.0)" in out.stderr
+    assert not store.exists()
+
+
+def test_a_spec_file_reads_like_the_mapping(tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text('cases = [1, 3]\ncontrollers = ["partial-ik", "hybrid"]\nmodel = "stiff"\n'
+                    "[vary]\nservo_bandwidth = [50.0, 100.0]\nK_com = [2.0, 4.0]\n")  # fmt: skip
+    assert load_study(spec).runs == study_from_mapping(TINY).runs
+    with pytest.raises(ValueError, match="not valid TOML"):
+        (tmp_path / "t.toml").write_text("cases = [1")
+        load_study(tmp_path / "t.toml")
+
+
+# ---------------------------------------------------------------------------- keys
+CODE = "code-digest"
+
+
+def test_a_key_changes_when_an_input_changes_and_only_then():
+    base = Run(target=2, controller="hybrid")
+    key = run_key(base, CODE)
+    assert run_key(Run(target=2, controller="hybrid", labels={"note": "x"}), CODE) == key
+    assert run_key(Run(target=2, controller="hybrid", gains={"K_com": 2}), CODE) == key  # default
+    changed = [Run(target=3), Run(target=2, controller="centering"),
+               Run(target=2, gains={"K_com": 2.5}), Run(target=2, sim={"ground_friction": 0.9}),
+               Run(target=2, protocol={"max_case_time": 1.0}), Run(target=2, time_scale=2.0),
+               Run(target=2, options={"scale": 0.5}), Run(target=2, model="soft"),
+               Run(target=2, seed=1)]  # fmt: skip
+    keys = {run_key(r, CODE) for r in changed}
+    assert key not in keys and len(keys) == len(changed)
+    assert run_key(base, CODE + "'") != key  # the code that computes it
+    # one robot named two ways is one robot
+    assert run_key(Run(target=2, model="stiff-ball"), CODE) == run_key(
+        Run(target=2, sim={"foot": "ball"}), CODE
+    )
+
+
+def test_the_code_digest_covers_the_kind_module():
+    assert code_digest() == code_digest()
+    assert code_digest(["wbj.experiments.compare:com8_fast"]) != code_digest()
+
+
+def test_a_study_needs_runs_and_a_sane_time_limit():
+    with pytest.raises(ValueError, match="at least one run"):
+        Study(())
+    with pytest.raises(ValueError, match="time_limit_s"):
+        Study((Run(),), time_limit_s=0)
+
+
+# ---------------------------------------------------------------------------- time scale
+def test_time_scaled_runs_the_same_path_factor_times_faster():
+    case = paper_case(3)
+    fast = time_scaled(case, 2.0)
+    assert fast.duration == pytest.approx(case.duration / 2)
+    t = np.linspace(0.0, fast.duration, 11)
+    pos, vel = fast.desired(t)
+    pos0, vel0 = case.desired(2.0 * t)
+    np.testing.assert_allclose(pos, pos0, atol=1e-15)
+    np.testing.assert_allclose(vel, 2.0 * vel0, atol=1e-12)
+    assert time_scaled(case, 1.0) is case
+    with pytest.raises(ValueError, match="time_scale"):
+        time_scaled(case, 0.0)

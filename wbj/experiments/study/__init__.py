@@ -1,0 +1,59 @@
+"""The study engine: every experiment as a table of runs on one Dask runner.
+
+A **study** is data: a table of :class:`Run` rows, each naming every input of one simulation
+(what to run: a paper case by number, a custom case by name, or a walk; the controller; the
+robot, a model of :data:`wbj.sim.config.CONFIGS` with SimConfig fields replaced; ControllerGains
+and Protocol fields; the seed; the time scale; the kind's options). Its results are one table,
+``DIR/runs.parquet``, and every table or figure of a driver is a function of that frame.
+
+From the shell, a TOML spec (format: :mod:`~wbj.experiments.study.spec`)::
+
+    python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]
+
+whose last line is ``runs=N computed=M cached=K failed=F seconds=S``. From Python::
+
+    from wbj.experiments.study import Run, Study, run_study
+
+    runs = [Run(target=n, controller=c, sim={"servo_bandwidth": 50.0}) for n in (1, 2)
+            for c in ("partial-ik", "hybrid")]
+    report = run_study(Study(tuple(runs), name="mine"), "out/mine", workers=2)
+    report.frame            # runs.parquet: key, kind, case, controller, fields..., metrics, error
+    print(report.line())
+
+* :class:`Run`, :class:`Study`, :func:`load_study`, :func:`study_from_mapping` — the spec;
+  a bad input raises ValueError naming it, before any run.
+* :func:`run_study` ``(study, store, scheduler=None, workers=None, progress=True, limit=None)
+  -> StudyReport`` — the runner (:mod:`~wbj.experiments.study.runner`): content-addressed
+  (:mod:`~wbj.experiments.study.keys`), so a second invocation computes only what is missing;
+  records written whole as they arrive (:mod:`~wbj.experiments.study.store`); a raising, timed-out
+  or crashing run becomes a row with its ``error``; a killed worker's runs go to another worker.
+* :class:`Store` — ``records/<key>.json``, ``results/<key>.csv`` (kept SimResults, option
+  ``keep``), ``runs.parquet``; ``Store(dir).result(key)`` reads a kept result back.
+* :func:`register_kind`, :class:`Kind`, :class:`Outcome`, :func:`register_case` — new kinds of run
+  (``run(Run) -> Outcome(row, result)``, importable by ``"module:function"``) and named custom
+  cases. A kind may batch runs that share a preparation (``share`` + ``run_many``) into one task,
+  so that one prepared World is snapshot and restored for each (:mod:`~.kinds`).
+
+Built-in kinds: ``"case"`` (:mod:`~wbj.experiments.study.case_kind`: the metrics of
+``results/summary.csv`` and joint-limit activity) and ``"walk"``
+(:mod:`~wbj.experiments.study.walk_kind`: the columns of ``results/walk.csv``).
+"""
+
+from wbj.experiments.study.kinds import Kind, Outcome, register_case, register_kind
+from wbj.experiments.study.runner import StudyReport, run_study
+from wbj.experiments.study.spec import Run, Study, load_study, study_from_mapping
+from wbj.experiments.study.store import Store
+
+__all__ = [
+    "Kind",
+    "Outcome",
+    "Run",
+    "Store",
+    "Study",
+    "StudyReport",
+    "load_study",
+    "register_case",
+    "register_kind",
+    "run_study",
+    "study_from_mapping",
+]

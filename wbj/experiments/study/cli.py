@@ -1,0 +1,57 @@
+"""``python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]``.
+
+Reads and checks the TOML spec (a bad one exits with status 2 and a message naming what was
+wrong, before any run, writing nothing), runs it (:func:`~wbj.experiments.study.run_study`) and
+ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+__all__ = ["add_cluster_options", "main"]
+
+
+def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+    """``--scheduler`` and ``--workers``, as every driver takes them."""
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="an existing Dask scheduler (default: a LocalCluster on 127.0.0.1)",
+    )
+    parser.add_argument("--workers", type=int, default=None,
+                        help="LocalCluster worker processes (default: one per core)")  # fmt: skip
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m wbj study", description=__doc__.split("\n")[0])
+    p.add_argument("spec", type=Path, help="the study, a TOML file")
+    p.add_argument("--store", type=Path, required=True, help="DIR: records and runs.parquet")
+    add_cluster_options(p)
+    p.add_argument("--limit", type=int, default=None, help="compute at most K runs, then stop")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status (2: a bad spec or option, nothing written)."""
+    args = _parser().parse_args(argv)
+    from wbj.experiments.study.runner import run_study
+    from wbj.experiments.study.spec import load_study
+
+    try:
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {args.workers}")
+        study = load_study(args.spec)
+    except ValueError as exc:
+        print(f"python -m wbj study: {args.spec}: {exc}", file=sys.stderr)
+        return 2
+    report = run_study(study, args.store, scheduler=args.scheduler, workers=args.workers,
+                       progress=not args.no_progress, limit=args.limit)  # fmt: skip
+    print(f"wrote {args.store / 'runs.parquet'} ({len(report.frame)} rows)")
+    print(report.line())
+    return 0

@@ -1,0 +1,358 @@
+"""The one runner: a study's missing runs on a Dask cluster, each record written as it arrives.
+
+:func:`run_study` keys every run (:mod:`~wbj.experiments.study.keys`), skips those the store
+already holds, and sends the others to a ``dask.distributed`` cluster: by default a
+``LocalCluster`` on 127.0.0.1 with one single-threaded worker process per core; with
+``scheduler=ADDRESS`` an existing cluster, through the same code (only the client differs).
+
+In a worker, each task (one run, or several runs sharing a preparation) runs in a child process
+forked from the worker (:func:`_isolated`), after the worker has imported and warmed the kind
+once: a run that raises, passes its time limit (the child is killed) or crashes the engine
+becomes a record with its ``error``, and the worker goes on. A worker that dies (killed, out of
+memory) loses nothing: Dask gives its tasks to another worker, and only the client writes
+records, once per key. The client writes each record whole as it arrives and rewrites
+``runs.parquet`` every :data:`TABLE_EVERY` seconds and at the end, so an interrupted study keeps
+every finished run and resumes from there.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import pickle
+import select
+import signal
+import sys
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import pandas as pd
+
+from wbj.experiments.study import keys as keys_module
+from wbj.experiments.study.kinds import CASES, KINDS, Outcome, Registry, install, resolve, snapshot
+from wbj.experiments.study.spec import Run, Study
+from wbj.experiments.study.store import Record, Store
+
+__all__ = ["StudyReport", "run_study"]
+
+TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
+
+
+class StudyReport(NamedTuple):
+    """How a study went, and its table."""
+
+    runs: int  # runs in the study
+    computed: int  # runs computed by this invocation (failed ones included)
+    cached: int  # runs found in the store
+    failed: int  # runs of this invocation that ended with an error
+    seconds: float  # [s] wall time of the invocation
+    frame: pd.DataFrame  # runs.parquet: one row per finished run, in the study's order
+    workers: int  # worker processes of the cluster (0: nothing to compute)
+    run_seconds: float  # [s] sum over computed runs of the run's own wall time, in its child
+    task_seconds: float  # [s] sum over tasks of their wall time in the worker (fork, pickling)
+
+    def line(self) -> str:
+        """``runs=N computed=M cached=K failed=F seconds=S``."""
+        return (f"runs={self.runs} computed={self.computed} cached={self.cached} "
+                f"failed={self.failed} seconds={self.seconds:.1f}")  # fmt: skip
+
+
+# ---------------------------------------------------------------------------- worker side
+class Task(NamedTuple):
+    """What a worker gets: runs of one kind (several when they share a preparation)."""
+
+    runs: tuple[Run, ...]
+    keys: tuple[str, ...]
+    registry: Registry
+    time_limit_s: float | None  # [s] per run
+
+
+class Done(NamedTuple):
+    key: str
+    row: dict[str, Any]
+    error: str | None
+    seconds: float  # [s] the run's own wall time
+    result: Any  # kept SimResult or None
+
+
+class TaskResult(NamedTuple):
+    done: tuple[Done, ...]
+    wall: float  # [s] the task in its worker, fork and pickling included
+    pid: int  # the worker's process id
+
+
+_WARMED: set[str] = set()
+
+
+def _error_text(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _compute(kind_name: str, runs: Sequence[Run]) -> list[tuple[Outcome | str, float]]:
+    """Run ``runs`` here; each gives its outcome or its error text, and its wall time [s]."""
+    kind = KINDS[kind_name]
+    if len(runs) > 1 and kind.run_many is not None:
+        start = time.perf_counter()
+        try:
+            outcomes = list(resolve(kind.run_many)(list(runs)))
+            if len(outcomes) != len(runs):
+                raise ValueError(f"run_many gave {len(outcomes)} outcomes for {len(runs)} runs")
+        except Exception as exc:
+            outcomes = [_error_text(exc)] * len(runs)
+        each = (time.perf_counter() - start) / len(runs)
+        return [(o if isinstance(o, Outcome | str) else _error_text(o), each) for o in outcomes]
+    fn = resolve(kind.run)
+    out: list[tuple[Outcome | str, float]] = []
+    for run in runs:
+        start = time.perf_counter()
+        try:
+            outcome: Outcome | str = fn(run)
+            if not isinstance(outcome, Outcome):
+                raise TypeError(
+                    f"kind {kind_name!r} returned {type(outcome).__name__}, not Outcome"
+                )
+        except Exception as exc:
+            outcome = _error_text(exc)
+        out.append((outcome, time.perf_counter() - start))
+    return out
+
+
+def _die_with_parent() -> None:
+    """Linux: the child gets SIGKILL when the worker that forked it dies."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def _isolated(compute: Callable[[], list], n: int, limit_s: float | None) -> list:
+    """``compute()`` in a forked child, its pickled value read back; past ``limit_s`` the child
+    is killed. A failure gives ``n`` error entries instead."""
+    if not hasattr(os, "fork"):  # pragma: no cover - no fork: in the worker, no time limit
+        return compute()
+    read_fd, write_fd = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: compute, send, exit without running the worker's exit hooks
+        status = 0
+        try:
+            os.close(read_fd)
+            _die_with_parent()
+            data = pickle.dumps(compute(), protocol=pickle.HIGHEST_PROTOCOL)
+            with os.fdopen(write_fd, "wb") as pipe:
+                pipe.write(data)
+        except BaseException:
+            status = 1
+        finally:
+            os._exit(status)
+    os.close(write_fd)
+    start, chunks, error = time.monotonic(), [], None
+    try:
+        while True:
+            wait = None if limit_s is None else limit_s - (time.monotonic() - start)
+            if wait is not None and wait <= 0:
+                error = f"TimeoutError: time limit {limit_s:g} s passed; the run was stopped"
+                os.kill(pid, signal.SIGKILL)
+                break
+            ready, _, _ = select.select([read_fd], [], [], wait)
+            if ready:
+                chunk = os.read(read_fd, 1 << 20)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+    finally:
+        os.close(read_fd)
+        _, status = os.waitpid(pid, 0)
+    if error is None and status != 0:
+        how = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"status {status}"
+        error = f"ChildProcessError: the run's process died ({how})"
+    if error is not None:
+        return [(error, time.monotonic() - start)] * n
+    return pickle.loads(b"".join(chunks))
+
+
+def execute(task: Task) -> TaskResult:
+    """A worker's task: warm the kind once per process, then run the task's runs isolated."""
+    start = time.perf_counter()
+    install(task.registry)
+    name = task.runs[0].kind
+    kind = KINDS[name]
+    resolve(kind.run)  # imported here, so that every forked child inherits it
+    if kind.warm is not None and kind.warm not in _WARMED:
+        resolve(kind.warm)()
+        _WARMED.add(kind.warm)
+    limit = None if task.time_limit_s is None else task.time_limit_s * len(task.runs)
+    values = _isolated(lambda: _compute(name, task.runs), len(task.runs), limit)
+    done = []
+    for key, (value, seconds) in zip(task.keys, values, strict=True):
+        if isinstance(value, Outcome):
+            done.append(Done(key, value.row, None, seconds, value.result))
+        else:
+            done.append(Done(key, {}, value, seconds, None))
+    return TaskResult(tuple(done), time.perf_counter() - start, os.getpid())
+
+
+# ---------------------------------------------------------------------------- client side
+def _targets(run: Run) -> tuple[str, ...]:
+    kind = KINDS[run.kind]
+    names = [t for t in (kind.run, kind.run_many, kind.check) if t]
+    if run.kind == "case" and isinstance(run.target, str):
+        names.append(CASES[run.target])
+    return tuple(names)
+
+
+def study_keys(study: Study) -> list[str]:
+    """The key of every run of ``study`` with the code as it is now."""
+    keys_module._digest.cache_clear()
+    return [keys_module.run_key(r, keys_module.code_digest(_targets(r))) for r in study.runs]
+
+
+def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task, float]]:
+    """Tasks with their cost (longest first): one per run, or shared-preparation batches."""
+    registry = snapshot()
+    groups: dict[Any, list[tuple[str, Run]]] = defaultdict(list)
+    singles = []
+    for key, run in runs.items():
+        kind = KINDS[run.kind]
+        if kind.share is not None:
+            groups[(run.kind, resolve(kind.share)(run))].append((key, run))
+        else:
+            singles.append([(key, run)])
+    batches = list(singles)
+    for (kind_name, _), members in groups.items():
+        size = KINDS[kind_name].batch
+        batches += [members[i : i + size] for i in range(0, len(members), size)]
+    out = []
+    for batch in batches:
+        kind = KINDS[batch[0][1].kind]
+        cost_fn = resolve(kind.cost) if kind.cost else (lambda run: 1.0)
+        cost = sum(float(cost_fn(run)) for _, run in batch)
+        task = Task(tuple(r for _, r in batch), tuple(k for k, _ in batch), registry, time_limit_s)
+        out.append((task, cost))
+    return sorted(out, key=lambda tc: -tc[1])
+
+
+@contextmanager
+def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
+    """A Dask client: of ``scheduler``, or of a LocalCluster of ``workers`` processes."""
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            yield client
+        return
+    n = workers or os.cpu_count() or 1
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:  # fmt: skip
+        with Client(cluster) as client:
+            yield client
+
+
+def _progress(total: int, initial: int, name: str, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, desc=name, unit="run", disable=not enabled,
+                file=sys.stderr, dynamic_ncols=True)  # fmt: skip
+
+
+def run_study(
+    study: Study,
+    store: Store | str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    limit: int | None = None,
+) -> StudyReport:
+    """Run every run of ``study`` not yet in ``store``; see the module docstring.
+
+    Args:
+        scheduler: address of an existing Dask scheduler (``tcp://host:port``); None: a
+            LocalCluster on 127.0.0.1.
+        workers: LocalCluster worker processes (default: one per core); ignored with
+            ``scheduler``.
+        progress: a tqdm bar on stderr (done of total, rate).
+        limit: compute at most this many runs (longest first), then stop: the rest stay missing
+            for the next invocation (a budgeted or interrupted study).
+
+    Returns:
+        The :class:`StudyReport`; ``report.frame`` is ``runs.parquet``.
+    """
+    start = time.perf_counter()
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise ValueError(f"workers must be >= 1, got {workers!r}")
+    if limit is not None and limit < 0:
+        raise ValueError(f"limit must be >= 0, got {limit!r}")
+    store = store if isinstance(store, Store) else Store(store)
+    keys = study_keys(study)
+    unique: dict[str, Run] = {}
+    for key, run in zip(keys, study.runs, strict=True):
+        unique.setdefault(key, run)
+    todo = {k: r for k, r in unique.items() if not store.done(k)}
+    cached = sum(1 for k in keys if k not in todo)
+    tasks = _tasks(todo, study.time_limit_s)
+    if limit is not None:
+        kept, n = [], 0
+        for task, cost in tasks:
+            if n + len(task.runs) > limit:
+                break
+            kept.append((task, cost))
+            n += len(task.runs)
+        tasks = kept
+    computed_keys: set[str] = set()
+    failed_keys: set[str] = set()
+    run_seconds = task_seconds = 0.0
+    n_workers = 0
+    bar = _progress(len(study.runs), cached, study.name, progress)
+    multiplicity = defaultdict(int)
+    for key in keys:
+        multiplicity[key] += 1
+    try:
+        if tasks:
+            from dask.distributed import as_completed
+
+            with _client(scheduler, workers) as client:
+                n_workers = len(client.scheduler_info()["workers"])
+                futures = {}
+                for i, (task, cost) in enumerate(tasks):
+                    future = client.submit(execute, task, key=f"wbj-study-{task.keys[0]}-{i}",
+                                           priority=cost, pure=False)  # fmt: skip
+                    futures[future] = task
+                last_table = time.monotonic()
+                for future in as_completed(futures):
+                    task = futures.pop(future)
+                    try:
+                        out: TaskResult = future.result()
+                        done, task_seconds = out.done, task_seconds + out.wall
+                    except Exception as exc:
+                        done = tuple(
+                            Done(k, {}, _error_text(exc), math.nan, None) for k in task.keys
+                        )
+                    for d in done:
+                        if d.key in computed_keys:  # never twice, whatever the cluster does
+                            continue
+                        store.put(Record(d.key, d.row, d.error, d.seconds,
+                                         unique[d.key].inputs()), d.result)  # fmt: skip
+                        computed_keys.add(d.key)
+                        if d.error is not None:
+                            failed_keys.add(d.key)
+                        if math.isfinite(d.seconds):
+                            run_seconds += d.seconds
+                        bar.update(multiplicity[d.key])
+                        bar.set_postfix_str(f"failed={len(failed_keys)}")
+                    if time.monotonic() - last_table > TABLE_EVERY:
+                        store.write_table(study.runs, keys)
+                        last_table = time.monotonic()
+    finally:
+        bar.close()
+        frame = store.write_table(study.runs, keys)
+    computed = sum(multiplicity[k] for k in computed_keys)
+    failed = sum(multiplicity[k] for k in failed_keys)
+    return StudyReport(len(study.runs), computed, cached, failed, time.perf_counter() - start,
+                       frame, n_workers, run_seconds, task_seconds)  # fmt: skip
