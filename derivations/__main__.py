@@ -1,4 +1,5 @@
-"""``python -m derivations``: regenerate ``wbj/generated/`` and ``wbj/assets/littledog*.urdf``."""
+"""``python -m derivations``: regenerate ``wbj/generated/`` and ``wbj/assets/littledog*.urdf``
+and ``littledog*.xml``."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import time
 from pathlib import Path
 
 from derivations import codegen
+from derivations.mjcf import MJCF_FILES, mjcf_text
 from derivations.urdf import URDF_FILES, urdf_text
 from wbj.io import write_bytes
 
@@ -19,6 +21,9 @@ def main() -> int:
     for foot, name in URDF_FILES.items():
         urdfs.append(ASSETS / name)
         write_bytes(urdfs[-1], urdf_text(foot).encode())
+    for foot, name in MJCF_FILES.items():
+        urdfs.append(ASSETS / name)
+        write_bytes(urdfs[-1], mjcf_text(foot).encode())
     written = codegen.generate()
     for path in [*urdfs, *written]:
         print(f"wrote {path.relative_to(ASSETS.parents[1])} ({path.stat().st_size} bytes)")

@@ -20,7 +20,7 @@ import numpy as np
 from wbj import constrained, kinematics
 from wbj.controllers import ControllerGains, make_tick
 from wbj.model import LEGS, Q_NOMINAL
-from wbj.sim import World
+from wbj.sim import make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 
 COMMAND_SPEED = 0.01  # [m/s] forward body command
@@ -41,10 +41,14 @@ class BodyGain(NamedTuple):
 
 
 def open_loop_body_gain(
-    controller: str = "partial-ik", gravity: float = 9.81, config: SimConfig = DEFAULT_CONFIG
+    controller: str = "partial-ik",
+    gravity: float = 9.81,
+    config: SimConfig = DEFAULT_CONFIG,
+    engine: str = "pybullet",
 ) -> BodyGain:
     """Command the body forward with ``controller``, feedback gains zero, on four feet, in the
-    model ``config`` with its gravity replaced by ``gravity`` [m/s²]."""
+    model ``config`` with its gravity replaced by ``gravity`` [m/s²], on the physics ``engine``
+    (:data:`wbj.sim.ENGINES`)."""
     gains = ControllerGains(K_com=0.0, K_swing=0.0, K_rot=0.0)
     tick = make_tick(controller, LEGS, gains, R_ref=np.eye(3), q_0=Q_NOMINAL)
     steps = round(COMMAND_TIME / 1e-3)
@@ -59,7 +63,7 @@ def open_loop_body_gain(
         x, R = pose.x_b, u @ vt
     kinematic = float(x[0] - 0.0)
     # Simulated: the same commands to the servos.
-    with World(replace(config, gravity=gravity)) as world:
+    with make_world(replace(config, gravity=gravity), engine) as world:
         world.reset()
         s = world.settle(0.5)
         x0, q_cmd = s.x_b.copy(), Q_NOMINAL.copy()

@@ -1,0 +1,163 @@
+"""Write the LittleDog MJCF (``wbj/assets/littledog*.xml``) from :mod:`wbj.model`.
+
+The MuJoCo model is generated, like the URDFs (:mod:`derivations.urdf`), so that the kinematic and
+inertial numbers exist in one place only. It has:
+
+- a free-floating base (``freejoint``) and every link's explicit inertial (no inertia from geoms);
+- the twelve hinges with the model's axes and limits, no joint damping or armature;
+- the same collision shapes as the URDF: the body box, the upper-leg cylinders and a sphere of
+  ``FOOT_RADII[foot]`` at each foot point. They collide with the ground and never with each other
+  (the URDF is loaded without self-collision): robot geoms ``contype=2 conaffinity=1``, ground
+  ``contype=1 conaffinity=2``. The lower-leg segment is visual only, as in the URDF;
+- a site at each foot point (``FL_foot`` ...), which the world reads;
+- the stiff servo of each joint as a joint equality constraint (its target is moved every step,
+  :class:`wbj.sim.MujocoWorld`) and a torque motor limited to ``torque_limit`` (used when the
+  servo saturates, and by the soft PD variant), and the ground plane with the spring-damper
+  contact of :class:`wbj.sim.config.SimConfig`.
+
+The numbers of :data:`wbj.sim.config.DEFAULT_CONFIG` and
+:data:`~wbj.sim.mujoco_params.DEFAULT_MUJOCO` are written in, so the file alone is the default
+robot; :class:`wbj.sim.MujocoWorld` re-applies its configuration's numbers after loading.
+Deterministic: every number is written as its shortest round-trip decimal.
+"""
+
+from __future__ import annotations
+
+import math
+
+from wbj import model
+from wbj.sim import mujoco_params
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.mujoco_params import DEFAULT_MUJOCO, MujocoParams, contact_solref, servo_solref
+
+MJCF_FILES = mujoco_params.MJCF_FILES  # asset file name of each foot variant
+
+BODY_BOX = (0.24, 0.10, 0.05)  # [m] the body's box, as in derivations/urdf.py
+LEG_RADIUS = 0.008  # [m] leg cylinder radius, as in derivations/urdf.py
+UPPER_LEG_SHRINK = 0.02  # [m] the upper-leg collision cylinder is this much shorter than the link
+ROBOT_COLLISION = 'contype="2" conaffinity="1"'  # robot geoms touch the ground only
+GROUND_COLLISION = 'contype="1" conaffinity="2"'
+NO_COLLISION = 'contype="0" conaffinity="0"'
+
+
+def _n(x: float) -> str:
+    """Shortest decimal that reads back as the same float (``-0`` written as ``0``)."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    text = repr(x)
+    return text[:-2] if text.endswith(".0") else text
+
+
+def _v(xyz) -> str:
+    return " ".join(_n(x) for x in xyz)
+
+
+def _inertial(inertia: model.LinkInertia) -> str:
+    return (
+        f'<inertial pos="{_v(inertia.com)}" mass="{_n(inertia.mass)}" '
+        f'diaginertia="{_v(inertia.inertia_diag)}"/>'
+    )
+
+
+def _cylinder(start, end, collide: bool, shrink: float, cls: str) -> str:
+    """A cylinder from ``start`` to ``end`` (in the x-z plane of the body frame), shortened by
+    ``shrink`` [m] about its middle, as the URDF's."""
+    dx, dz = end[0] - start[0], end[2] - start[2]
+    half = (math.hypot(dx, dz) - shrink) / 2
+    mid = (start[0] + dx / 2, start[1], start[2] + dz / 2)
+    pitch = math.atan2(dx, dz)
+    flags = ROBOT_COLLISION if collide else NO_COLLISION
+    return (
+        f'<geom class="{cls}" type="cylinder" size="{_n(LEG_RADIUS)} {_n(half)}" '
+        f'pos="{_v(mid)}" euler="0 {_n(pitch)} 0" {flags}/>'
+    )
+
+
+def mjcf_text(
+    foot: str = "point", config: SimConfig = DEFAULT_CONFIG, params: MujocoParams = DEFAULT_MUJOCO
+) -> str:
+    """The MJCF of the ``foot`` variant (``"point"`` or ``"ball"``) as a string; deterministic."""
+    if foot not in model.FOOT_RADII:
+        raise ValueError(f"unknown foot {foot!r}; choose one of {tuple(model.FOOT_RADII)}")
+    radius = model.FOOT_RADII[foot]
+    k, b = contact_solref(config, params)
+    imp = params.contact_impedance
+    mu = config.foot_friction
+    h = "  "
+    out = [
+        "<!-- LittleDog, written by derivations/mjcf.py from wbj/model.py, wbj/sim/config.py and\n",
+        "     wbj/sim/mujoco_params.py. Do not edit: run `python -m derivations` instead.\n",
+        "     SI units; body frame x forward, y left, z up. -->\n",
+        f'<mujoco model="littledog_{foot}">\n',
+        f'{h}<compiler angle="radian" autolimits="true" inertiafromgeom="false"/>\n',
+        f'{h}<option timestep="{_n(config.dt)}" gravity="0 0 {_n(-config.gravity)}" '
+        f'integrator="{params.integrator}" cone="{params.cone}" '
+        f'impratio="{_n(params.impratio)}" iterations="{params.solver_iterations}" '
+        f'tolerance="{_n(params.solver_tolerance)}"/>\n',
+        f"{h}<default>\n",
+        f'{h}{h}<default class="contact">\n',
+        f'{h}{h}{h}<geom condim="3" friction="{_n(mu)} 0 0" solref="{_n(k)} {_n(b)}" '
+        f'solimp="{_n(imp)} {_n(imp)} 0.001 0.5 2"/>\n',
+        f"{h}{h}</default>\n",
+        f'{h}{h}<default class="visual">\n',
+        f'{h}{h}{h}<geom {NO_COLLISION} group="1"/>\n',
+        f"{h}{h}</default>\n",
+        f"{h}</default>\n",
+        f"{h}<asset>\n",
+        f'{h}{h}<material name="body" rgba="0.55 0.55 0.6 1"/>\n',
+        f'{h}{h}<material name="leg" rgba="0.25 0.25 0.28 1"/>\n',
+        f'{h}{h}<material name="foot" rgba="0.1 0.1 0.1 1"/>\n',
+        f'{h}{h}<material name="ground" rgba="0.62 0.72 0.55 1"/>\n',
+        f"{h}</asset>\n",
+        f"{h}<worldbody>\n",
+        f'{h}{h}<geom name="ground" class="contact" type="plane" size="0 0 1" '
+        f'material="ground" {GROUND_COLLISION}/>\n',
+        f'{h}{h}<body name="body" pos="0 0 0.2">\n',
+        f'{h}{h}{h}<freejoint name="root"/>\n',
+        f"{h}{h}{h}{_inertial(model.BODY_INERTIA)}\n",
+        f'{h}{h}{h}<geom name="body" class="contact" type="box" '
+        f'size="{_v(s / 2 for s in BODY_BOX)}" '
+        f'material="body" {ROBOT_COLLISION}/>\n',
+    ]
+    for i, leg in enumerate(model.LEGS):
+        lim = [(model.JOINT_LOWER[3 * i + j], model.JOINT_UPPER[3 * i + j]) for j in range(3)]
+        foot_point = model.FOOT_POINT_LOWER[leg]
+        d3 = h * 3
+        out += [
+            f'{d3}<body name="{leg}_hip" pos="{_v(model.HIP_ROLL_ORIGIN_BODY[leg])}">\n',
+            f'{d3}{h}<joint name="{leg}_hip_roll" axis="1 0 0" range="{_v(lim[0])}"/>\n',
+            f"{d3}{h}{_inertial(model.hip_inertia(leg))}\n",
+            f'{d3}{h}<body name="{leg}_upper_leg" pos="{_v(model.HIP_PITCH_ORIGIN_HIP[leg])}">\n',
+            f'{d3}{h}{h}<joint name="{leg}_hip_pitch" axis="0 1 0" range="{_v(lim[1])}"/>\n',
+            f"{d3}{h}{h}{_inertial(model.UPPER_LEG_INERTIA)}\n",
+            f"{d3}{h}{h}"
+            + _cylinder((0, 0, 0), model.KNEE_ORIGIN_UPPER, True, UPPER_LEG_SHRINK, "contact")
+            + "\n",
+            f'{d3}{h}{h}<body name="{leg}_lower_leg" pos="{_v(model.KNEE_ORIGIN_UPPER)}">\n',
+            f'{d3}{h}{h}{h}<joint name="{leg}_knee" axis="0 1 0" range="{_v(lim[2])}"/>\n',
+            f"{d3}{h}{h}{h}{_inertial(model.LOWER_LEG_INERTIA)}\n",
+            f"{d3}{h}{h}{h}" + _cylinder((0, 0, 0), foot_point, False, 0.0, "visual") + "\n",
+            f'{d3}{h}{h}{h}<geom name="{leg}_foot" class="contact" type="sphere" '
+            f'size="{_n(radius)}" pos="{_v(foot_point)}" material="foot" {ROBOT_COLLISION}/>\n',
+            f'{d3}{h}{h}{h}<site name="{leg}_foot" pos="{_v(foot_point)}" size="0.002"/>\n',
+            f"{d3}{h}{h}</body>\n",
+            f"{d3}{h}</body>\n",
+            f"{d3}</body>\n",
+        ]
+    out += [f"{h}{h}</body>\n", f"{h}</worldbody>\n", f"{h}<equality>\n"]
+    servo_k, servo_b = servo_solref(config)
+    for j, name in enumerate(model.JOINT_NAMES):
+        out.append(
+            f'{h}{h}<joint name="{name}" joint1="{name}" '
+            f'polycoef="{_n(model.Q_NOMINAL[j])} 0 0 0 0" solref="{_n(servo_k)} {_n(servo_b)}" '
+            f'solimp="{_n(params.servo_impedance)} {_n(params.servo_impedance)} 0.001 0.5 2"/>\n'
+        )
+    out += [f"{h}</equality>\n", f"{h}<actuator>\n"]
+    for j, name in enumerate(model.JOINT_NAMES):
+        tau = config.torque_limit[j]
+        out.append(
+            f'{h}{h}<motor name="{name}" joint="{name}" forcerange="{_n(-tau)} {_n(tau)}"/>\n'
+        )
+    out += [f"{h}</actuator>\n", "</mujoco>\n"]
+    return "".join(out)

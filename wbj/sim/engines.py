@@ -1,0 +1,39 @@
+"""One world interface, two engines: :func:`make_world`.
+
+``"pybullet"`` (the default, :class:`~wbj.sim.World`) and ``"mujoco"``
+(:class:`~wbj.sim.MujocoWorld`) take the same :class:`~wbj.sim.config.SimConfig` and terrain and
+return the same :class:`~wbj.sim.MeasuredState`; code that builds its world through
+:func:`make_world` runs on either.
+"""
+
+from __future__ import annotations
+
+from typing import TypeAlias
+
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.mujoco_world import MujocoWorld
+from wbj.sim.world import Terrain, World
+
+ENGINES: tuple[str, ...] = ("pybullet", "mujoco")
+"""The physics engines behind the world interface; the first is the default."""
+DEFAULT_ENGINE = ENGINES[0]
+
+AnyWorld: TypeAlias = World | MujocoWorld
+"""A world of either engine (the two classes share their public interface)."""
+
+
+def check_engine(engine: str) -> str:
+    """``engine`` if it names an engine of :data:`ENGINES`; ``ValueError`` otherwise."""
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}; choose one of {ENGINES}")
+    return engine
+
+
+def make_world(
+    config: SimConfig = DEFAULT_CONFIG, engine: str = DEFAULT_ENGINE, terrain: Terrain | None = None
+) -> AnyWorld:
+    """A new world of ``engine`` with the robot of ``config`` on the plane z = 0 plus
+    ``terrain``'s boxes, reset to the nominal posture. Use it as a context manager."""
+    if check_engine(engine) == "mujoco":
+        return MujocoWorld(config, terrain=terrain)
+    return World(config, terrain=terrain)

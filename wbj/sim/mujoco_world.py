@@ -1,0 +1,488 @@
+"""The MuJoCo world: the same LittleDog, ground and servos as :class:`wbj.sim.World`, on MuJoCo.
+
+:class:`MujocoWorld` has :class:`~wbj.sim.World`'s interface (reset, step, settle, state,
+snapshot/restore, fix_base, ground_height, terrain boxes, render, close, context manager) and
+returns the same :class:`~wbj.sim.MeasuredState`, so the loop, the metrics, the figures and the
+claims do not know which engine ran. The robot is ``wbj/assets/littledog*.xml``, generated from
+:mod:`wbj.model` (``derivations/mjcf.py``); after loading, the numbers of the world's
+:class:`~wbj.sim.config.SimConfig` (step, gravity, servo, torque limit, ground spring, friction)
+and :class:`~wbj.sim.mujoco_params.MujocoParams` are written into the compiled model, so one
+configuration drives both engines. Conventions as in :mod:`wbj.sim.world`.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from types import TracebackType
+
+import mujoco
+import numpy as np
+
+from wbj import model
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.mujoco_params import (
+    DEFAULT_MUJOCO,
+    MJCF_FILES,
+    MujocoParams,
+    contact_solref,
+    servo_solref,
+)
+from wbj.sim.state import MeasuredState
+from wbj.sim.world import Terrain, TerrainBox, World, WorldSnapshot
+
+_INTEGRATOR = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+_CONE = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1  # as written by derivations/mjcf.py
+_GROUND_CONTYPE, _GROUND_CONAFFINITY = 1, 2
+
+
+def mjcf_path(foot: str = "point") -> Path:
+    """Path of the LittleDog MJCF of the ``foot`` variant (``"point"`` or ``"ball"``) shipped
+    inside the installed ``wbj`` package."""
+    if foot not in MJCF_FILES:
+        raise ValueError(f"unknown foot {foot!r}; choose one of {tuple(MJCF_FILES)}")
+    return Path(str(resources.files("wbj") / "assets" / MJCF_FILES[foot]))
+
+
+def _quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
+    out = np.empty(9)
+    mujoco.mju_quat2Mat(out, quat)
+    return out.reshape(3, 3)
+
+
+class MujocoWorld:
+    """A LittleDog simulation in MuJoCo, with :class:`~wbj.sim.World`'s interface.
+
+    Servo (``config.servo``): one torque-limited actuator per joint,
+    ``tau = D (qd_cmd - qd) + K (q_cmd - q)`` clipped at ``config.torque_limit``
+    (:func:`~wbj.sim.mujoco_params.servo_gains`). For the stiff servo ``K = D servo_bandwidth``
+    with a large ``D``, integrated implicitly: the joint velocity is driven to
+    ``qd_cmd + servo_bandwidth (q_cmd - q)``, as PyBullet's velocity constraint drives it.
+    Ground: MuJoCo's soft contact with the direct ``solref`` of
+    :func:`~wbj.sim.mujoco_params.contact_solref`, friction ``config.foot_friction``.
+    """
+
+    engine = "mujoco"
+
+    def __init__(
+        self,
+        config: SimConfig = DEFAULT_CONFIG,
+        mjcf: str | Path | None = None,
+        terrain: Terrain | None = None,
+        params: MujocoParams = DEFAULT_MUJOCO,
+    ) -> None:
+        """Load the robot of ``config.foot`` (or ``mjcf``), add ``terrain``'s boxes to the ground,
+        apply ``config`` and ``params``, then reset."""
+        self.config = config
+        self.params = params
+        self.terrain = terrain
+        self._path = Path(mjcf) if mjcf is not None else mjcf_path(config.foot)
+        self._closed = False
+        self._twin: World | None = None  # a PyBullet world posed like this one, for render()
+        self._build(fixed_height=None)
+        self.reset()
+
+    # ------------------------------------------------------------------ construction
+    def _build(self, fixed_height: float | None) -> None:
+        """Compile the model; ``fixed_height`` [m]: the body welded level at that height."""
+        spec = mujoco.MjSpec.from_file(str(self._path))
+        ground_class = spec.geom("ground")
+        if self.terrain is not None:
+            for k, box in enumerate(self.terrain.boxes()):
+                self._add_box(spec, ground_class, k, box)
+        if fixed_height is not None:
+            spec.delete(spec.joint("root"))
+            spec.body("body").pos = [0.0, 0.0, fixed_height]
+        self._model = spec.compile()
+        self._data = mujoco.MjData(self._model)
+        self._fixed = fixed_height is not None
+        self._apply_config()
+        self._map()
+
+    @staticmethod
+    def _add_box(spec: mujoco.MjSpec, like: mujoco.MjsGeom, k: int, box: TerrainBox) -> None:
+        geom = spec.worldbody.add_geom()
+        geom.name = f"terrain_{k}"
+        geom.type = mujoco.mjtGeom.mjGEOM_BOX
+        geom.size = list(box.half_extents)
+        geom.pos = list(box.centre)
+        geom.rgba = list(box.rgba)
+        geom.contype, geom.conaffinity = _GROUND_CONTYPE, _GROUND_CONAFFINITY
+        geom.condim = like.condim
+        geom.friction = like.friction
+        geom.solref = like.solref
+        geom.solimp = like.solimp
+
+    def _apply_config(self) -> None:
+        """Write the configuration's numbers into the compiled model."""
+        m, cfg, par = self._model, self.config, self.params
+        n_sub = cfg.servo_substeps
+        m.opt.timestep = cfg.dt / n_sub
+        m.opt.gravity[:] = (0.0, 0.0, -cfg.gravity)
+        m.opt.integrator = _INTEGRATOR[par.integrator]
+        m.opt.cone = _CONE[par.cone]
+        m.opt.impratio = par.impratio
+        m.opt.iterations = par.solver_iterations
+        m.opt.tolerance = par.solver_tolerance
+        self._act = np.empty(model.N_JOINTS, dtype=int)
+        self._eq = np.empty(model.N_JOINTS, dtype=int)
+        self._velocity_servo = cfg.servo == "position"
+        for j, name in enumerate(model.JOINT_NAMES):
+            a = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            e = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+            if a < 0 or e < 0:
+                raise RuntimeError(f"MJCF lacks the actuator or servo constraint {name}")
+            self._act[j], self._eq[j] = a, e
+            m.actuator_forcerange[a] = (-cfg.torque_limit[j], cfg.torque_limit[j])
+            m.actuator_forcelimited[a] = 1
+            m.actuator_gainprm[a, :3] = 0.0
+            m.actuator_biasprm[a, :3] = 0.0
+            if self._velocity_servo:  # a torque motor, used when the servo saturates
+                m.actuator_gainprm[a, 0] = 1.0
+                m.eq_solref[e] = servo_solref(cfg)
+                m.eq_solimp[e, :2] = (par.servo_impedance, par.servo_impedance)
+            else:  # the PD, tau = b (ctrl - qd) - k q, ctrl = qd_cmd + (k / b) q_cmd; clamped
+                m.actuator_gaintype[a] = mujoco.mjtGain.mjGAIN_FIXED
+                m.actuator_biastype[a] = mujoco.mjtBias.mjBIAS_AFFINE
+                m.actuator_gainprm[a, 0] = cfg.servo_damping[j]
+                m.actuator_biasprm[a, 1:3] = (-cfg.servo_stiffness[j], -cfg.servo_damping[j])
+            m.eq_active0[e] = self._velocity_servo
+        self._k_over_d = np.array(cfg.servo_stiffness) / np.array(cfg.servo_damping)  # [1/s]
+        self._bandwidth = cfg.servo_bandwidth  # [rad/s]
+        self._tau_max = np.array(cfg.torque_limit)  # [N m]
+        self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._saved = np.empty(mujoco.mj_stateSize(m, self._state_spec))
+        solref = contact_solref(cfg, par)
+        for g in range(m.ngeom):
+            if m.geom_contype[g] or m.geom_conaffinity[g]:
+                m.geom_solref[g] = solref
+                m.geom_solimp[g, :2] = (par.contact_impedance, par.contact_impedance)
+                m.geom_friction[g, 0] = cfg.foot_friction
+
+    def _map(self) -> None:
+        """Addresses of the joints, actuators, feet and the ground in the compiled model."""
+        m = self._model
+        jid = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in model.JOINT_NAMES]
+        if min(jid) < 0:
+            raise RuntimeError("MJCF lacks a joint of wbj.model.JOINT_NAMES")
+        self._qadr = np.array([m.jnt_qposadr[j] for j in jid])  # (12,) into qpos
+        self._vadr = np.array([m.jnt_dofadr[j] for j in jid])  # (12,) into qvel
+        self._body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "body")
+        self._sites = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{leg}_foot") for leg in model.LEGS]
+        )
+        foot_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot")
+                      for leg in model.LEGS]  # fmt: skip
+        self._foot_geom_to_leg = {g: i for i, g in enumerate(foot_geoms)}
+        self._eq_to_joint = np.zeros(m.neq, dtype=int)
+        self._eq_to_joint[self._eq] = np.arange(model.N_JOINTS)
+        self._ground_geoms = frozenset(
+            g for g in range(m.ngeom) if m.geom_bodyid[g] == 0 and m.geom_contype[g]
+        )
+        self._force6 = np.zeros(6)
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def mj_model(self) -> mujoco.MjModel:
+        """The compiled MuJoCo model (for read-only inspection, e.g. in tests)."""
+        return self._model
+
+    @property
+    def mj_data(self) -> mujoco.MjData:
+        """The MuJoCo data (for read-only inspection)."""
+        return self._data
+
+    @property
+    def t(self) -> float:
+        """[s] simulated time since the last reset."""
+        return self._t
+
+    def close(self) -> None:
+        """Release the model and the render twin; the world is unusable afterwards. Idempotent."""
+        if not self._closed:
+            if self._twin is not None:
+                self._twin.close()
+                self._twin = None
+            self._closed = True
+
+    def __enter__(self) -> MujocoWorld:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ reset
+    def _set_pose(self, base: np.ndarray, quat_wxyz: np.ndarray, q: np.ndarray,
+                  v: np.ndarray, omega_world: np.ndarray, qd: np.ndarray) -> None:  # fmt: skip
+        d = self._data
+        if not self._fixed:
+            d.qpos[:3] = base
+            d.qpos[3:7] = quat_wxyz
+            d.qvel[:3] = v
+            d.qvel[3:6] = _quat_wxyz_to_matrix(quat_wxyz).T @ omega_world  # body axes
+        d.qpos[self._qadr] = q
+        d.qvel[self._vadr] = qd
+
+    def reset(self, q_a: np.ndarray = model.Q_NOMINAL) -> MeasuredState:
+        """Place the robot: body level at x = y = 0, joints at ``q_a`` (12,) [rad], zero velocities,
+        base height such that the lowest foot sphere just touches the ground (z = 0).
+
+        The servos then hold ``q_a`` until the next :meth:`step`. Returns the state."""
+        q = World._check(q_a, "q_a")
+        if self._fixed:
+            self._build(fixed_height=None)
+        m, d = self._model, self._data
+        mujoco.mj_resetData(m, d)
+        level = np.array([1.0, 0.0, 0.0, 0.0])
+        zero = np.zeros(3)
+        self._set_pose(zero, level, q, zero, zero, np.zeros(model.N_JOINTS))
+        mujoco.mj_kinematics(m, d)
+        feet = d.site_xpos[self._sites]
+        z0 = self.config.foot_radius + max(
+            self.ground_height(f[0], f[1]) - f[2] for f in feet
+        )  # [m] base height at which the lowest foot (over its ground) just touches
+        self._set_pose(np.array([0.0, 0.0, z0]), level, q, zero, zero, np.zeros(model.N_JOINTS))
+        self._start(q, step_count=0)
+        return self.state()
+
+    def _start(self, q_hold: np.ndarray, step_count: int) -> None:
+        """Bookkeeping after the pose was set: forward pass, clock, held command."""
+        mujoco.mj_forward(self._model, self._data)
+        self._contacts_valid = False  # contacts of a forward pass carry no applied force yet
+        self._step_count = step_count
+        self._t = step_count * self.config.dt
+        self._q_hold = np.array(q_hold, dtype=float)
+        self._tau = np.zeros(model.N_JOINTS)
+        self._state: MeasuredState | None = None
+
+    def fix_base(self, height: float = 0.4) -> None:
+        """Put the body level at ``(0, 0, height)`` [m] and weld it to the world (a test stand):
+        the legs then swing freely in the air. Joint angles and servo command are kept. The model
+        is recompiled without the free joint (a rigid stand, not a soft weld)."""
+        d = self._data
+        q, qd = d.qpos[self._qadr].copy(), d.qvel[self._vadr].copy()
+        hold, steps = self._q_hold, self._step_count
+        self._build(fixed_height=height)
+        self._set_pose(np.zeros(3), np.array([1.0, 0, 0, 0]), q, np.zeros(3), np.zeros(3), qd)
+        self._start(hold, steps)
+
+    # ------------------------------------------------------------------ state transfer
+    def snapshot(self) -> WorldSnapshot:
+        """The dynamic state of the robot, to :meth:`restore` in a world of the same config and
+        terrain, of either engine (the snapshot is :class:`~wbj.sim.WorldSnapshot`)."""
+        s = self.state()
+        quat = self._data.xquat[self._body]  # (w, x, y, z)
+        return WorldSnapshot(
+            base_position=tuple(float(v) for v in s.x_b),
+            base_orientation=(float(quat[1]), float(quat[2]), float(quat[3]), float(quat[0])),
+            base_linear_velocity=tuple(float(v) for v in s.v_b),
+            base_angular_velocity=tuple(float(v) for v in s.omega_b),
+            q=tuple(float(v) for v in s.q_a),
+            qd=tuple(float(v) for v in s.qd_a),
+            q_hold=tuple(float(v) for v in self._q_hold),
+            step_count=self._step_count,
+            substep_count=self._step_count * self.config.servo_substeps,
+        )
+
+    def restore(self, snap: WorldSnapshot) -> MeasuredState:
+        """Put the robot in the state of ``snap`` and return the measured state. MuJoCo's warm
+        start is cleared, so the next steps match the original world's to the solver's tolerance,
+        not bitwise."""
+        x, y, z, w = snap.base_orientation
+        mujoco.mj_resetData(self._model, self._data)
+        self._set_pose(np.array(snap.base_position), np.array([w, x, y, z]), np.array(snap.q),
+                       np.array(snap.base_linear_velocity), np.array(snap.base_angular_velocity),
+                       np.array(snap.qd))  # fmt: skip
+        self._start(np.array(snap.q_hold), snap.step_count)
+        return self.state()
+
+    def ground_height(self, x: float, y: float) -> float:
+        """[m] height of the ground (the plane, or the terrain's top) at a world point."""
+        if self.terrain is None:
+            return 0.0
+        return max(0.0, float(self.terrain.height_at(x, y)))
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        """Advance one control period ``config.dt`` [s] with servo commands ``q_cmd`` (12,) [rad]
+        and ``qd_cmd`` (12,) [rad/s]. ``ValueError`` on a wrong shape or a non-finite value."""
+        self._advance(World._check(q_cmd, "q_cmd"), World._check(qd_cmd, "qd_cmd"))
+
+    def bare_step(self) -> None:
+        """One engine step alone (no servo update, no state read): the floor a control period is
+        timed against (:func:`wbj.timing.measure_period`)."""
+        mujoco.mj_step(self._model, self._data)
+
+    def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
+        """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity
+        (default: the last commanded posture, or the reset posture). Returns the final state."""
+        if not (np.isfinite(duration) and duration >= 0):
+            raise ValueError(f"duration must be finite and >= 0 [s], got {duration}")
+        q = self._q_hold if q_hold is None else World._check(q_hold, "q_hold")
+        zero = np.zeros(model.N_JOINTS)
+        for _ in range(round(duration / self.config.dt)):
+            self._advance(q, zero)
+        return self.state()
+
+    def _servo_torque(self) -> np.ndarray:
+        """(12,) [N m] the torque each servo constraint applied in the step just taken."""
+        d = self._data
+        tau = np.zeros(model.N_JOINTS)
+        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        joint = self._eq_to_joint[d.efc_id[rows]]
+        tau[joint] = d.efc_force[rows]  # the constraint row is q - p: its Jacobian is +1
+        return tau
+
+    def _physics_step(self, target: np.ndarray) -> np.ndarray:
+        """One MuJoCo step of the stiff servo toward the constraint ``target`` ``p`` (12,) [rad];
+        returns the servo torques (12,) [N m].
+
+        The torque limit is an active set, as PyBullet's constraint motor's bound: the step is
+        taken with every servo constraint on; if a joint's constraint torque exceeded
+        ``torque_limit``, the step is taken again from the same state with that joint's
+        constraint off and its motor at the limit torque of the same sign (repeated while new
+        joints saturate)."""
+        m, d = self._model, self._data
+        m.eq_data[self._eq, 0] = target
+        d.ctrl[self._act] = 0.0
+        d.eq_active[self._eq] = 1
+        mujoco.mj_getState(m, d, self._saved, self._state_spec)
+        mujoco.mj_step(m, d)
+        tau = self._servo_torque()
+        over = np.abs(tau) > self._tau_max
+        if not over.any():
+            return tau
+        clamped = np.zeros(model.N_JOINTS, dtype=bool)
+        sign = np.zeros(model.N_JOINTS)
+        for _ in range(model.N_JOINTS):
+            clamped |= over
+            sign[over] = np.sign(tau[over])
+            mujoco.mj_setState(m, d, self._saved, self._state_spec)
+            d.eq_active[self._eq[clamped]] = 0
+            d.ctrl[self._act[clamped]] = sign[clamped] * self._tau_max[clamped]
+            mujoco.mj_step(m, d)
+            tau = self._servo_torque()
+            tau[clamped] = sign[clamped] * self._tau_max[clamped]
+            over = (np.abs(tau) > self._tau_max) & ~clamped
+            if not over.any():
+                break
+        return tau
+
+    def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        m, d = self._model, self._data
+        n_sub = self.config.servo_substeps
+        tau_sum = np.zeros(model.N_JOINTS)
+        for _ in range(n_sub):
+            if self._velocity_servo:  # PyBullet's motor: qd+ = qd_cmd + omega (q_cmd - q)
+                tau_sum += self._physics_step(q_cmd + qd_cmd / self._bandwidth)
+            else:  # the PD, clamped by MuJoCo at the torque limit
+                d.ctrl[self._act] = qd_cmd + self._k_over_d * q_cmd
+                mujoco.mj_step(m, d)
+                tau_sum += d.actuator_force[self._act]
+        # mj_step leaves the kinematics at the start of its step: bring them to the new pose
+        # (the contacts and their forces stay those of the step just taken).
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        self._contacts_valid = True
+        self._step_count += 1
+        self._t = self._step_count * self.config.dt
+        self._q_hold = q_cmd
+        self._tau = tau_sum / n_sub  # mean torque over the period
+        self._state = None
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> MeasuredState:
+        """The measured state after the last period (see :class:`~wbj.sim.MeasuredState`)."""
+        if self._state is None:
+            self._state = self._read_state()
+        return self._state
+
+    def _read_state(self) -> MeasuredState:
+        m, d = self._model, self._data
+        pos = d.xpos[self._body].copy()
+        R = d.xmat[self._body].reshape(3, 3).copy()
+        if self._fixed:
+            v, omega = np.zeros(3), np.zeros(3)
+        else:
+            v = d.qvel[:3].copy()
+            omega = R @ d.qvel[3:6]
+        feet = d.site_xpos[self._sites].copy()
+        force = np.zeros((4, 3))
+        point_sum = np.zeros((4, 3))
+        normal_sum = np.zeros(4)
+        non_foot = False
+        f6 = self._force6
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            ground_first = g1 in self._ground_geoms
+            robot_geom = g2 if ground_first else g1
+            other = g1 if ground_first else g2
+            leg = self._foot_geom_to_leg.get(robot_geom)
+            if leg is None or other not in self._ground_geoms:
+                non_foot = True
+                continue
+            if not self._contacts_valid or c.efc_address < 0:
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            frame = c.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), two tangents
+            f_world = frame.T @ f6[:3]  # force of geom1 on geom2
+            if not ground_first:
+                f_world = -f_world
+            force[leg] += f_world
+            fn = f6[0]
+            if fn > 0.0:
+                n = frame[0]
+                # the ground's surface point: the contact's midpoint moved half the distance
+                sign = -1.0 if ground_first else 1.0
+                point_sum[leg] += fn * (c.pos + sign * 0.5 * c.dist * n)
+                normal_sum[leg] += fn
+        point = feet.copy()
+        for leg in range(4):
+            if normal_sum[leg] > 0.0:
+                point[leg] = point_sum[leg] / normal_sum[leg]
+            else:  # airborne: foot centre projected onto the ground below it
+                point[leg, 2] = self.ground_height(feet[leg, 0], feet[leg, 1])
+        return MeasuredState(
+            t=self._t,
+            x_b=pos,
+            R_b=R,
+            v_b=v,
+            omega_b=omega,
+            q_a=d.qpos[self._qadr].copy(),
+            qd_a=d.qvel[self._vadr].copy(),
+            tau=self._tau.copy(),
+            foot_world=feet,
+            contact_force=force,
+            contact_point=point,
+            in_contact=normal_sum > 0.0,
+            non_foot_contact=non_foot,
+            body_height=float(pos[2] - self.ground_height(pos[0], pos[1])),
+        )
+
+    # ------------------------------------------------------------------ rendering
+    def render(
+        self, width: int = 640, height: int = 480, highlight_leg: str | None = None
+    ) -> np.ndarray:
+        """Image (height, width, 3) uint8 of the robot as :meth:`World.render` draws it: a PyBullet
+        world of the same configuration and terrain is posed in this world's state and drawn by
+        its TinyRenderer (MuJoCo's own renderer needs an OpenGL context, which a headless machine
+        may not have), so the pictures of both engines are alike."""
+        if self._twin is None:
+            self._twin = World(self.config, terrain=self.terrain)
+        snap = self.snapshot()
+        if self._fixed:
+            self._twin.fix_base(float(self.state().x_b[2]))
+        self._twin.restore(snap)
+        return self._twin.render(width, height, highlight_leg=highlight_leg)
