@@ -48,6 +48,7 @@ from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.report import claim_checks, claims_markdown, claims_table
 from wbj.results import SimResult
 from wbj.sim.config import CONFIGS
+from wbj.sim.engines import ENGINES, check_engine
 
 __all__ = ["QUICK_CASE_TIME", "RunOutput", "RunSpec", "main", "reproduce", "summary_table"]
 
@@ -78,6 +79,7 @@ class RunSpec:
     gif: bool = False
     quick: bool = False  # shortened preparation (QUICK_PROTOCOL)
     model: str = "stiff"  # a name in wbj.sim.config.CONFIGS
+    engine: str = "pybullet"  # a name in wbj.sim.ENGINES
 
 
 @dataclass(frozen=True)
@@ -123,14 +125,15 @@ def run_one(spec: RunSpec) -> RunOutput:
     mid = 0.5 * _case_time(spec)
     sim_config = CONFIGS[spec.model]
     first = run(case, spec.controller, protocol=protocol, sim_config=sim_config,
-                snapshot_times=(mid,), snapshot_size=SNAPSHOT_SIZE)  # fmt: skip
+                snapshot_times=(mid,), snapshot_size=SNAPSHOT_SIZE,
+                engine=spec.engine)  # fmt: skip
     result = first.result
     snapshot, when, identical = first.snapshots.get(mid), mid, None
     if result.fell and result.fall_time is not None and result.fall_time < mid:
         when = float(result.fall_time)
         again = run(case, spec.controller, protocol=_protocol(max(when, 1e-3), spec.quick),
                     sim_config=sim_config, snapshot_times=(when,),
-                    snapshot_size=SNAPSHOT_SIZE)  # fmt: skip
+                    snapshot_size=SNAPSHOT_SIZE, engine=spec.engine)  # fmt: skip
         snapshot = again.snapshots.get(when)
         identical = _same_prefix(again.result, result)
     if snapshot is None:  # the run stopped before the snapshot time
@@ -147,6 +150,7 @@ def run_one(spec: RunSpec) -> RunOutput:
             sim_config=sim_config,
             snapshot_times=gif_times(float(result.t[-1])),
             snapshot_size=GIF_SIZE,
+            engine=spec.engine,
         )
         overlay = case_overlay(frames.result, highlight_leg=case.swing_leg)
         write_gif(Path(spec.figures_dir) / f"case{spec.case}_{spec.controller}.gif",
@@ -260,6 +264,7 @@ def reproduce(
     gif: bool = False,
     progress: bool = True,
     model: str = "stiff",
+    engine: str = "pybullet",
 ) -> list[SimResult]:
     """Run every (case, controller) pair, write results/ and figures/ under ``out``.
 
@@ -274,6 +279,8 @@ def reproduce(
         progress: show a tqdm progress bar (on stderr).
         model: the simulated robot, a name in :data:`wbj.sim.config.CONFIGS` (``"stiff"``, the
             default; ``"stiff-ball"``; ``"soft"``, the earlier compliant servo).
+        engine: the physics engine, a name in :data:`wbj.sim.ENGINES` (``"pybullet"``, the
+            default, or ``"mujoco"``).
 
     Returns:
         The results of the runs made, in (case, controller) order.
@@ -290,13 +297,14 @@ def reproduce(
     controllers = tuple(dict.fromkeys(controller_name(c) for c in controllers))
     if model not in CONFIGS:
         raise ValueError(f"unknown model {model!r}; choose one of {tuple(CONFIGS)}")
+    check_engine(engine)
     out = Path(out)
     results_dir, figures_dir = out / "results", out / "figures"
     for d in (results_dir, results_dir / "snapshots", figures_dir):
         d.mkdir(parents=True, exist_ok=True)
     case_time = QUICK_CASE_TIME if quick else None
-    specs = [RunSpec(n, c, str(results_dir), str(figures_dir), case_time, gif, quick, model)
-             for n in cases for c in controllers]  # fmt: skip
+    specs = [RunSpec(n, c, str(results_dir), str(figures_dir), case_time, gif, quick, model,
+                     engine) for n in cases for c in controllers]  # fmt: skip
     order = sorted(specs, key=_cost, reverse=True)  # longest first (case 4)
     workers = max(1, min(workers or os.cpu_count() or 1, len(specs)))
 
@@ -351,14 +359,15 @@ def reproduce(
                         args = (n, case_views(n), str(figures_dir), str(results_dir))
                         jobs.append(pool.apply_async(draw_case, args))
                 t_sim = time.perf_counter() - t0
-                table = _write_summary(specs, outputs, earlier, results_dir, quick, model)
+                table = _write_summary(specs, outputs, earlier, results_dir, quick, model,
+                                       engine)  # fmt: skip
                 for job in jobs:
                     figures += job.get()
                     bar.update()
     finally:
         bar.close()
     if workers == 1:
-        table = _write_summary(specs, outputs, earlier, results_dir, quick, model)
+        table = _write_summary(specs, outputs, earlier, results_dir, quick, model, engine)
     wall = time.perf_counter() - t0
 
     ordered = [outputs[(s.case, s.controller)] for s in specs]
@@ -393,6 +402,7 @@ def _write_summary(
     results_dir: Path,
     quick: bool,
     model: str = "stiff",
+    engine: str = "pybullet",
 ) -> pd.DataFrame:
     """Write results/summary.csv and summary.md; returns the table."""
     results = [outputs[(s.case, s.controller)].result for s in specs]
@@ -406,6 +416,8 @@ def _write_summary(
     else:
         mode = "Full cases (the paper's durations: 2, 3, 1 and 15 s)."
     mode += f" Robot model: `{model}` (`wbj.sim.config.CONFIGS`)."
+    if engine != "pybullet":
+        mode += f" Engine: `{engine}` (`wbj.sim.ENGINES`; PyBullet is the default)."
     if earlier:
         mode += (
             " Rows for pairs not run this time were read back from the existing results/ "
@@ -446,6 +458,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         choices=tuple(CONFIGS),
         help="robot model (default: stiff; soft: the earlier compliant servo)",
     )
+    parser.add_argument("--engine", default="pybullet", choices=ENGINES,
+                        help="physics engine (default: pybullet)")  # fmt: skip
     parser.add_argument(
         "--out",
         default=str(REPO_ROOT),
@@ -469,6 +483,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         cases=tuple(args.case or CASES),
         controllers=tuple(args.controller or REPRODUCED),
         model=args.model,
+        engine=args.engine,
         out=args.out,
         workers=args.workers,
         quick=args.quick,

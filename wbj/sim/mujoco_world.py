@@ -59,11 +59,11 @@ def _quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
 class MujocoWorld:
     """A LittleDog simulation in MuJoCo, with :class:`~wbj.sim.World`'s interface.
 
-    Servo (``config.servo``): one torque-limited actuator per joint,
-    ``tau = D (qd_cmd - qd) + K (q_cmd - q)`` clipped at ``config.torque_limit``
-    (:func:`~wbj.sim.mujoco_params.servo_gains`). For the stiff servo ``K = D servo_bandwidth``
-    with a large ``D``, integrated implicitly: the joint velocity is driven to
-    ``qd_cmd + servo_bandwidth (q_cmd - q)``, as PyBullet's velocity constraint drives it.
+    Servo (``config.servo``). ``"position"``: each joint's servo is a joint equality constraint
+    solved with the contacts, its target moved every step so that one step gives PyBullet's
+    ``qd+ = qd_cmd + servo_bandwidth (q_cmd - q)`` (:func:`~wbj.sim.mujoco_params.servo_solref`),
+    within ``torque_limit`` by an active set (:meth:`_physics_step`). ``"pd"``: MuJoCo's affine
+    actuator ``tau = k (q_cmd - q) + b (qd_cmd - qd)``, its damping implicit, clamped at the limit.
     Ground: MuJoCo's soft contact with the direct ``solref`` of
     :func:`~wbj.sim.mujoco_params.contact_solref`, friction ``config.foot_friction``.
     """
@@ -257,9 +257,12 @@ class MujocoWorld:
         return self.state()
 
     def _start(self, q_hold: np.ndarray, step_count: int) -> None:
-        """Bookkeeping after the pose was set: forward pass, clock, held command."""
+        """Bookkeeping after the pose was set: a forward pass with the servos holding
+        ``q_hold`` (its contact forces are those of the state), clock, held command."""
+        if self._velocity_servo:
+            self._model.eq_data[self._eq, 0] = q_hold
         mujoco.mj_forward(self._model, self._data)
-        self._contacts_valid = False  # contacts of a forward pass carry no applied force yet
+        self._contacts_valid = True
         self._step_count = step_count
         self._t = step_count * self.config.dt
         self._q_hold = np.array(q_hold, dtype=float)

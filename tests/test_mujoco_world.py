@@ -1,0 +1,256 @@
+"""The MuJoCo world is the PyBullet world's robot: it stands still, its servo is first order at the
+same bandwidth and rigid, its ground has PyBullet's penetration, its feet do not creep, and it
+returns the same measured state through the same interface."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+from wbj import model
+from wbj.sim import ENGINES, MujocoWorld, TerrainBox, World, make_world
+from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+
+ZERO = np.zeros(model.N_JOINTS)
+KNEE = model.JOINT_NAMES.index("FR_knee")
+STEP = 0.3  # [rad] knee step command
+WEIGHT = model.TOTAL_MASS * DEFAULT_CONFIG.gravity  # [N]
+
+
+class Standing(NamedTuple):
+    """A robot standing still for 3 s after a 0.5 s settle."""
+
+    start: object  # MeasuredState after the settle
+    end: object  # MeasuredState 3 s later
+    body_travel: float  # [m] largest body displacement over the 3 s
+    penetration: np.ndarray  # (4,) [m] of each foot into the ground at the end
+
+
+def _stand(world) -> Standing:
+    world.reset()
+    start = world.settle(0.5)
+    travel = 0.0
+    for _ in range(30):
+        s = world.settle(0.1)
+        travel = max(travel, float(np.abs(s.x_b - start.x_b).max()))
+    return Standing(start, s, travel, world.config.foot_radius - s.foot_world[:, 2])
+
+
+@pytest.fixture(scope="module")
+def standing() -> dict[str, Standing]:
+    out = {}
+    for engine in ENGINES:
+        with make_world(DEFAULT_CONFIG, engine) as w:
+            out[engine] = _stand(w)
+    return out
+
+
+def test_factory_builds_each_engine_and_rejects_others() -> None:
+    with make_world(engine="mujoco") as w:
+        assert isinstance(w, MujocoWorld)
+    with make_world() as w:
+        assert isinstance(w, World)
+    with pytest.raises(ValueError, match="engine"):
+        make_world(engine="ode")
+
+
+def test_stands_still_on_four_loaded_feet(standing: dict[str, Standing]) -> None:
+    s = standing["mujoco"]
+    assert s.body_travel < 1e-6  # [m] over 3 s
+    assert np.abs(s.end.v_b).max() < 1e-6 and np.abs(s.end.qd_a).max() < 1e-5
+    assert s.end.in_contact.all() and not s.end.non_foot_contact
+    # the feet carry the weight, evenly (the robot is symmetric), with no net horizontal force
+    assert s.end.contact_force.sum(axis=0) == pytest.approx([0.0, 0.0, WEIGHT], abs=1e-3)
+    assert s.end.contact_force[:, 2] == pytest.approx(np.full(4, WEIGHT / 4), abs=1e-3)
+    # the servos hold the posture and carry the weight far below their limit
+    assert np.abs(s.end.q_a - model.Q_NOMINAL).max() < 1e-4
+    assert 0.1 < np.abs(s.end.tau).max() < 0.5 * max(DEFAULT_CONFIG.torque_limit)
+    # the contact point is on the ground below the foot
+    assert np.abs(s.end.contact_point[:, 2]).max() < 1e-6
+    assert np.abs(s.end.contact_point[:, :2] - s.end.foot_world[:, :2]).max() < 1e-6
+
+
+def test_feet_do_not_creep_standing(standing: dict[str, Standing]) -> None:
+    """REPRODUCTION.md §2 measures creep as the feet's horizontal travel over 3 s standing."""
+    s = standing["mujoco"]
+    creep = np.linalg.norm(s.end.foot_world[:, :2] - s.start.foot_world[:, :2], axis=1)
+    assert creep.max() < 1e-6  # [m]
+
+
+def test_ground_penetration_under_standing_load_is_pybullets(
+    standing: dict[str, Standing],
+) -> None:
+    mj, pb = standing["mujoco"].penetration, standing["pybullet"].penetration
+    assert pb == pytest.approx(np.full(4, WEIGHT / 4 / DEFAULT_CONFIG.contact_stiffness), rel=0.02)
+    assert mj == pytest.approx(pb, rel=0.01)
+
+
+def test_ground_is_a_spring_in_the_load() -> None:
+    """Penetration grows with the load as a spring of ``contact_stiffness`` [N/m] does: standing
+    at g and at 1.5 g (the load per foot from 6.7 to 10.1 N), within 5 %."""
+    pens = []
+    for g in (DEFAULT_CONFIG.gravity, 1.5 * DEFAULT_CONFIG.gravity):
+        with MujocoWorld(replace(DEFAULT_CONFIG, gravity=g)) as w:
+            w.reset()
+            s = w.settle(0.5)
+            pens.append(float(np.mean(w.config.foot_radius - s.foot_world[:, 2])))
+    stiffness = 0.5 * WEIGHT / 4 / (pens[1] - pens[0])  # [N/m]
+    assert stiffness == pytest.approx(DEFAULT_CONFIG.contact_stiffness, rel=0.05)
+
+
+def _knee_step(world, duration: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+    """Knee error q - q_cmd [rad] and knee torque [N m] per period after a step, on a stand."""
+    world.fix_base(0.4)
+    q_cmd = model.Q_NOMINAL.copy()
+    q_cmd[KNEE] += STEP
+    err, tau = [], []
+    for _ in range(round(duration / world.config.dt)):
+        world.step(q_cmd, ZERO)
+        s = world.state()
+        assert not s.in_contact.any()
+        err.append(s.q_a[KNEE] - q_cmd[KNEE])
+        tau.append(s.tau[KNEE])
+    return np.array(err), np.array(tau)
+
+
+def test_servo_is_first_order_at_pybullets_bandwidth_on_a_lifted_leg() -> None:
+    with MujocoWorld() as mj, World() as pb:
+        err, _ = _knee_step(mj)
+        err_pb, _ = _knee_step(pb)
+    w, dt = DEFAULT_CONFIG.servo_bandwidth, DEFAULT_CONFIG.dt
+    discrete = -STEP * (1.0 - w * dt) ** np.arange(1, err.size + 1)  # pole 1 - w dt
+    assert np.abs(err - discrete).max() < 1e-3 * STEP
+    assert np.abs(err - err_pb).max() < 1e-3 * STEP
+    t = np.arange(1, err.size + 1) * dt
+    assert t[np.argmax(np.abs(err) < STEP * np.exp(-1))] == pytest.approx(1.0 / w, rel=0.15)
+    assert np.all(np.diff(np.abs(err)) < 1e-7)  # monotone: no limit cycle
+    assert np.ptp(err[-100:]) < 1e-6
+
+
+def test_servo_is_rigid_under_a_static_load() -> None:
+    """Hang a leg on the stand and change gravity tenfold: the knee torque changes by the lower
+    leg's weight times its lever; the servo deflects by d tau / k."""
+
+    def knee(g: float) -> tuple[float, float]:
+        with MujocoWorld(replace(DEFAULT_CONFIG, gravity=g)) as w:
+            w.fix_base(0.4)
+            for _ in range(400):
+                w.step(model.Q_NOMINAL, ZERO)
+            s = w.state()
+            return float(s.q_a[KNEE]), float(s.tau[KNEE])
+
+    (q1, t1), (q2, t2) = knee(9.81), knee(98.1)
+    assert abs(t2 - t1) > 0.03  # the load changed
+    assert abs(t2 - t1) / abs(q2 - q1) > 1e4  # [N m/rad]
+    assert abs(q2 - model.Q_NOMINAL[KNEE]) < 5e-3
+
+
+def test_servo_saturates_at_its_torque_limit() -> None:
+    limited = replace(DEFAULT_CONFIG, torque_limit=tuple([0.05] * model.N_JOINTS))
+    with MujocoWorld(limited) as w:
+        _, tau = _knee_step(w, duration=0.05)
+    assert np.abs(tau).max() == pytest.approx(0.05, rel=1e-9)
+    assert np.abs(tau[:10]) == pytest.approx(np.full(10, 0.05), rel=1e-9)  # saturated at first
+
+
+def test_the_soft_pd_variant_runs() -> None:
+    soft = SimConfig(servo="pd", foot="ball")
+    with MujocoWorld(soft) as w:
+        w.reset()
+        s = w.settle(0.5)
+    assert s.in_contact.all() and not s.non_foot_contact
+    assert s.contact_force[:, 2].sum() == pytest.approx(WEIGHT, rel=1e-3)
+
+
+def test_snapshot_restores_in_another_world_of_either_engine() -> None:
+    with MujocoWorld() as a, MujocoWorld() as b, World() as c:
+        a.reset()
+        a.settle(0.3)
+        q_cmd = model.Q_NOMINAL.copy()
+        q_cmd[model.JOINT_NAMES.index("FL_hip_pitch")] += 0.02
+        for _ in range(20):
+            a.step(q_cmd, ZERO)
+        snap = a.snapshot()
+        sa, sb, sc = a.state(), b.restore(snap), c.restore(snap)
+        for s in (sb, sc):
+            assert np.allclose(s.x_b, sa.x_b, atol=1e-12) and np.allclose(s.q_a, sa.q_a)
+            assert np.allclose(s.R_b, sa.R_b, atol=1e-12) and s.t == sa.t
+        # PyBullet's link transforms agree with MuJoCo's to ~1e-8 m
+        assert np.allclose(sb.foot_world, sa.foot_world, atol=1e-12)
+        assert np.allclose(sc.foot_world, sa.foot_world, atol=1e-7)
+        assert np.array_equal(sb.in_contact, sa.in_contact)
+        assert np.allclose(sb.omega_b, sa.omega_b) and np.allclose(sb.v_b, sa.v_b)
+        for _ in range(50):
+            a.step(q_cmd, ZERO)
+            b.step(q_cmd, ZERO)
+        assert np.abs(a.state().x_b - b.state().x_b).max() < 1e-6
+        assert np.abs(a.state().q_a - b.state().q_a).max() < 1e-5
+
+
+class _Platform:
+    """A terrain of one 2 cm platform under the four feet."""
+
+    def boxes(self) -> tuple[TerrainBox, ...]:
+        return (TerrainBox((0.0, 0.0, 0.01), (0.10, 0.10, 0.01), (0.5, 0.5, 0.5, 1.0)),)
+
+    def height_at(self, x: float, y: float) -> float:
+        return 0.02 if abs(x) <= 0.10 and abs(y) <= 0.10 else 0.0
+
+
+def test_terrain_boxes_are_ground() -> None:
+    with MujocoWorld(terrain=_Platform()) as w:
+        s = w.reset()
+        assert np.isclose(s.foot_world[:, 2].min(), 0.02 + w.config.foot_radius, atol=1e-9)
+        s = w.settle(0.5)
+    assert s.in_contact.all() and not s.non_foot_contact
+    assert s.foot_world[:, 2] == pytest.approx(np.full(4, 0.02 + 0.0010 - 0.00097), abs=5e-5)
+    assert s.contact_force[:, 2].sum() == pytest.approx(WEIGHT, rel=1e-3)
+    assert w.ground_height(0.05, 0.0) == 0.02
+
+
+def test_a_body_on_the_ground_is_a_non_foot_contact() -> None:
+    with MujocoWorld() as w:
+        w.reset()
+        snap = w.snapshot()
+        low = snap._replace(base_position=(0.0, 0.0, 0.02))  # the body box through the ground
+        s = w.restore(low)
+        assert s.non_foot_contact
+        w.step(model.Q_NOMINAL, ZERO)
+        assert w.state().non_foot_contact
+
+
+def test_state_is_read_only_and_bad_input_is_rejected() -> None:
+    with MujocoWorld() as w:
+        s = w.reset()
+        with pytest.raises(ValueError):
+            s.q_a[0] = 1.0
+        with pytest.raises(ValueError, match="shape"):
+            w.step(np.zeros(11), ZERO)
+        with pytest.raises(ValueError, match="finite"):
+            w.step(np.full(12, np.nan), ZERO)
+        with pytest.raises(ValueError, match="duration"):
+            w.settle(-1.0)
+
+
+def test_repeats_are_bitwise_equal() -> None:
+    def run() -> np.ndarray:
+        with MujocoWorld() as w:
+            w.reset()
+            q = model.Q_NOMINAL.copy()
+            q[0] += 0.05
+            for _ in range(200):
+                w.step(q, ZERO)
+            return np.concatenate([w.state().x_b, w.state().q_a, w.state().contact_force.ravel()])
+
+    assert np.array_equal(run(), run())
+
+
+def test_render_draws_the_robot() -> None:
+    with MujocoWorld() as w:
+        w.reset()
+        img = w.render(160, 120, highlight_leg="FR")
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8 and img.std() > 10
+    assert ((img[:, :, 0] > 180) & (img[:, :, 1] < 80) & (img[:, :, 2] < 80)).any()
