@@ -25,7 +25,7 @@ from wbj.metrics.falls import MAX_TILT, MIN_BODY_HEIGHT
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol, minimum_jerk
 from wbj.results import SimResult
-from wbj.sim import World
+from wbj.sim import World, make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
 
@@ -210,13 +210,14 @@ def run(
     protocol: Protocol = DEFAULT_PROTOCOL,
     snapshot_times: Sequence[float] = (),
     snapshot_size: tuple[int, int] = (480, 360),
+    engine: str = "pybullet",
 ) -> Run:
     """Simulate ``case`` with ``controller``; see :func:`simulate`. Also renders a snapshot
     (TinyRenderer, swing leg red) at each of ``snapshot_times`` [s of case time]."""
     controller = controller_name(controller)
     if not isinstance(case, Case):
         raise ValueError(f"case must be a wbj.Case, got {type(case).__name__}")
-    with World(sim_config) as world:
+    with make_world(sim_config, engine) as world:
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
         refs = case_references(world, case, protocol)
@@ -250,6 +251,7 @@ def simulate(
     gains: ControllerGains = DEFAULT_GAINS,
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
+    engine: str = "pybullet",
 ) -> SimResult:
     """Simulate ``case`` with ``controller``: the paper's ``"partial-ik"`` (COB feedback),
     ``"centering"`` or ``"hybrid"``, or beyond the paper ``"partial-ik-com"`` (COM feedback),
@@ -264,6 +266,8 @@ def simulate(
     unloading, the swing foot touching down) are recorded in ``result.contact_events`` and never
     cut the metrics.
     The same gains, simulator settings and protocol serve every controller; ``sim_config``
-    selects the robot model (:data:`wbj.sim.config.CONFIGS`).
+    selects the robot model (:data:`wbj.sim.config.CONFIGS`), ``engine`` the physics engine
+    (:data:`wbj.sim.ENGINES`: ``"pybullet"``, the default, or ``"mujoco"``).
     """
-    return run(case, controller, gains=gains, sim_config=sim_config, protocol=protocol).result
+    return run(case, controller, gains=gains, sim_config=sim_config, protocol=protocol,
+               engine=engine).result  # fmt: skip
