@@ -22,14 +22,15 @@ controller that can walk (:data:`wbj.locomotion.walk.WALK_CONTROLLERS`), with it
 
 Writes ``results/compare.csv``, ``results/compare_walk.csv``, ``results/compare.md`` and
 ``figures/fig8_controllers.{png,pdf}`` (the tracked path of every controller on case 2 and case 4,
-where the paper's hybrid is weakest). Runs in parallel (``--workers``, default 2); ``--quick`` runs
-cases 2 and 4 for 0.3 s only and one crawl step on flat ground (task-priority, hqp).
+where the paper's hybrid is weakest). The runs and walks are one study on the engine
+(:mod:`wbj.experiments.study`: ``--scheduler``, ``--workers``, default 2, ``--store``);
+``--quick`` runs cases 2 and 4 for 0.3 s only and one crawl step on flat ground (task-priority,
+hqp).
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -39,12 +40,12 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import Case, lemniscate, paper_case
-from wbj.constrained import stance_velocity_residual
 from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS
 from wbj.experiments import REPO_ROOT
+from wbj.experiments.study import Run, Store, Study
+from wbj.experiments.study.case_kind import build_case
+from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.figures.io import save_figure, write_frame, write_text
-from wbj.metrics.limits import joint_limit_activity
-from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
 
 CONTROLLERS: tuple[str, ...] = ALL_CONTROLLERS
@@ -52,28 +53,41 @@ PAPER_CASES: tuple[int, ...] = (1, 2, 3, 4)
 FIGURE_CASES: tuple[str, ...] = ("case2", "case4")
 WALKS: tuple[tuple[str, int], ...] = (("flat", 0), ("rough", 0))  # (terrain, seed)
 WALK_STEPS = 8  # crawl steps per walk (one in --quick mode)
-RESIDUAL_STRIDE = 10  # the stance residual is evaluated on every 10th sample (10 ms)
 QUICK_CASE_TIME = 0.3  # [s] of each case in --quick mode
 
 
-def custom_cases() -> tuple[Case, ...]:
-    """Two cases of wbj's own, both on three feet (FR raised):
-
-    - ``com8_fast``: case 2's COM figure-8 in half the time (1.5 s): the speed at which the paper
-      says partial IK "cannot follow", pushed further;
-    - ``swing8_flat``: a horizontal FR-foot figure-8 (x ±4 cm, y ±2 cm) in 2 s, COM held: a swing
-      task that moves the foot sideways, where the hip roll and the whole body take part.
-    """
+def com8_fast() -> Case:
+    """Case 2's COM figure-8 in half the time (1.5 s): the speed at which the paper says partial
+    IK "cannot follow", pushed further (three feet, FR raised; the study's case ``com8_fast``)."""
     case2 = paper_case(2)
     fast = lemniscate(0.025, 0.025, 1.5, "xy", angle=float(case2.trajectory.angle))
+    return Case(name="com8_fast", stance=case2.stance, tracked="com", trajectory=fast,
+                duration=1.5, description="case 2's COM figure-8 in 1.5 s",
+                trajectory_velocity=fast.velocity)  # fmt: skip
+
+
+def swing8_flat() -> Case:
+    """A horizontal FR-foot figure-8 (x ±4 cm, y ±2 cm) in 2 s, COM held: a swing task that
+    moves the foot sideways, where the hip roll and the whole body take part (``swing8_flat``)."""
     flat = lemniscate(0.04, 0.04, 2.0, "xy")
-    return (
-        Case(name="com8_fast", stance=case2.stance, tracked="com", trajectory=fast, duration=1.5,
-             description="case 2's COM figure-8 in 1.5 s", trajectory_velocity=fast.velocity),
-        Case(name="swing8_flat", stance=case2.stance, tracked="FR", trajectory=flat, duration=2.0,
-             description="horizontal FR-foot figure-8, x ±4 cm, y ±2 cm, 2 s",
-             trajectory_velocity=flat.velocity),
-    )  # fmt: skip
+    return Case(name="swing8_flat", stance=paper_case(2).stance, tracked="FR", trajectory=flat,
+                duration=2.0, description="horizontal FR-foot figure-8, x ±4 cm, y ±2 cm, 2 s",
+                trajectory_velocity=flat.velocity)  # fmt: skip
+
+
+CUSTOM_CASES: tuple[str, ...] = ("com8_fast", "swing8_flat")
+"""wbj's own cases (three feet, FR raised), registered with the study engine by name."""
+
+
+def custom_cases() -> tuple[Case, ...]:
+    """Two cases of wbj's own: :func:`com8_fast` and :func:`swing8_flat`."""
+    return (com8_fast(), swing8_flat())
+
+
+def case_targets(quick: bool = False) -> tuple[int | str, ...]:
+    """The compared cases as the study names them: paper cases 1–4 by number and
+    :data:`CUSTOM_CASES` by name (``quick``: cases 2 and 4)."""
+    return (2, 4) if quick else (*PAPER_CASES, *CUSTOM_CASES)
 
 
 def all_cases(quick: bool = False) -> tuple[Case, ...]:
@@ -91,110 +105,75 @@ class Comparison(NamedTuple):
     commanded: np.ndarray | None  # (M, 3) [m] whole commanded path (FIGURE_CASES only)
 
 
-def stance_residual_rms(result: SimResult, dt: float, stride: int = RESIDUAL_STRIDE) -> float:
-    """RMS [m/s] over the metric window of the stance-foot velocity residual of ``Δq_cmd / dt``."""
-    end = int(result.end_index)
-    values = [
-        stance_velocity_residual(
-            result.R_b[k], result.q_a[k], (result.q_cmd[k] - result.q_cmd[k - 1]) / dt,
-            result.stance,
-        ).residual
-        for k in range(1, end, stride)
-    ]  # fmt: skip
-    return float(np.sqrt(np.mean(np.square(values)))) if values else float("nan")
+def _case_name(target: int | str) -> str:
+    return f"case{target}" if isinstance(target, int) else target
 
 
-def row(result: SimResult, dt: float) -> dict:
-    """The comparison's table row of one run (units in the column names)."""
-    near, joint = joint_limit_activity(result.q_a[: result.end_index], DEFAULT_GAINS.d_lim)
-    return {
-        "case": result.case_name,
-        "controller": result.controller,
-        "rms_m": result.rms,
-        "fell": result.fell,
-        "fall_time_s": result.fall_time,
-        "fall_reason": result.fall_reason,
-        "stance_residual_rms_mps": stance_residual_rms(result, dt),
-        "max_stance_slip_m": result.slip,
-        "body_rotation_rms_rad": result.body_rotation,
-        "max_zmp_com_distance_m": result.max_zmp_com_distance,
-        "near_joint_limits": near,
-        "joint_most_near_limit": joint,
-        "contact_events": len(result.contact_events),
-        "window_s": float(result.t[max(result.end_index - 1, 0)]),
-    }
-
-
-def _one(job: tuple[Case, str, Protocol]) -> Comparison:
-    from wbj.simulation import run
-
-    case, controller, protocol = job
-    out = run(case, controller, protocol=protocol)
-    result = out.result
-    dt = float(result.t[1] - result.t[0]) if len(result.t) > 1 else 1e-3
-    keep = case.name in FIGURE_CASES
-    commanded = None
-    if keep:
-        T = (
-            case.duration
-            if protocol.max_case_time is None
-            else min(case.duration, protocol.max_case_time)
-        )
-        t = np.arange(round(T / dt) + 1) * dt
-        commanded = result.desired[0] + case.desired(t)[0]
-    return Comparison(row(result, dt), result if keep else None, commanded)
-
-
-def compare(
-    cases: Sequence[Case],
-    controllers: Sequence[str] = CONTROLLERS,
-    protocol: Protocol = DEFAULT_PROTOCOL,
-    workers: int = 2,
-) -> list[Comparison]:
-    """Run every (case, controller), longest cases first, on ``workers`` processes."""
-    jobs = [(case, c, protocol) for case in cases for c in controllers]
-    order = {(case.name, c): i for i, (case, c, _) in enumerate(jobs)}
-    jobs_sorted = sorted(jobs, key=lambda j: -j[0].duration)
-    if workers <= 1:
-        runs = [_one(j) for j in jobs_sorted]
-    else:
-        with mp.get_context("spawn").Pool(workers) as pool:
-            runs = pool.map(_one, jobs_sorted, chunksize=1)
-    return sorted(runs, key=lambda r: order[(r.row["case"], r.row["controller"])])
-
-
-def _walk_one(job: tuple[str, int, int, str]) -> dict:
-    from wbj.locomotion.walk import walk
-
-    terrain, seed, steps, controller = job
-    w = walk(terrain, seed, steps, controller)
-    m = w.measures
-    return {
-        "terrain": terrain, "seed": seed, "controller": controller, "steps_asked": steps,
-        "steps": m.steps, "distance_m": m.distance_m, "speed_m_s": m.speed_m_s,
-        "max_stance_slip_m": m.max_stance_slip_m, "min_margin_m": m.min_margin_m,
-        "fell": w.fell, "cause": w.cause,
-    }  # fmt: skip
-
-
-def compare_walks(
-    walks: Sequence[tuple[str, int]] = WALKS,
-    steps: int = WALK_STEPS,
-    workers: int = 2,
-    controllers: Sequence[str] | None = None,
-) -> pd.DataFrame:
-    """Every walking controller (or ``controllers``) on every ``(terrain, seed)`` of ``walks``,
-    ``steps`` steps each."""
+def study(cases: Sequence[int | str], controllers: Sequence[str] = CONTROLLERS,
+          protocol: dict | None = None, walks: Sequence[tuple[str, int]] = WALKS,
+          walk_steps: int = WALK_STEPS, walk_controllers: Sequence[str] | None = None
+          ) -> Study:  # fmt: skip
+    """Every (case, controller) (the :data:`FIGURE_CASES` keep their results for the figure)
+    and every walking controller on every ``(terrain, seed)`` of ``walks``."""
     from wbj.locomotion.walk import WALK_CONTROLLERS
 
-    names = WALK_CONTROLLERS if controllers is None else tuple(controllers)
-    jobs = [(terrain, seed, steps, c) for terrain, seed in walks for c in names]
-    if workers <= 1:
-        rows = [_walk_one(j) for j in jobs]
-    else:
-        with mp.get_context("spawn").Pool(workers) as pool:
-            rows = pool.map(_walk_one, jobs, chunksize=1)
-    return pd.DataFrame(rows)
+    runs = [
+        Run(target=n, controller=c, protocol=protocol or {},
+            options={"residual": True, "keep": _case_name(n) in FIGURE_CASES})
+        for n in cases for c in controllers
+    ]  # fmt: skip
+    names = WALK_CONTROLLERS if walk_controllers is None else tuple(walk_controllers)
+    runs += [Run(kind="walk", target=terrain, seed=seed, controller=c,
+                 options={"steps": walk_steps})
+             for terrain, seed in walks for c in names]  # fmt: skip
+    return Study(tuple(runs), name="compare")
+
+
+def _commanded(run: Run, result: SimResult) -> np.ndarray:
+    """(M, 3) [m] the whole commanded path of ``run`` (cut at the protocol's case time)."""
+    case = build_case(run)
+    limit = run.run_protocol().max_case_time
+    T = case.duration if limit is None else min(case.duration, limit)
+    dt = float(result.t[1] - result.t[0]) if len(result.t) > 1 else 1e-3
+    t = np.arange(round(T / dt) + 1) * dt
+    return result.desired[0] + case.desired(t)[0]
+
+
+_ROW = ("case", "controller", "rms_m", "fell", "fall_time_s", "fall_reason",
+        "stance_residual_rms_mps", "max_stance_slip_m", "body_rotation_rms_rad",
+        "max_zmp_com_distance_m", "near_joint_limits", "joint_most_near_limit",
+        "contact_events", "window_s")  # fmt: skip
+
+
+def comparisons(study: Study, frame: pd.DataFrame, store: Store) -> list[Comparison]:
+    """The case runs of ``frame`` as :class:`Comparison` rows (results read back for the
+    figure)."""
+    out = []
+    for run, r in zip(study.runs, frame.itertuples(), strict=True):  # the frame: study order
+        if run.kind != "case":
+            continue
+        key = r.key
+        values = {**r._asdict(), "case": r.case_name, "contact_events": r.n_contact_events,
+                  "fall_time_s": None if pd.isna(r.fall_time_s) else r.fall_time_s}  # fmt: skip
+        row = {name: values[name] for name in _ROW}
+        result = store.result(key) if run.option("keep") else None
+        commanded = _commanded(run, result) if result is not None else None
+        out.append(Comparison(row, result, commanded))
+    return out
+
+
+def walk_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """The walk runs of ``frame`` as ``results/compare_walk.csv``."""
+    w = frame[frame.kind == "walk"]
+    return pd.DataFrame({
+        "terrain": w.case.to_numpy(), "seed": w.seed.to_numpy(),
+        "controller": w.controller.to_numpy(),
+        "steps_asked": w.steps.to_numpy(), "steps": w.steps_completed.astype(int).to_numpy(),
+        "distance_m": w.distance_m.to_numpy(), "speed_m_s": w.speed_m_s.to_numpy(),
+        "max_stance_slip_m": w.max_stance_slip_m.to_numpy(),
+        "min_margin_m": w.min_margin_m.to_numpy(), "fell": w.fell.astype(bool).to_numpy(),
+        "cause": [c or None for c in w.cause],
+    })  # fmt: skip
 
 
 def walk_markdown(walks: pd.DataFrame) -> str:
@@ -319,7 +298,8 @@ def write(runs: Sequence[Comparison], walks: pd.DataFrame, out: Path) -> list[Pa
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m wbj compare [--quick] [--workers N] [--out DIR]``."""
+    """``python -m wbj compare [--quick] [--workers N] [--scheduler ADDRESS] [--store DIR]
+    [--out DIR]``."""
     parser = argparse.ArgumentParser(
         prog="python -m wbj compare", description=__doc__.split("\n")[0]
     )
@@ -329,16 +309,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--quick", action="store_true",
                         help=f"cases 2 and 4, {QUICK_CASE_TIME} s each (test mode)")  # fmt: skip
+    add_driver_options(parser)
     args = parser.parse_args(argv)
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    protocol = Protocol(max_case_time=QUICK_CASE_TIME) if args.quick else DEFAULT_PROTOCOL
     start = time.perf_counter()
-    runs = compare(all_cases(args.quick), CONTROLLERS, protocol, args.workers)
     if args.quick:  # one flat step with the two new controllers
-        walks = compare_walks(WALKS[:1], 1, args.workers, ("task-priority", "hqp"))
+        spec = study(case_targets(True), CONTROLLERS, {"max_case_time": QUICK_CASE_TIME}, WALKS[:1],
+                     1, ("task-priority", "hqp"))  # fmt: skip
     else:
-        walks = compare_walks(WALKS, WALK_STEPS, args.workers)
+        spec = study(case_targets(False), CONTROLLERS)
+    frame, _, store = run_complete(spec, store=args.store, scheduler=args.scheduler,
+                                   workers=args.workers)  # fmt: skip
+    runs, walks = comparisons(spec, frame, store), walk_table(frame)
     for path in write(runs, walks, args.out):
         print(f"wrote {path}")
     print(table(runs).drop(columns=["fall_reason"]).to_string(index=False))
@@ -349,5 +332,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 __all__ = [
-    "CONTROLLERS", "Comparison", "all_cases", "compare", "compare_walks", "custom_cases", "main",
+    "CONTROLLERS", "Comparison", "all_cases", "case_targets", "com8_fast", "comparisons",
+    "custom_cases", "main", "study", "swing8_flat", "walk_table",
 ]  # fmt: skip

@@ -8,15 +8,15 @@ Variations: the task feedback gain ``K`` (COM, swing, rotation); the servo torqu
 and the soft variant's 0.68/0.68/1.0 N m); the position servo's bandwidth (×0.5, ×2); the ground
 spring (×0.5, ×2, the damper by √ to keep its damping ratio); foot friction; the 11 mm ball
 feet; the whole soft-servo model; the servo command's anti-windup off.
+
+The runs are a study on the engine (:mod:`wbj.experiments.study`): ``--scheduler``,
+``--workers``, ``--store``.
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
-import os
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple
 
@@ -24,11 +24,11 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, Case, paper_case
-from wbj.controllers import DEFAULT_GAINS
 from wbj.experiments import REPO_ROOT
+from wbj.experiments.study import Run, Study
+from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.figures.io import write_frame, write_text
 from wbj.model import SOFT_TORQUE_LIMIT, TORQUE_LIMIT
-from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.sim.config import DEFAULT_CONFIG, SOFT_SERVO_CONFIG
 
 
@@ -72,40 +72,43 @@ def variations() -> list[Variation]:
     return out
 
 
-def _hold_case() -> Case:
+def hold_case() -> Case:
+    """Case 2's stance held still for 3 s after the lift (the study's custom case ``hold3``)."""
     base = paper_case(2)
-    return Case("hold3", base.stance, "com", lambda t: np.zeros(3), 3.0)
+    return Case("hold3", base.stance, "com", _Still(), 3.0)
 
 
-def _one(job: tuple[Variation, str, str]):
-    from wbj import simulation
+class _Still:
+    """A zero displacement ``f(t) = 0`` [m] (the COM held where it starts)."""
 
-    var, label, controller = job
-    case = {
-        "case1 x1": paper_case(1),
-        "case2 x1": paper_case(2),
-        "stand on 3 feet": _hold_case(),
-    }[label]
-    gains = replace(DEFAULT_GAINS, **var.gains)
-    sim = replace(DEFAULT_CONFIG, **var.sim)
-    protocol = replace(DEFAULT_PROTOCOL, **(var.protocol or {}))
-    r = simulation.simulate(case, controller, gains=gains, sim_config=sim, protocol=protocol)
-    return {
-        "variation": var.name, "run": label, "controller": controller, "rms_m": r.rms,
-        "fell": r.fell, "fall_time_s": r.fall_time, "slip_m": r.slip,
-        "peak_torque_ratio": max(r.peak_torque_hip_roll, r.peak_torque_hip_pitch,
-                                 r.peak_torque_knee),
-        "contact_events": len(r.contact_events),
-    }  # fmt: skip
+    def __call__(self, t: float) -> np.ndarray:
+        return np.zeros(3)
 
 
-def run(workers: int | None = None) -> pd.DataFrame:
+RUNS: dict[str, int | str] = {"case1 x1": 1, "case2 x1": 2, "stand on 3 feet": "hold3"}
+"""The three runs of every variation: the table's label -> the study's case."""
+
+
+def study() -> Study:
     """Every variation × (case 1, case 2, standing on three feet) × the paper's controllers."""
-    runs = ("case1 x1", "case2 x1", "stand on 3 feet")
-    jobs = [(v, label, c) for v in variations() for label in runs for c in PAPER_CONTROLLERS]
-    with mp.get_context("spawn").Pool(workers or os.cpu_count() or 1) as pool:
-        rows = pool.map(_one, jobs, chunksize=1)
-    return pd.DataFrame(rows)
+    runs = [
+        Run(target=target, controller=c, gains=v.gains, sim=v.sim, protocol=v.protocol or {},
+            labels={"variation": v.name, "run": label})
+        for v in variations() for label, target in RUNS.items() for c in PAPER_CONTROLLERS
+    ]  # fmt: skip
+    return Study(tuple(runs), name="sensitivity")
+
+
+def run(workers: int | None = None, scheduler: str | None = None, store=None) -> pd.DataFrame:
+    """The table of :func:`study`: one row per run."""
+    frame, _, _ = run_complete(study(), store=store, scheduler=scheduler, workers=workers)
+    peak = frame[["peak_torque_hip_roll", "peak_torque_hip_pitch", "peak_torque_knee"]]
+    return pd.DataFrame({
+        "variation": frame.variation, "run": frame.run, "controller": frame.controller,
+        "rms_m": frame.rms_m, "fell": frame.fell, "fall_time_s": frame.fall_time_s,
+        "slip_m": frame.max_stance_slip_m, "peak_torque_ratio": peak.max(axis=1),
+        "contact_events": frame.n_contact_events,
+    })  # fmt: skip
 
 
 def markdown(df: pd.DataFrame) -> str:
@@ -128,9 +131,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--workers", type=int, default=None)
+    add_driver_options(parser)
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    df = run(args.workers)
+    df = run(args.workers, args.scheduler, args.store)
     results = args.out / "results"
     write_frame(results / "sensitivity.csv", df)
     header = (

@@ -9,13 +9,13 @@ their RMS error, their fall times and how much of the run some joint spends near
 comparison of the controllers that does not depend on one chosen amplitude.
 
 Writes ``results/sweep.csv``, ``results/sweep.md`` and ``figures/fig7_amplitude_sweep.{png,pdf}``.
+The runs are a study on the engine (:mod:`wbj.experiments.study`): ``--scheduler``,
+``--workers``, ``--store``.
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
-import os
 import time
 from pathlib import Path
 from typing import NamedTuple
@@ -23,12 +23,11 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from wbj.cases import PAPER_CONTROLLERS, paper_case, scaled_case
-from wbj.controllers import DEFAULT_GAINS
+from wbj.cases import PAPER_CONTROLLERS
 from wbj.experiments import REPO_ROOT
+from wbj.experiments.study import Run, Study
+from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.figures.io import save_figure, write_frame, write_text
-from wbj.metrics.limits import joint_limit_activity
-from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 
 SCALES = (0.2, 0.4, 0.6, 0.8, 1.0)
 # Case 3's figure-8 read off the paper (4 x 2 cm) is small for the leg; it is also run larger, to
@@ -51,34 +50,38 @@ class SweepPoint(NamedTuple):
     near_limits: float  # [-] share of the samples with some joint within d_lim of a limit
 
 
-def _one(job: tuple[int, float, str, Protocol]) -> SweepPoint:
-    from wbj.simulation import simulate
-
-    n, scale, controller, protocol = job
-    r = simulate(scaled_case(n, scale), controller, protocol=protocol)
-    near, _ = joint_limit_activity(r.q_a[: r.end_index], DEFAULT_GAINS.d_lim)
-    return SweepPoint(n, scale, controller, r.rms, r.fell, r.fall_time, r.duration, near)
+def study(cases=CASES, scales=SCALES, controllers=PAPER_CONTROLLERS, protocol=None,
+          extra=EXTRA_SCALES) -> Study:  # fmt: skip
+    """Every (case, scale, controller) as a study; ``protocol``: Protocol fields replaced."""
+    runs = [
+        Run(target=n, controller=c, options={"scale": s}, protocol=protocol or {})
+        for n in cases
+        for s in (*scales, *extra.get(n, ()))
+        for c in controllers
+    ]
+    return Study(tuple(runs), name="sweep")
 
 
 def sweep(
     cases=CASES,
     scales=SCALES,
     controllers=PAPER_CONTROLLERS,
-    protocol=DEFAULT_PROTOCOL,
+    protocol=None,
     workers=None,
     extra=EXTRA_SCALES,
+    scheduler=None,
+    store=None,
 ) -> list[SweepPoint]:
-    """Run every (case, scale, controller) and return the points, longest cases first."""
-    jobs = [
-        (n, s, c, protocol)
-        for n in cases
-        for s in (*scales, *extra.get(n, ()))
-        for c in controllers
-    ]
-    jobs.sort(key=lambda j: -paper_case(j[0]).duration)
-    workers = workers or os.cpu_count() or 1
-    with mp.get_context("spawn").Pool(workers) as pool:
-        points = pool.map(_one, jobs, chunksize=1)
+    """Run every (case, scale, controller) and return the points in (case, scale, controller)
+    order."""
+    frame, _, _ = run_complete(study(cases, scales, controllers, protocol, extra),
+                               store=store, scheduler=scheduler, workers=workers)  # fmt: skip
+    points = [
+        SweepPoint(int(r.case.removeprefix("case")), float(r.scale), r.controller, float(r.rms_m),
+                   bool(r.fell), None if pd.isna(r.fall_time_s) else float(r.fall_time_s),
+                   float(r.duration_s), float(r.near_joint_limits))
+        for r in frame.itertuples()
+    ]  # fmt: skip
     return sorted(points, key=lambda p: (p.case, p.scale, PAPER_CONTROLLERS.index(p.controller)))
 
 
@@ -155,14 +158,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--quick", action="store_true", help="short runs (test mode)")
+    add_driver_options(parser)
     args = parser.parse_args(argv)
-    protocol = Protocol(max_case_time=0.3) if args.quick else DEFAULT_PROTOCOL
+    protocol = {"max_case_time": 0.3} if args.quick else {}
     scales = (0.5, 1.0) if args.quick else SCALES
     start = time.perf_counter()
     extra = {} if args.quick else EXTRA_SCALES
-    points = sweep(
-        tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers, extra=extra
-    )
+    points = sweep(tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers,
+                   extra=extra, scheduler=args.scheduler, store=args.store)  # fmt: skip
     for path in write(points, args.out):
         print(f"wrote {path}")
     print(table(points).to_string(index=False))

@@ -4,22 +4,18 @@ Every controller of :data:`~wbj.locomotion.walk.WALK_CONTROLLERS` with every opt
 (:data:`~wbj.locomotion.step.OPTIONS`): once on flat ground (:data:`FLAT_STEPS` steps) and on
 :data:`ROUGH_SEEDS` seeded rough terrains (:data:`ROUGH_STEPS` steps each), in parallel over the
 cores with a progress bar; writes ``results/walk.csv`` (one row per walk) and ``results/walk.md``
-(success rates and the rest per controller and option). The single walk is
-:mod:`wbj.experiments.walk`.
+(success rates and the rest per controller and option). The walks are a study on the engine
+(:mod:`wbj.experiments.study`, kind ``"walk"``). The single walk is :mod:`wbj.experiments.walk`.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
-import sys
 import time
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-
-import numpy as np
 
 __all__ = [
     "FLAT_STEPS",
@@ -71,20 +67,30 @@ class TrialRow:
     max_touchdown_error_m: float  # [m] largest horizontal touchdown-to-foothold distance
 
 
+def _row(spec: TrialSpec, measures: dict) -> TrialRow:
+    """The table row of ``spec`` from the walk kind's measures (:func:`walk_kind.walk_row`)."""
+    m = dict(measures)
+    m["steps"] = int(m.pop("steps_completed"))
+    m["success"], m["fell"] = bool(m["success"]), bool(m["fell"])
+    return TrialRow(terrain=spec.terrain, seed=spec.seed, controller=spec.controller,
+                    option=spec.option, steps_asked=spec.steps, **m)  # fmt: skip
+
+
 def run_trial(spec: TrialSpec) -> tuple[TrialRow, float]:
-    """Walk ``spec``; returns its row and the wall time [s] it took."""
+    """Walk ``spec`` here; returns its row and the wall time [s] it took."""
+    from wbj.experiments.study.walk_kind import walk_row
     from wbj.locomotion.walk import walk
 
     start = time.perf_counter()
     r = walk(spec.terrain, spec.seed, spec.steps, spec.controller, spec.option)
-    m = r.measures
-    errors = [o.touchdown_error for o in r.outcomes if np.isfinite(o.touchdown_error)]
-    row = TrialRow(
-        spec.terrain, spec.seed, spec.controller, spec.option, spec.steps, m.steps, r.success,
-        r.fell, r.cause or "", m.distance_m, m.duration_s, m.speed_m_s, m.max_stance_slip_m,
-        m.min_margin_m, max(errors) if errors else float("nan"),
-    )  # fmt: skip
-    return row, time.perf_counter() - start
+    return _row(spec, walk_row(r)), time.perf_counter() - start
+
+
+def _run(spec: TrialSpec):
+    from wbj.experiments.study import Run
+
+    return Run(kind="walk", target=spec.terrain, seed=spec.seed, controller=spec.controller,
+               options={"steps": spec.steps, "option": spec.option})  # fmt: skip
 
 
 def batch_specs(rough_seeds: int = ROUGH_SEEDS, rough_steps: int = ROUGH_STEPS,
@@ -102,40 +108,24 @@ def batch_specs(rough_seeds: int = ROUGH_SEEDS, rough_steps: int = ROUGH_STEPS,
     return specs
 
 
-def _cost(spec: TrialSpec) -> float:
-    """Rough relative wall time: feedforward simulates each step twice; hqp solves a QP."""
-    return (
-        spec.steps
-        * (2.0 if spec.option == "feedforward" else 1.0)
-        * (1.5 if spec.controller == "hqp" else 1.0)
-    )
-
-
-def run_batch(specs: Sequence[TrialSpec], workers: int | None = None,
-              progress: bool = True) -> tuple[list[TrialRow], float]:  # fmt: skip
-    """Run ``specs`` over ``workers`` processes (default: every core), longest first, with a
-    tqdm bar on stderr. Returns the rows in ``specs`` order and the wall time [s]."""
-    from tqdm import tqdm
+def run_batch(specs: Sequence[TrialSpec], workers: int | None = None, progress: bool = True,
+              scheduler: str | None = None,
+              store: str | Path | None = None) -> tuple[list[TrialRow], float]:  # fmt: skip
+    """Run ``specs`` as a study (:mod:`wbj.experiments.study`; longest first, a tqdm bar on
+    stderr) on ``workers`` local processes (default: every core) or on ``scheduler``. Returns
+    the rows in ``specs`` order and the wall time [s]."""
+    from wbj.experiments.study import Study
+    from wbj.experiments.study.driver import run_complete
 
     start = time.perf_counter()
-    order = sorted(range(len(specs)), key=lambda i: _cost(specs[i]), reverse=True)
-    rows: dict[int, TrialRow] = {}
-    workers = max(1, min(workers or os.cpu_count() or 1, len(specs)))
-    bar = tqdm(total=len(specs), desc="walks", unit="walk", disable=not progress, file=sys.stderr)
-    if workers == 1:
-        for i in order:
-            rows[i] = run_trial(specs[i])[0]
-            bar.update()
-    else:
-        ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(workers) as pool:
-            jobs = [specs[i] for i in order]
-            for i, (row, _) in zip(order, pool.imap(run_trial, jobs, chunksize=1), strict=True):
-                rows[i] = row
-                bar.set_postfix_str(f"{row.controller} {row.option} {row.terrain} {row.seed}")
-                bar.update()
-    bar.close()
-    return [rows[i] for i in range(len(specs))], time.perf_counter() - start
+    study = Study(tuple(_run(spec) for spec in specs), name="walks")
+    frame, _, _ = run_complete(study, store=store, scheduler=scheduler, workers=workers,
+                               progress=progress)  # fmt: skip
+    names = ("steps_completed", "success", "fell", "cause", "distance_m", "duration_s",
+             "speed_m_s", "max_stance_slip_m", "min_margin_m", "max_touchdown_error_m")  # fmt: skip
+    rows = [_row(spec, {n: getattr(r, n) for n in names})
+            for spec, r in zip(specs, frame.itertuples(), strict=True)]  # fmt: skip
+    return rows, time.perf_counter() - start
 
 
 def summary_table(rows: Sequence[TrialRow]):
