@@ -1,14 +1,7 @@
 """``python -m wbj walk``: one walk, or (``--batch``) the whole table ``results/walk.*``.
 
 One walk prints a few lines and ends with exactly
-``steps=<completed> distance_m=<forward COM distance> fell=<true|false> min_margin_m=<value>
-speed_m_s=<value>`` (one line).
-
-``--speed V`` [m/s] sets the gait for a forward speed V (:func:`wbj.locomotion.gait.gait_for_speed`:
-stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of the default
-gait scaled so that a step takes stride / (4 V)). ``--max-height H`` [m]: the rough terrain's
-block tops uniform in 0-H (default 2.5 cm). ``--terrain stairs``: two 4 cm stairs up, a
-landing, two down.
+``steps=<completed> distance_m=<forward COM distance> fell=<true|false> min_margin_m=<value>``.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.
@@ -22,8 +15,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-
 __all__ = ["main"]
 
 from wbj.experiments import REPO_ROOT
@@ -33,11 +24,7 @@ from wbj.experiments.walk_batch import FLAT_STEPS, ROUGH_SEEDS, ROUGH_STEPS
 # ---------------------------------------------------------------------------- command line
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m wbj walk", description=__doc__.split("\n")[0])
-    p.add_argument("--terrain", choices=("flat", "rough", "stairs"), default="flat")
-    p.add_argument("--speed", type=float, default=None, help="[m/s] forward speed of the gait")
-    p.add_argument(
-        "--max-height", type=float, default=None, help="[m] rough: highest block top (0.025)"
-    )
+    p.add_argument("--terrain", choices=("flat", "rough"), default="flat")
     p.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
     p.add_argument("--steps", type=int, default=FLAT_STEPS, help="crawl steps to walk")
     p.add_argument("--controller", default="hybrid")
@@ -83,9 +70,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         recorder = WalkGifRecorder()
     try:
         result = walk(
-            args.terrain, args.seed, args.steps, args.controller, args.option,
-            on_sample=recorder, speed=args.speed, max_height=args.max_height,
-        )  # fmt: skip
+            args.terrain, args.seed, args.steps, args.controller, args.option, on_sample=recorder
+        )
     except ValueError as exc:
         print(f"python -m wbj walk: {exc}", file=sys.stderr)
         return 2  # fmt: skip
@@ -93,10 +79,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"walk: {args.terrain} terrain (seed {args.seed}), {args.controller}, {args.option}")
     print(f"time_s={m.duration_s:.2f} speed_m_s={m.speed_m_s:.4f} "
           f"max_stance_slip_m={m.max_stance_slip_m:.4f}")  # fmt: skip
-    landed = result.landed_loads()
-    if len(landed):
-        print(f"load of the foot last down at each COM shift's start [N]: min {landed.min():.2f}"
-              f" median {np.median(landed):.2f} (static share {result.static_share_n:.2f})")  # fmt: skip
     if result.cause:
         print(f"stopped: {result.cause}")
     if recorder is not None:
