@@ -242,33 +242,100 @@ def priority_levels(wb: WholeBody, basis: ContactBasis, q_ref: ca.SX) -> Priorit
     return PriorityLevels(wb.com @ basis.Q, A_swing, basis.Q.T @ q_ref)
 
 
-def task_priority(
-    levels: PriorityLevels, v_com: ca.SX, v_sw: ca.SX, lam: ca.SX, sigma_sing: ca.SX
-) -> ca.SX:
-    """Strict recursive priority ``y_k = y_{k−1} + (A_k N_{k−1})⁺ (x'_k − A_k y_{k−1})`` (m, 1).
+def limit_level(Q: ca.SX, q_a: ca.SX, gains: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """The joint-limit task as the top level of ``task-priority``, in ``y`` of ``q'_a = Q y``.
 
-    Levels: COM, swing foot (three feet), then ``y = r`` (the partial-IK reference). With
-    ``N_k = N_{k−1} − (A_k N_{k−1})⁺ (A_k N_{k−1})``; the last level's ``(I N_2)⁺`` is ``N_2``, its
-    value for an orthogonal projector. ``⁺`` is the singularity-robust ``damped_pinv``.
-    Products are taken with vectors and 3-row matrices only: ``A_2 N_1 = A_2 − (A_2 P_1) A_1``.
+    Per joint j (activation ``a_j`` and push-back ``v_j`` of :func:`joint_limit_task`), the row
+    ``b_j = a_j Q_j`` (1, m) asks ``b_j y = a_j v_j``. The twelve rows are taken one at a time,
+    each in the null space left by the ones before, with the damping ``lam_lim``::
+
+        y ← y + N b_jᵀ (a_j v_j − b_j y) / (b_j N b_jᵀ + lam_lim²),
+        N ← N − N b_jᵀ b_j N / (b_j N b_jᵀ + lam_lim²),
+
+    from ``y = 0``, ``N = I``. A joint out of its zone (``a_j = 0``) changes nothing, so away from
+    the limits the hierarchy is exactly the one without this level; for one joint alone with
+    ``|Q_j| = 1`` it is the blend's weight ``w_j = a_j² / (a_j² + lam_lim²)``. Returns
+    ``(y_L, N_L)``: (m,) and (m, m), the levels below act in ``N_L`` (strict priority).
     """
-    A1 = levels.A_com
+    d_lim, k_lim, lam_lim = gains[6], gains[7], gains[8]
+    m = Q.shape[1]
+    y = ca.SX.zeros(m)
+    N = ca.SX.eye(m)
+    for j in range(model.N_JOINTS):
+        lo, hi = float(model.JOINT_LOWER[j]), float(model.JOINT_UPPER[j])
+        to_hi, to_lo = hi - q_a[j], q_a[j] - lo
+        a = ca.fmin(ca.fmax(1 - ca.fmin(to_hi, to_lo) / d_lim, 0), 1)
+        v = ca.if_else(to_hi <= to_lo, k_lim * (hi - d_lim - q_a[j]), k_lim * (lo + d_lim - q_a[j]))
+        b = a * Q[j, :]  # (1, m)
+        Nb = N @ b.T  # (m, 1); N stays symmetric
+        denom = b @ Nb + lam_lim**2
+        y = y + Nb * ((a * v - b @ y) / denom)
+        N = N - (Nb @ Nb.T) / denom
+    return y, N
+
+
+def task_priority(
+    levels: PriorityLevels,
+    v_com: ca.SX,
+    v_sw: ca.SX,
+    lam: ca.SX,
+    sigma_sing: ca.SX,
+    top: tuple[ca.SX, ca.SX] | None = None,
+) -> ca.SX:
+    """Strict recursive priority below a top level, ``y = y_L + N_L z`` (m, 1).
+
+    ``top = (y_L, N_L)``: the joint-limit level (:func:`limit_level`; ``None``: ``0, I``). The
+    levels below act on ``z`` through ``N_L``: COM, ``A_1 = A_com N_L``, then the swing foot
+    (three feet), ``A_2 = A_sw N_L``, each ``z_k = z_{k−1} + (A_k M_{k−1})⁺ (x'_k − A_k y_L −
+    A_k z_{k−1})`` with ``M_k = M_{k−1} − (A_k M_{k−1})⁺ (A_k M_{k−1})``, then the partial-IK
+    reference, ``z = z_K + M_K (r − y_L − z_K)``. A lower level changes ``z`` only inside the
+    exact null space of the levels above it, so it cannot move the COM (strict priority); the
+    limit level above is the damped one of :func:`limit_level`. ``⁺`` is ``damped_pinv``; products
+    with vectors and 3-row matrices only: ``A_2 M_1 = A_2 − (A_2 P_1) A_1``.
+    """
+    m = levels.A_com.shape[1]
+    y0, N0 = (ca.SX.zeros(m), None) if top is None else top
+
+    def through(A: ca.SX) -> ca.SX:
+        return A if N0 is None else A @ N0
+
+    A1 = through(levels.A_com)
     P1 = damped_pinv(A1, lam, sigma_sing)
-    y = P1 @ v_com
+    z = P1 @ (v_com - levels.A_com @ y0)
 
     def null(d: ca.SX) -> ca.SX:
         return d - P1 @ (A1 @ d)
 
     if levels.A_swing is not None:
-        A2 = levels.A_swing
+        A2 = through(levels.A_swing)
         A2N1 = A2 - (A2 @ P1) @ A1
         P2 = damped_pinv(A2N1, lam, sigma_sing)
-        y = y + P2 @ (v_sw - A2 @ y)
+        z = z + P2 @ (v_sw - levels.A_swing @ y0 - A2 @ z)
 
-        def null(d: ca.SX, null1=null) -> ca.SX:  # N_2 d = N_1 d − P_2 (A_2 N_1) d
+        def null(d: ca.SX, null1=null) -> ca.SX:  # M_2 d = M_1 d − P_2 (A_2 M_1) d
             return null1(d) - P2 @ (A2N1 @ d)
 
-    return y + null(levels.r - y)
+    z = z + null(levels.r - y0 - z)
+    return z if N0 is None else y0 + N0 @ z
+
+
+def damped_targets(
+    levels: PriorityLevels, v_com: ca.SX, v_sw: ca.SX, lam: ca.SX, sigma_sing: ca.SX
+) -> tuple[ca.SX, ca.SX | None]:
+    """The COM and swing-foot targets ``hqp`` asks its levels for: ``A_com y_1`` and
+    ``A_sw y_2``, with ``y_1``, ``y_2`` the damped task-priority levels (:func:`task_priority`
+    without limits). Away from singularities they are ``v_com`` and ``v_sw`` exactly; near one,
+    the level's exact solution of minimum norm is the damped one, so the hierarchy is damped
+    as the other controllers are, and the levels below keep the whole null space."""
+    A1 = levels.A_com
+    P1 = damped_pinv(A1, lam, sigma_sing)
+    y1 = P1 @ v_com
+    if levels.A_swing is None:
+        return A1 @ y1, None
+    A2 = levels.A_swing
+    A2N1 = A2 - (A2 @ P1) @ A1
+    y2 = y1 + damped_pinv(A2N1, lam, sigma_sing) @ (v_sw - A2 @ y1)
+    return A1 @ y1, A2 @ y2
 
 
 def tick(controller: str, stance: tuple[str, ...]) -> ca.Function:
@@ -290,8 +357,8 @@ def tick(controller: str, stance: tuple[str, ...]) -> ca.Function:
         q_ref = partial_ik(inp, terms, stance, cmd.v_com, cmd.v_sw)
         basis = contact_basis(terms, stance, g)
         levels = priority_levels(wb, basis, q_ref)
-        y = task_priority(levels, cmd.v_com, cmd.v_sw, lam, sigma_sing)
-        qd_task = basis.Q @ y
+        top = limit_level(basis.Q, inp.q_a, g)
+        qd_a = basis.Q @ task_priority(levels, cmd.v_com, cmd.v_sw, lam, sigma_sing, top)
     else:
         if controller == "hybrid":
             q_ref = partial_ik(inp, terms, stance, cmd.v_com, cmd.v_sw)
@@ -303,9 +370,8 @@ def tick(controller: str, stance: tuple[str, ...]) -> ca.Function:
         if wb.swing is not None:
             q_1 = q_ref + damped_pinv(wb.swing, lam, sigma_sing) @ (cmd.v_sw - wb.swing @ q_ref)
         qd_task = q_1 + damped_pinv(wb.com, lam, sigma_sing) @ (cmd.v_com - wb.com @ q_1)
-    qd_a = joint_limit_task(inp.q_a, qd_task, g)
-    if controller == "task-priority":  # the limit blend, kept inside the stance constraint
-        qd_a = basis.Q @ (basis.Q.T @ qd_a)
+    if controller != "task-priority":  # task-priority has the limits as its top level
+        qd_a = joint_limit_task(inp.q_a, qd_task, g)
     name = function_name("tick_" + controller.replace("-", "_"), stance)
     return ca.Function(
         name,
@@ -347,7 +413,8 @@ def hqp_terms(stance: tuple[str, ...]) -> ca.Function:
 
     - ``A_t`` (m, r): the transposed row matrix, so that its column-major buffer is the row-major
       (r, m) matrix DAQP reads; its first 12 rows (of the row matrix) are ``Q``;
-    - ``upper``, ``lower`` (r,): the joint-velocity bounds, then ``v_com``, ``v_sw`` and
+    - ``upper``, ``lower`` (r,): the joint-velocity bounds, then the damped COM and swing
+      targets of :func:`damped_targets` (``v_com``, ``v_sw`` away from singularities) and
       ``Qᵀ q'_PIK`` as equalities;
     - the measured ``com_world``, ``swing_world``; ``checksum``.
     """
@@ -360,10 +427,12 @@ def hqp_terms(stance: tuple[str, ...]) -> ca.Function:
     basis = contact_basis(terms, stance, inp.gains)
     levels = priority_levels(wb, basis, q_ref)
     lo, hi = velocity_bounds(inp.q_a, limits)
-    rows, targets = [basis.Q, levels.A_com], [cmd.v_com]
+    lam, sigma_sing = inp.gains[4], inp.gains[5]
+    t_com, t_sw = damped_targets(levels, cmd.v_com, cmd.v_sw, lam, sigma_sing)
+    rows, targets = [basis.Q, levels.A_com], [t_com]
     if levels.A_swing is not None:
         rows.append(levels.A_swing)
-        targets.append(cmd.v_sw)
+        targets.append(t_sw)
     rows.append(ca.SX.eye(basis.m))
     targets.append(levels.r)
     A_t = ca.densify(ca.vertcat(*rows).T)

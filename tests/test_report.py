@@ -245,7 +245,7 @@ def test_missing_runs_are_refused():
 def test_markdown_and_table_have_one_row_per_claim():
     checks = report.claim_checks(paper_runs())
     md = report.claims_markdown(checks).splitlines()
-    assert md[0].startswith("| case | the paper |") and md[1].startswith("|---")
+    assert md[0].startswith("| id | case | the paper |") and md[1].startswith("|---")
     assert len(md) == 2 + len(checks)
     assert all(row.count("**reproduced**") == 1 for row in md[2:])
     table = report.claims_table(checks)
@@ -359,7 +359,7 @@ def test_numbers_in_the_measured_text():
     assert [c.measured.split(";")[0] for c in overall] == [
         "lowest in cases [1, 2, 3, 4] of [1, 2, 3, 4]"
     ] * 3 + ["lowest in cases [3, 4] of [3, 4]"]
-    assert all(c.measured.endswith("hybrid completes [1, 2, 3, 4]") for c in overall[:3])
+    assert all("; hybrid completes [1, 2, 3, 4]; case 1: margin" in c.measured for c in overall[:3])
     runs = {k: _run(*k, rms=5 * MM, rot=0.2 if k[1] == "hybrid" else 0.1) for k in runs}
     rot = next(c for c in report.claim_checks(runs) if c.case == "all" and "rotation" in c.claim)
     assert rot.measured.startswith("lowest in cases none of [1, 2, 3, 4]")
@@ -389,7 +389,9 @@ TABLE = [
     ("3", "hybrid minimises twisting and tracks reasonably",
      "hybrid completes with the least slip of the three", "fig4_case3"),
     ("4", "joint limits play a large role",
-     "every controller spends time in some joint's limit zone", "fig5_case4"),
+     "every controller spends time in some joint's limit zone (holds by construction: the case "
+     "is sized beyond the leg's reach, and the preparation already leaves the FR hip roll "
+     "0.13 rad from its limit)", "fig5_case4"),
     ("all", "hybrid least error on all four tests",
      "hybrid's rms is the lowest of the three, case by case (RMS over the window all three cover)",
      "results/summary.md"),
@@ -412,3 +414,59 @@ def test_the_claims_table_text():
                                    + ", ".join(f"{1000 * v:.1f} mm" for v in PAPER_FIG1_RMS)
                                    + ")")  # fmt: skip
     assert "; centering RMS 6.0 mm, completed; hybrid" in first.measured
+
+
+# ------------------------------------------------------------------ margins and spreads (issue 18)
+def test_margins_are_the_ranking_differences_in_the_claims_unit():
+    runs = paper_runs()
+    m = report.claim_margins(runs)
+    checks = {c.claim_id: c for c in report.claim_checks(runs)}
+    assert list(checks) == list(report.CLAIM_IDS)
+    # case 1: best other RMS minus the hybrid's, in mm (paper scenario: 4.0 and 3.0 mm... )
+    p, c, h = runs[(1, "partial-ik")], runs[(1, "centering")], runs[(1, "hybrid")]
+    assert m["c1-hybrid-lowest-rms"] == pytest.approx(1000 * (min(p.rms, c.rms) - h.rms))
+    assert checks["c1-hybrid-lowest-rms"].unit == "mm"
+    assert checks["c2-centering-flips"].unit == "rad"
+    assert math.isnan(checks["c4-joint-limits"].margin) and checks["c4-joint-limits"].unit == ""
+    # a claim over every case: its margin is the smallest of its cases'
+    per_case = [m[f"all-least-slip:{n}"] for n in (1, 2, 3, 4)]
+    assert m["all-least-slip"] == min(per_case)
+    assert all(math.isnan(c.spread) for c in checks.values())  # no ensemble given
+
+
+def test_a_margin_inside_the_spread_is_indistinguishable():
+    """Corrected rule (issue 18): where the ranking decides the verdict and |margin| <= spread,
+    the verdict is "indistinguishable"; a spread below |margin| keeps the rule's verdict; a
+    claim whose verdict the ranking does not decide keeps it whatever the spread."""
+    runs = paper_runs()
+    m = report.claim_margins(runs)
+    key = "c1-hybrid-lowest-rms"
+    wide = {key: abs(m[key]) * 1.01}
+    narrow = {key: abs(m[key]) * 0.99}
+    assert _by_id(report.claim_checks(runs, wide))[key].verdict == "indistinguishable"
+    assert _by_id(report.claim_checks(runs, narrow))[key].verdict == "reproduced"
+    # the ZMP claim holds by its 1.5x threshold; a huge spread makes it indistinguishable, but
+    # the case-2 flip claim (centering must fall: here it does not) stays "not reproduced"
+    runs[(2, "centering")] = _run(2, "centering", rms=9 * MM, rot=0.3)
+    huge = dict.fromkeys(m, 1e9)
+    checks = _by_id(report.claim_checks(runs, huge))
+    assert checks["c2-zmp-strays"].verdict == "indistinguishable"
+    assert checks["c2-centering-flips"].verdict == "not reproduced"
+    assert checks["c4-joint-limits"].verdict == "reproduced"  # ranks nothing
+
+
+def test_an_overall_claim_counts_only_the_cases_its_margin_survives():
+    runs = paper_runs()
+    m = report.claim_margins(runs)
+    key = "all-least-error"
+    spreads = {f"{key}:{n}": 0.0 for n in (1, 2, 3, 4)}
+    assert _by_id(report.claim_checks(runs, spreads))[key].verdict == "reproduced"
+    spreads[f"{key}:2"] = abs(m[f"{key}:2"]) + 1.0  # case 2 too close to call
+    check = _by_id(report.claim_checks(runs, spreads))[key]
+    assert check.verdict == "partly" and "too close to call in [2]" in check.measured
+    every = {f"{key}:{n}": abs(m[f"{key}:{n}"]) + 1.0 for n in (1, 2, 3, 4)}
+    assert _by_id(report.claim_checks(runs, every))[key].verdict == "indistinguishable"
+
+
+def _by_id(checks):
+    return {c.claim_id: c for c in checks}

@@ -203,6 +203,36 @@ def test_from_logs_bad_inputs():
 
 
 # ------------------------------------------------------------------ margins by hand
+def test_margins_use_the_feet_down_at_each_sample():
+    """Corrected rule (issue 18): the COM and ZMP margins are against the polygon of the feet
+    that carry load at that sample, not the stance feet at t = 0. On four feet with the BR
+    foot unloaded for a while, the COM's margin there is its distance to the FL-FR-BL triangle's
+    nearest edge (negative if the COM lies outside it), smaller than the rectangle's."""
+    case = cases.paper_case(1)
+    n = 101
+    logs = synthetic_logs(case, n=n)
+    feet = cases.nominal_feet_body() + np.array([0.0, 0.0, 0.14])
+    logs["contact_point"] = np.broadcast_to(feet, (n, 4, 3)).copy()
+    force = np.zeros((n, 4, 3))
+    force[:, :, 2] = model.TOTAL_MASS * 9.81 / 4
+    force[40:60, 3, 2] = 0.0  # BR unloaded
+    logs["contact_force"] = force
+    com = np.zeros((n, 3))
+    com[:, 0] = np.linspace(-0.03, 0.03, n)  # along x through the centre
+    com[:, 1] = -0.01
+    logs["com"] = com
+    r = SimResult.from_logs(case, "hybrid", **logs)
+    rect = metrics.support_polygon(feet[:, :2])
+    tri = metrics.support_polygon(feet[:3, :2])
+    for k in (10, 90):  # four feet down
+        assert r.stability_margin[k] == pytest.approx(metrics.stability_margin(com[k, :2], rect))
+    for k in range(40, 60):  # BR up: the triangle FL, FR, BL
+        assert r.stability_margin[k] == pytest.approx(metrics.stability_margin(com[k, :2], tri))
+        assert r.stability_margin[k] < metrics.stability_margin(com[k, :2], rect)
+    assert r.min_stability_margin == pytest.approx(r.stability_margin[40:60].min())
+    assert r.min_stability_margin < 0  # the COM at y = -1 cm is outside FL-FR-BL there
+
+
 def _triangle_logs(weights, swing_force=None, fall_at=None):
     """Logs on the case-2 stance (FL, BL, BR) with the feet fixed and the stance feet's normal
     forces in proportion to ``weights`` (N, 3): the ZMP is then the weighted mean of the feet,
@@ -249,8 +279,8 @@ def test_zmp_margin_against_the_hand_computed_triangle():
 
 
 def test_zmp_margin_window_leaves_out_the_fall_and_invalid_samples():
-    """A load on the raised foot (FR) puts the ZMP outside the stance triangle (negative
-    margin); after the fall, or with almost no load, it must not count."""
+    """A load on the raised foot (FR) makes it a support: the margin is then against the four
+    feet's polygon; after the fall, or with almost no load, no sample counts."""
     n = 201
     w = np.full((n, 3), 1.0 / 3.0)
     swing = np.zeros(n)
@@ -258,7 +288,8 @@ def test_zmp_margin_window_leaves_out_the_fall_and_invalid_samples():
     case, logs, tri = _triangle_logs(w, swing_force=swing, fall_at=0.5)
     r = SimResult.from_logs(case, "hybrid", **logs)
     assert r.fell and r.t[r.end_index - 1] < 0.5 + metrics.MAX_TILT / 3.0
-    assert r.zmp_margin[195] < 0  # outside the triangle, but after the fall
+    quad = metrics.support_polygon(logs["contact_point"][195, :, :2])
+    assert r.zmp_margin[195] == pytest.approx(metrics.stability_margin(r.zmp[195], quad), abs=1e-12)
     centroid_margin = (_altitudes(tri) / 3.0).min()
     assert r.min_zmp_margin == pytest.approx(centroid_margin, abs=1e-12)
     # samples whose total normal force is below MIN_TOTAL_NORMAL_FORCE do not count either
@@ -296,13 +327,13 @@ SUMMARY_KEYS = [
     "case", "controller", "rms_m", "fell", "fall_time_s", "fall_reason", "body_rotation_rms_rad",
     "max_stance_slip_m", "involvement_rad", "max_zmp_com_distance_m", "min_com_margin_m",
     "min_zmp_margin_m", "peak_torque_hip_roll", "peak_torque_hip_pitch", "peak_torque_knee",
-    "contact_events",
+    "squeeze_mean_N", "squeeze_end_N", "contact_events",
 ]  # fmt: skip
 UNITS = {
     "torque_limit": "N m", "contact_events": "leg, kind, start s, duration s, peak normal force N",
     "duration": "s", "fall_time": "s", "rms": "m", "body_rotation": "rad", "slip": "m",
     "involvement": "rad", "max_zmp_com_distance": "m", "min_stability_margin": "m",
-    "min_zmp_margin": "m", "support_polygon": "m",
+    "min_zmp_margin": "m", "support_polygon": "m", "squeeze_mean": "N", "squeeze_end": "N",
 }  # fmt: skip
 
 

@@ -98,7 +98,7 @@ ZERO6 = np.zeros(6)
 def test_the_command_integrates_the_tick():
     """Away from the limits and the window: q_cmd += q'_a dt, and (q_cmd, q'_a) is sent."""
     world = _RecordingWorld()
-    drive = Drive(world, Q_NOMINAL)
+    drive = Drive(world, Q_NOMINAL, reanchor=False)  # a stand-in tick has no stance
     dt = world.config.dt
     qd = np.linspace(-0.5, 0.5, 12)  # [rad/s]
     for k in range(1, 6):
@@ -117,8 +117,8 @@ def test_anti_windup_keeps_the_command_within_the_window():
     qd = np.tile([50.0, -50.0, 50.0], 4)  # [rad/s]
     steps = int(np.ceil((window / (50.0 * DEFAULT_CONFIG.dt)).max())) + 5
     stuck = _state(Q_NOMINAL)
-    held = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=True)
-    free = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=False)
+    held = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=True, reanchor=False)
+    free = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=False, reanchor=False)
     for _ in range(steps):
         held.step(_tick(qd), stuck, ZERO6, ZERO6)
         free.step(_tick(qd), stuck, ZERO6, ZERO6)
@@ -135,7 +135,7 @@ def test_anti_windup_keeps_the_command_within_the_window():
 
 def test_anti_windup_is_on_by_default():
     drive = Drive(_RecordingWorld(), list(Q_NOMINAL))
-    assert drive.anti_windup is True
+    assert drive.anti_windup is True and drive.reanchor is True
     assert drive.q_cmd.dtype == np.float64 and drive.q_cmd is not Q_NOMINAL
     np.testing.assert_array_equal(drive.max_error, DEFAULT_CONFIG.command_window())
     assert drive.dt == DEFAULT_CONFIG.dt
@@ -143,7 +143,7 @@ def test_anti_windup_is_on_by_default():
 
 def test_the_command_never_leaves_the_joint_limits():
     for anti_windup in (True, False):
-        drive = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=anti_windup)
+        drive = Drive(_RecordingWorld(), Q_NOMINAL, anti_windup=anti_windup, reanchor=False)
         for sign in (1.0, -1.0):
             for _ in range(300):
                 q = np.clip(drive.q_cmd, JOINT_LOWER, JOINT_UPPER)  # joints follow the command
@@ -151,3 +151,39 @@ def test_the_command_never_leaves_the_joint_limits():
                 assert np.all(drive.q_cmd <= JOINT_UPPER) and np.all(drive.q_cmd >= JOINT_LOWER)
             target = JOINT_UPPER if sign > 0 else JOINT_LOWER
             np.testing.assert_allclose(drive.q_cmd, target, rtol=0, atol=1e-12)
+
+
+# ------------------------------------------------------------------------ re-anchoring (issue 18)
+def _pair_distances(points: np.ndarray) -> np.ndarray:
+    i, j = np.triu_indices(len(points), 1)
+    return np.linalg.norm(points[i, :2] - points[j, :2], axis=1)
+
+
+def test_reanchoring_gives_the_command_the_anchors_shape_and_keeps_its_rigid_offset(standing):
+    """A command whose stance feet are spread 0.4 mm apart (a shape the anchored feet cannot
+    take) is moved back to the anchors' shape: the horizontal distances between the feet it
+    implies equal the anchors' to a micrometre, while a rigid offset of the command (the body's
+    motion still to come: every foot shifted alike) is kept."""
+    from wbj import kinematics
+    from wbj.simulation import reanchored_command
+
+    stance = [0, 1, 2, 3]
+    anchors = standing.foot_world.copy()
+    jac = kinematics.leg_jacobians(standing.q_a)
+    spread = np.array([[1, 1, 0], [1, -1, 0], [-1, 1, 0], [-1, -1, 0]]) * 0.2e-3  # [m] outward
+    shift = np.array([2e-3, -1e-3, 0.0])  # [m] every foot alike: a rigid motion of the command
+    q_cmd = standing.q_a.copy()
+    for leg in stance:
+        q_cmd[3 * leg : 3 * leg + 3] += np.linalg.solve(jac[leg], spread[leg] + shift)
+    feet_before = kinematics.feet_body(q_cmd)
+    assert np.abs(_pair_distances(feet_before) - _pair_distances(anchors)).max() > 2e-4
+    out = reanchored_command(q_cmd, standing, stance, anchors)
+    feet = kinematics.feet_body(out.q_cmd)
+    np.testing.assert_allclose(_pair_distances(feet), _pair_distances(anchors), atol=1e-6)
+    # the rigid offset is still there: the feet's mean moved with the shift, not back
+    offset = feet.mean(axis=0) - kinematics.feet_body(standing.q_a).mean(axis=0)
+    np.testing.assert_allclose(offset[:2], shift[:2], atol=2e-5)
+    # a command that already has the anchors' shape is (up to the linearisation) left alone
+    again = reanchored_command(out.q_cmd, standing, stance, anchors)
+    np.testing.assert_allclose(again.q_cmd, out.q_cmd, atol=1e-6)
+    assert np.abs(again.q_cmd - out.q_cmd).max() < 1e-3 * np.abs(out.q_cmd - q_cmd).max()

@@ -12,6 +12,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from wbj import jacobians as wbj_jacobians
 from wbj.constrained import stance_velocity_residual
 from wbj.controllers import ControllerGains, make_tick
 from wbj.controllers.hqp import BOUND_MARGIN, HqpTick, velocity_bounds
@@ -274,3 +275,84 @@ def test_law_levels_equal_the_floating_base_levels(stance):
         np.testing.assert_allclose(law.A_com @ law.Q.T, fb.A_com @ fb.Q.T, atol=1e-10)
         if law.A_swing is not None:
             np.testing.assert_allclose(law.A_swing @ law.Q.T, fb.A_swing @ fb.Q.T, atol=1e-10)
+
+
+# ------------------------------------------------------------------ issue 18's corrections
+@pytest.mark.parametrize("stance", STANCE_SETS, ids=IDS)
+def test_hqp_bounds_the_velocity_the_servo_drives(stance):
+    """With the servo's own term ω (q_cmd − q) the driven velocity q'_a (1 + ω dt) + ω (q_cmd − q)
+    stays within v_max and within the position limits over one period, although the command
+    runs ahead of the joints by up to 0.1 rad."""
+    rng = np.random.default_rng(18)
+    omega, v_max = 100.0, 20.0  # [rad/s] the default servo's bandwidth; the URDF's limit
+    tick = HqpTick("hqp", stance, dt=DT, servo_bandwidth=omega)
+    sw = _swing(stance)
+    for st in STATES[:20]:
+        q = st.q_a.copy()
+        q_cmd = q + rng.uniform(-0.1, 0.1, 12)
+        tick.set_servo_command(q_cmd)
+        com_ref, swing_refs = _commands(rng, st, scale=2.0)
+        swing_ref = swing_refs[sw] if sw is not None else np.zeros(6)
+        qd = tick(st.x_b, st.R_b, q, com_ref, swing_ref).qd_a
+        driven = qd * (1 + omega * DT) + omega * (q_cmd - q)
+        assert np.abs(driven).max() <= v_max + 1e-6
+        q_next = q + driven * DT
+        assert np.all(q_next <= JOINT_UPPER + 1e-9) and np.all(q_next >= JOINT_LOWER - 1e-9)
+
+
+def test_hqp_is_damped_near_a_singular_com_level():
+    """At a posture where the undamped hierarchy (σ_sing = 0) asks hundreds of rad/s for a 0.3 m/s
+    vertical COM command (the COM level near rank loss), the damped one (the default gains)
+    stays at the order of the command; the velocity bounds are lifted (v_max huge) so that only
+    the damping can bound it."""
+    st = STATES[0]
+    q = st.q_a.copy()
+    q[2::3] = np.sign(st.q_a[2::3]) * 0.3  # [rad] every knee 0.3 rad from straight
+    com_ref = np.r_[default_model().com_world(st.x_b, st.R_b, q), 0.0, 0.0, 0.3]
+    undamped = dataclasses.replace(ControllerGains(), sigma_sing=0.0)
+    wild = make_tick("hqp", LEGS, undamped, v_max=1e6)(st.x_b, st.R_b, q, com_ref, np.zeros(6))
+    tame = make_tick("hqp", LEGS, v_max=1e6)(st.x_b, st.R_b, q, com_ref, np.zeros(6))
+    assert np.abs(wild.qd_a).max() > 100.0  # the posture is near-singular for this command
+    assert np.abs(tame.qd_a).max() < 20.0
+
+
+@pytest.mark.parametrize("stance", STANCE_SETS, ids=IDS)
+def test_task_priority_keeps_the_com_level_when_a_joint_is_in_its_limit_zone(stance):
+    """Corrected rule (issue 18): the limits are the hierarchy's top level, and the levels below
+    it keep their strict order. With a stance hip pitch 0.05 rad inside its zone, the COM
+    velocity the tick commands does not depend on the lower levels (the swing-foot command, the
+    body-orientation reference of the partial-IK level), and the joint is pushed back toward its
+    zone's edge. Before, the blend was applied after the hierarchy and projected back into the
+    stance constraint, so a lower level's change moved the COM."""
+    rng = np.random.default_rng(31)
+    gains = dataclasses.replace(ControllerGains(), sigma_sing=0.0)  # undamped task levels
+    sw = _swing(stance)
+    checked = 0
+    for st in STATES:
+        q = st.q_a.copy()
+        j = int(rng.choice([3 * LEGS.index(leg) + 1 for leg in stance]))  # a stance hip pitch
+        q[j] = JOINT_UPPER[j] - 0.05  # 0.05 rad inside the 0.15 rad zone
+        if not _legs_regular(q, stance):
+            continue
+        com_ref, swing_refs = _commands(rng, st, scale=0.05)
+        swing_ref = swing_refs[sw] if sw is not None else np.zeros(6)
+        other_swing = swing_ref + np.r_[0.0, 0.0, 0.0, 0.3, -0.2, 0.1]
+        base = make_tick("task-priority", stance, gains=gains)
+        turned = make_tick("task-priority", stance, gains=gains, R_ref=_rot_x(0.2))
+        qd = base(st.x_b, st.R_b, q, com_ref, swing_ref).qd_a
+        variants = [turned(st.x_b, st.R_b, q, com_ref, swing_ref).qd_a]
+        if sw is not None:
+            variants.append(base(st.x_b, st.R_b, q, com_ref, other_swing).qd_a)
+        J_com = wbj_jacobians.com(st.R_b, q, stance)
+        for other in variants:
+            assert np.abs(other - qd).max() > 1e-4  # the lower level did change the command
+            np.testing.assert_allclose(J_com @ other, J_com @ qd, atol=1e-9)
+        assert stance_velocity_residual(st.R_b, q, qd, stance).residual <= RESIDUAL_TOL
+        assert qd[j] < 0  # pushed back toward the zone's edge
+        checked += 1
+    assert checked >= len(STATES) // 4
+
+
+def _rot_x(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])

@@ -47,6 +47,7 @@ __all__ = [
     "nominal_feet_body",
     "nominal_support_centroid",
     "paper_case",
+    "paper_case_constant_rate",
     "quintic_time_scaling",
 ]
 
@@ -296,6 +297,7 @@ class Lemniscate:
     plane: str = "xy"
     start: str = "center"
     angle: float = 0.0  # [rad] rotation of the figure in its plane, first axis toward second
+    rate: str = "quintic"  # phase time scaling: "quintic" (at rest at both ends) or "constant"
 
     def __post_init__(self) -> None:
         for name in ("a", "b", "duration", "angle"):
@@ -313,6 +315,17 @@ class Lemniscate:
             )
         if self.start not in ("center", "tip"):
             raise ValueError(f"start must be 'center' or 'tip', got {self.start!r}")
+        if self.rate not in ("quintic", "constant"):
+            raise ValueError(f"rate must be 'quintic' or 'constant', got {self.rate!r}")
+
+    def _phase(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, ds)``: the phase fraction at ``t`` [s] and its derivative in ``τ = t / T``."""
+        tau = np.asarray(t, dtype=float) / self.duration
+        if self.rate == "constant":
+            inside = (tau >= 0) & (tau <= 1)
+            return np.clip(tau, 0.0, 1.0), np.where(inside, 1.0, 0.0)
+        s, ds, _ = quintic_time_scaling(tau)
+        return s, ds
 
     @property
     def _phi0(self) -> float:
@@ -327,7 +340,7 @@ class Lemniscate:
 
     def __call__(self, t: float) -> np.ndarray:
         """Displacement [m], shape (3,) for scalar ``t`` [s] (or (N, 3) for an array)."""
-        s, _, _ = quintic_time_scaling(np.asarray(t, dtype=float) / self.duration)
+        s, _ = self._phase(t)
         phi0 = self._phi0
         phi = phi0 + 2.0 * math.pi * s
         u = self.a * (np.sin(phi) - math.sin(phi0))
@@ -336,7 +349,7 @@ class Lemniscate:
 
     def velocity(self, t: float) -> np.ndarray:
         """Analytic time derivative of :meth:`__call__` [m/s], same shape."""
-        s, ds, _ = quintic_time_scaling(np.asarray(t, dtype=float) / self.duration)
+        s, ds = self._phase(t)
         phi = self._phi0 + 2.0 * math.pi * s
         dphi = 2.0 * math.pi * ds / self.duration
         inside = (np.asarray(t) >= 0) & (np.asarray(t) <= self.duration)
@@ -514,6 +527,20 @@ stance legs and whole-body involvement in a swing-leg task."""
 PAPER_FIG1_RMS: tuple[float, float, float] = (0.0147, 0.00711, 0.00311)
 """RMS errors [m, presumably] printed in Fig. 1 (case 1), left to right as the OCR reads them
 (partial IK, centering, hybrid); 0.00311 is the hybrid's, the order of the other two is unsure."""
+
+
+def paper_case_constant_rate(n: int) -> Case:
+    """Paper case ``n`` with its figure-8 run at a constant phase rate, ``φ = φ₀ + 2π t/T``,
+    instead of the quintic time scaling (a variant, not the paper's: the paper gives no time
+    scaling). The same path and duration; the command starts and stops with a velocity step
+    (case 1: 0.11 m/s along x) instead of at rest, and its peak acceleration is ``a (2π/T)²``
+    (case 1: 0.35 m/s² along x and 0.69 m/s² along y, against the quintic's 1.0 and 2.3 m/s²)."""
+    case = paper_case(n)
+    f = case.trajectory
+    assert isinstance(f, Lemniscate)  # every paper case is a figure-8
+    g = replace(f, rate="constant")
+    return replace(case, name=f"{case.name}_const", trajectory=g, trajectory_velocity=g.velocity,
+                   description=case.description + "; constant phase rate")  # fmt: skip
 
 
 def scaled_case(n: int, scale: float) -> Case:

@@ -33,8 +33,11 @@ class Protocol:
     max_case_time: float | None = None  # [s] stop a case early (short test mode); None: whole case
     stop_after_fall: float = 0.2  # [s] keep simulating this long after a detected fall
     # Servo command policy (every controller alike): keep the integrated command within
-    # tau_max / k of the measured angle (anti-windup; off only to measure its effect).
+    # SimConfig.command_window() of the measured angle (anti-windup; off only to measure its
+    # effect), and re-anchor the stance legs' command to the measured stance feet each period
+    # (wbj.simulation.reanchored_command; off only to measure the squeeze it removes).
     anti_windup: bool = True
+    reanchor: bool = True
 
     def __post_init__(self) -> None:
         for name in ("settle_time", "shift_time", "shift_hold", "lift_time", "lift_hold"):

@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 
 __all__ = ["FORMAT_VERSION", "SimResult", "metrics_from_logs"]
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 _XYZ = ("x", "y", "z")
 
 # Array fields: name -> (per-sample shape, CSV column names). Order = CSV column order.
@@ -70,6 +70,8 @@ _SCALARS = (
     "peak_torque_hip_roll",
     "peak_torque_hip_pitch",
     "peak_torque_knee",
+    "squeeze_mean",
+    "squeeze_end",
 )
 JOINT_GROUPS = ("hip_roll", "hip_pitch", "knee")  # the three joints of every leg, in leg order
 
@@ -86,8 +88,9 @@ class SimResult:
         tracked point; com (N, 3) [m]: world COM; com_ground (N, 2) [m]: its ground projection;
         zmp (N, 2) [m]: centre of pressure of the contact forces, meaningful where zmp_valid
         (N,) bool (see :class:`wbj.metrics.CenterOfPressure`); stability_margin (N,) [m]:
-        signed distance of com_ground to ``support_polygon`` (positive inside); zmp_margin (N,)
-        [m]: the same for the ZMP.
+        signed distance of com_ground to the support polygon of the feet actually down at that
+        sample (:func:`wbj.metrics.stability_margin_series`; positive inside, negative with fewer
+        than three feet down); zmp_margin (N,) [m]: the same for the ZMP.
 
     Raw logs: q_a (N, 12) [rad] measured joints; q_cmd (N, 12) [rad] commanded joints; tau
         (N, 12) [N m] mean servo torque of each period; x_b (N, 3) [m] body origin;
@@ -98,7 +101,8 @@ class SimResult:
 
     Scalars (over the metric window, see the module docstring):
         rms [m] tracking error; fell, fall_time [s] | None, fall_reason | None;
-        support_polygon (m, 2) [m]: hull of the stance feet's contact points at t[0];
+        support_polygon (m, 2) [m]: hull of the stance feet's contact points at t[0] (drawn in
+        the figures; the margins use each sample's own polygon);
         body_rotation [rad] RMS rotation from R_b[0]; slip [m] largest stance-foot horizontal
         displacement; involvement [rad] joint path length of the legs not in the task
         (:func:`wbj.metrics.legs_not_in_task`); max_zmp_com_distance [m] over valid ZMP samples
@@ -108,7 +112,9 @@ class SimResult:
         servos; peak_torque_hip_roll, _hip_pitch, _knee [-]: the largest |tau| / tau_max of that
         joint over the four legs in the window; contact_events: every stance-foot unloading and
         swing-foot touchdown of the whole log (:func:`wbj.metrics.contact_events`), which never
-        end the metric window.
+        end the metric window; squeeze_mean, squeeze_end [N]: the stance feet's internal
+        horizontal squeeze (:func:`wbj.metrics.internal_squeeze`), its mean over the window and
+        over the window's last 100 ms.
     """
 
     case_name: str
@@ -148,6 +154,8 @@ class SimResult:
     peak_torque_hip_roll: float
     peak_torque_hip_pitch: float
     peak_torque_knee: float
+    squeeze_mean: float
+    squeeze_end: float
     end_index: int
     torque_limit: tuple[float, ...]
     contact_events: tuple[metrics.ContactEvent, ...]
@@ -270,6 +278,8 @@ class SimResult:
             "min_com_margin_m": self.min_stability_margin,
             "min_zmp_margin_m": self.min_zmp_margin,
             **{f"peak_torque_{g}": getattr(self, f"peak_torque_{g}") for g in JOINT_GROUPS},
+            "squeeze_mean_N": self.squeeze_mean,
+            "squeeze_end_N": self.squeeze_end,
             "contact_events": metrics.contact_events_text(self.contact_events),
         }
 
@@ -389,6 +399,8 @@ class SimResult:
                 "min_stability_margin": "m",
                 "min_zmp_margin": "m",
                 "support_polygon": "m",
+                "squeeze_mean": "N",
+                "squeeze_end": "N",
             },
         }
         meta.update({k: float(getattr(self, k)) for k in _SCALARS})
@@ -423,9 +435,10 @@ def metrics_from_logs(
     Steps: fall = :func:`~wbj.metrics.detect_fall` (tilt, non-foot contact, body height);
     contact events of the stance and swing feet on ``contact_force[..., 2]`` (they do not end
     the window); window ``k = end_index(t, fall.time, duration)``; ZMP =
-    centre of pressure of all four feet; support polygon = hull of the stance feet's contact
-    points at ``t[0]``; margins of the COM projection and the ZMP to it; then rms, body
-    rotation, slip, involvement and peak torque ratios on ``[:k]``.
+    centre of pressure of all four feet; margins of the COM projection and the ZMP to the
+    support polygon of the feet down at each sample (``support_polygon``, the stance feet's hull
+    at ``t[0]``, is kept for the figures); then rms, body rotation, slip, involvement, peak
+    torque ratios and the internal squeeze on ``[:k]``.
     """
     idx = metrics.stance_indices(list(stance))
     legs = tuple(LEGS[i] for i in idx)
@@ -455,8 +468,9 @@ def metrics_from_logs(
     cop = metrics.center_of_pressure(f, c)
     com_ground = com_[:, :2].copy()
     poly = metrics.support_polygon(c[0, idx, :2])
-    margin = np.asarray(metrics.stability_margin(com_ground, poly))
-    zmp_margin = np.asarray(metrics.stability_margin(cop.xy, poly))
+    margin = metrics.stability_margin_series(com_ground, f, c)
+    zmp_margin = metrics.stability_margin_series(cop.xy, f, c)
+    squeeze_mean, squeeze_end = metrics.squeeze_summary(ts, metrics.internal_squeeze(f, idx), k)
 
     valid = cop.valid[:k]
     if valid.any():
@@ -502,6 +516,8 @@ def metrics_from_logs(
         "min_stability_margin": float(margin[:k].min()),
         "min_zmp_margin": min_zmp_margin,
         **peak,
+        "squeeze_mean": squeeze_mean,
+        "squeeze_end": squeeze_end,
         "end_index": k,
         "torque_limit": tuple(float(v) for v in limit),
         "contact_events": events,

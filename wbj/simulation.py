@@ -1,12 +1,16 @@
 """Run a case with a controller on the simulated LittleDog: :func:`simulate`.
 
-Per 1 ms control period: read the measured state, run the controller's generated tick, integrate
-its joint velocity into the servo position command (``q_cmd += q'_a dt``) and send
-``(q_cmd, q'_a)`` to the PD servos. The command is clipped to the joint limits and kept within
-``τ_max / k`` of the measured angle (anti-windup: a command further ahead only saturates the servo
-and unwinds later as a torque burst; measured on case 2 at a fifth of its size, the run no longer
-falls with it). Before a case starts the robot is prepared
-by the same :class:`~wbj.protocol.Protocol` for every controller.
+Per control period (``SimConfig.dt``, 1 ms): read the measured state, run the controller's tick,
+integrate its joint velocity into the servo position command (``q_cmd += q'_a dt``) and send
+``(q_cmd, q'_a)`` to the servos (by default PyBullet's position servo, which drives
+``q' → q'_cmd + ω (q_cmd − q)``; :class:`~wbj.sim.config.SimConfig`). The command is clipped to
+the joint limits and kept within :meth:`~wbj.sim.config.SimConfig.command_window` of the measured
+angle (anti-windup: a command further ahead only saturates the servo and unwinds later as a
+burst). With ``Protocol.reanchor`` (the default) the stance legs' command is then re-anchored to
+the measured stance feet (:func:`reanchored_command`): integrated open loop, ``q_cmd`` would drift
+off the stance constraint, and the rigid servos would push against the anchored feet. Before a
+case starts the robot is prepared by the same :class:`~wbj.protocol.Protocol` for every
+controller.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 from wbj import kinematics
 from wbj.cases import Case
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
+from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
 from wbj.metrics.falls import MAX_TILT, MIN_BODY_HEIGHT
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL
@@ -41,24 +46,105 @@ class Run(NamedTuple):
     start_state: MeasuredState  # the measured state when the case's trajectory began
 
 
+def world_tick(world: World, controller: str, stance: Sequence[str],
+               gains: ControllerGains = DEFAULT_GAINS, **refs) -> Tick:  # fmt: skip
+    """:func:`wbj.controllers.make_tick` for ``world``: the tick gets the world's control period
+    and, for the position servo, its bandwidth (``hqp``'s bounds use them). ``refs``: ``R_ref``,
+    ``q_0``, ``cob_offset``."""
+    cfg = world.config
+    omega = cfg.servo_bandwidth if cfg.servo == "position" else 0.0
+    return make_tick(controller, stance, gains, dt=cfg.dt, servo_bandwidth=omega, **refs)
+
+
+def _rigid_fit(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """(k, 3) ``source`` moved by the rigid motion that best fits it onto ``target`` (k, 3), in
+    least squares (Kabsch: rotation from the SVD of the cross-covariance, no reflection)."""
+    cs, ct = source.mean(axis=0), target.mean(axis=0)
+    u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    return (source - cs) @ rot.T + ct
+
+
+ANCHOR_FORCE = 2.0  # [N]
+"""A stance foot's anchor (:func:`reanchored_command`) follows the measured foot while the foot
+carries at least this normal force, and stays where it was while the foot carries less: 30 % of
+a foot's standing load (6.74 N). Measured on case 1: unloading feet begin to slide below ~1 N, and
+an anchor that followed them there dragged the command after the sliding foot."""
+
+
+class Anchoring(NamedTuple):
+    """What :func:`reanchored_command` did: the command and the residual it removed."""
+
+    q_cmd: np.ndarray  # (12,) [rad] the re-anchored command
+    residual: np.ndarray  # (4, 3) [m] per leg, body axes: command's feet minus the fitted measured
+
+
+def reanchored_command(
+    q_cmd: np.ndarray, state: MeasuredState, stance_idx: Sequence[int], anchors: np.ndarray
+) -> Anchoring:
+    """The servo command with its stance legs moved so that the feet it implies have the shape of
+    the stance feet's anchors (position-level contact consistency).
+
+    ``anchors`` (4, 3) [m] are the world positions of the stance feet: measured while a foot is
+    loaded (:data:`ANCHOR_FORCE`), held while it is not (:class:`Drive`). The stance feet
+    implied by ``q_cmd`` (body frame, :func:`wbj.kinematics.feet_body`) are compared with the
+    anchors in the measured body frame (``R_bᵀ (anchor − x_b)``) after the rigid motion that
+    fits the anchors onto the commanded feet best (:func:`_rigid_fit`): what the fit leaves is a
+    change of the feet's shape, which anchored feet cannot follow and rigid servos turn into an
+    internal squeeze. Its horizontal part (world axes; vertical differences are the ground
+    springs' own compression) is removed leg by leg, ``δq_i = −J_leg,i⁻¹ r_i`` (eq. 3's Jacobian
+    at ``q_cmd``). A rigid offset of the command (the body's motion still to come) is kept.
+    """
+    idx = list(stance_idx)
+    f = kinematics._evaluate(q_cmd)
+    feet_cmd = f.outputs[0].reshape(4, 3)[idx]
+    jac = f.outputs[2].reshape(4, 3, 3).transpose(0, 2, 1)
+    anchored = (anchors[idx] - state.x_b) @ state.R_b  # rows R_bᵀ (p − x_b)
+    r = feet_cmd - _rigid_fit(anchored, feet_cmd)  # (k, 3) body axes
+    r_world = r @ state.R_b.T
+    r_world[:, 2] = 0.0
+    r = r_world @ state.R_b
+    out = np.array(q_cmd, dtype=float)
+    residual = np.zeros((4, 3))
+    for row, leg in enumerate(idx):
+        out[3 * leg : 3 * leg + 3] -= np.linalg.solve(jac[leg], r[row])
+        residual[leg] = r[row]
+    return Anchoring(out, residual)
+
+
 class Drive:
     """Sends a tick's joint velocities to the servos as an integrated position command:
     ``q_cmd += q'_a dt``, clipped to the joint limits and (``anti_windup``) to within
-    :meth:`~wbj.sim.config.SimConfig.command_window` of the measured angle."""
+    :meth:`~wbj.sim.config.SimConfig.command_window` of the measured angle; with ``reanchor``,
+    the stance legs' command is re-anchored to the measured stance feet each period
+    (:func:`reanchored_command`)."""
 
-    def __init__(self, world: World, q_cmd: np.ndarray, anti_windup: bool = True) -> None:
+    def __init__(self, world: World, q_cmd: np.ndarray, anti_windup: bool = True,
+                 reanchor: bool = True) -> None:  # fmt: skip
         self.world = world
         self.q_cmd = np.array(q_cmd, dtype=float)
         self.dt = world.config.dt
         # [rad] how far the command may run ahead of the measured angle (SimConfig)
         self.max_error = world.config.command_window()
         self.anti_windup = anti_windup
+        self.reanchor = reanchor
+        self._anchors: tuple[tuple[int, ...], np.ndarray] | None = None  # stance, (4, 3) [m]
 
     def step(self, tick: Tick, state: MeasuredState, com_ref, swing_ref):
+        if isinstance(tick, HqpTick):
+            tick.set_servo_command(self.q_cmd)
         out = tick(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
         q_next = self.q_cmd + out.qd_a * self.dt
         if self.anti_windup:
             q_next = np.clip(q_next, state.q_a - self.max_error, state.q_a + self.max_error)
+        if self.reanchor:
+            stance = tick.stance_indices
+            if self._anchors is None or self._anchors[0] != stance:  # a new stance: latch
+                self._anchors = (stance, state.foot_world.copy())
+            firm = state.contact_force[:, 2] >= ANCHOR_FORCE  # (4,) loaded feet: follow them
+            self._anchors[1][firm] = state.foot_world[firm]
+            q_next = reanchored_command(q_next, state, stance, self._anchors[1]).q_cmd
         np.clip(q_next, JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
         self.world.step(self.q_cmd, out.qd_a)
         return out
@@ -82,7 +168,7 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     dt = world.config.dt
     world.reset(Q_NOMINAL)
     state = world.settle(protocol.settle_time)
-    drive = Drive(world, Q_NOMINAL, protocol.anti_windup)
+    drive = Drive(world, Q_NOMINAL, protocol.anti_windup, protocol.reanchor)
     swing = case.swing_leg
     if swing is None:
         return drive
@@ -91,12 +177,13 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     stance_idx = [LEGS.index(leg) for leg in case.stance]
     centroid = state.foot_world[stance_idx, :2].mean(axis=0)
     com_goal = np.array([centroid[0], centroid[1], com_start[2]])
-    four = make_tick(protocol.prep_controller, LEGS, gains, R_ref=level, q_0=Q_NOMINAL)
+    four = world_tick(world, protocol.prep_controller, LEGS, gains, R_ref=level, q_0=Q_NOMINAL)
     n_shift = round(protocol.shift_time / dt)
     for k in range(n_shift + round(protocol.shift_hold / dt)):
         drive.step(four, world.state(), _blend(com_start, com_goal, k * dt, protocol.shift_time),
                    _ZERO6)  # fmt: skip
-    three = make_tick(protocol.prep_controller, case.stance, gains, R_ref=level, q_0=Q_NOMINAL)
+    three = world_tick(world, protocol.prep_controller, case.stance, gains, R_ref=level,
+                       q_0=Q_NOMINAL)  # fmt: skip
     foot_start = world.state().foot_world[LEGS.index(swing)].copy()
     foot_goal = foot_start + np.array([0.0, 0.0, case.swing_lift])
     for k in range(round(protocol.lift_time / dt) + round(protocol.lift_hold / dt)):
@@ -221,7 +308,8 @@ def run(
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
         refs = case_references(world, case, protocol)
-        tick = make_tick(controller, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+        tick = world_tick(world, controller, case.stance, gains, R_ref=refs.start.R_b,
+                          q_0=refs.start.q_a)  # fmt: skip
         n = len(refs.t)
         log = RunLog(n, world.config.torque_limit)
         snapshots: dict[float, np.ndarray] = {}

@@ -6,18 +6,30 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
-from wbj.controllers.hqp import HqpTick
+from wbj.controllers.hqp import DEFAULT_DT, HqpTick
 from wbj.controllers.tick import Tick, controller_name
 
 __all__ = ["make_tick"]
 
 
 def make_tick(
-    controller: str, stance: Sequence[str], gains: ControllerGains = DEFAULT_GAINS, **kwargs
+    controller: str,
+    stance: Sequence[str],
+    gains: ControllerGains = DEFAULT_GAINS,
+    *,
+    dt: float | None = None,
+    servo_bandwidth: float = 0.0,
+    **kwargs,
 ) -> Tick:
     """The tick of ``controller`` (a name in :data:`~wbj.controllers.ALL_CONTROLLERS`) for
-    ``stance``; keywords ``R_ref``, ``q_0``, ``cob_offset`` (and ``dt``, ``v_max`` for ``hqp``).
+    ``stance``; keywords ``R_ref``, ``q_0``, ``cob_offset`` (and ``v_max`` for ``hqp``).
+
+    ``dt`` [s] (the control period; ``None``: the default config's 1 ms) and
+    ``servo_bandwidth`` [rad/s] (the position servo's ω) describe the world the tick runs in;
+    only ``hqp``'s bounds depend on them, the generated ticks have no bounds.
     ``ValueError`` on an unknown controller or bad input."""
     if controller_name(controller) == "hqp":
-        return HqpTick(controller, stance, gains, **kwargs)
+        period = DEFAULT_DT if dt is None else dt
+        return HqpTick(controller, stance, gains, dt=period, servo_bandwidth=servo_bandwidth,
+                       **kwargs)  # fmt: skip
     return Tick(controller, stance, gains, **kwargs)

@@ -6,12 +6,19 @@ contact-consistent basis ``Q`` (12, m), the task rows in its coordinates ``y`` (
 every stance foot stays fixed exactly, whatever DAQP returns) and the bounds, laid out as DAQP
 reads them; one DAQP call then solves, in strict priority:
 
-1. joint limits: ``lo ≤ Q y ≤ hi`` with ``hi_j = clip((q_hi,j − q_j) / dt, −v_max, v_max) − δ`` and
+1. joint limits on the velocity the servo will actually drive, ``q'_a (1 + ω dt) + ω (q_cmd − q)``
+   (the position servo's own term, :meth:`HqpTick.set_servo_command`; ``ω = 0`` for a torque
+   servo): ``lo ≤ that ≤ hi`` with ``hi_j = clip((q_hi,j − q_j) / dt, −v_max, v_max) − δ`` and
    ``lo_j = clip((q_lo,j − q_j) / dt, −v_max, v_max) + δ`` (the two never cross): no joint is
-   commanded past its position limit within one control period ``dt``, nor faster than ``v_max``;
-2. the COM velocity command, ``A_com y = v_com``;
-3. the swing-foot velocity command (three stance feet), ``A_sw y = v_sw``;
+   driven past its position limit within one control period ``dt``, nor faster than ``v_max``;
+2. the COM velocity command, ``A_com y = t_com``;
+3. the swing-foot velocity command (three stance feet), ``A_sw y = t_sw``;
 4. the partial-IK reference, ``y = Qᵀ q'_PIK`` (this level fixes ``y`` completely).
+
+``t_com``, ``t_sw`` are the commands ``v_com``, ``v_sw`` made achievable by the damped
+task-priority levels (``derivations.controllers.damped_targets``): equal to them away from
+singularities, damped near one as every other controller is, without taking freedom from the
+levels below.
 
 DAQP's hierarchical mode (``break_points`` ``[0, 12, 12 + 3, …]``, one entry per level start plus
 the end; no cost, ``H = f = None``) minimises each level's infeasibility in turn, keeping the
@@ -32,7 +39,7 @@ from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
 from wbj.controllers.tick import PACKED_SIZE, Tick, TickOutput, unpack
 from wbj.model import JOINT_LOWER, JOINT_UPPER, N_JOINTS, VELOCITY_LIMIT
 
-DT = 1e-3  # [s] the control period of wbj.simulate (wbj.sim.config's dt)
+DEFAULT_DT = 1e-3  # [s] the default SimConfig's period; wbj.simulation passes its world's own dt
 BOUND_MARGIN = 1e-5  # [rad/s] δ: the bounds are tightened by it (DAQP's primal tolerance 1e-6)
 
 
@@ -75,12 +82,15 @@ class HqpTick(Tick):
     Args:
         controller: ``"hqp"``.
         stance, gains, R_ref, q_0, cob_offset: as :class:`Tick` (``lam``, ``sigma_sing`` damp
-            the partial-IK reference and the contact basis; the hierarchy itself is undamped,
-            DAQP handling rank loss; ``d_lim``, ``k_lim``, ``lam_lim`` are unused: the limits are
-            inequalities here).
-        dt: [s] the control period the position limits are enforced over.
+            the partial-IK reference, the contact basis and the COM and swing targets;
+            ``d_lim``, ``k_lim``, ``lam_lim`` are unused: the limits are inequalities here).
+        dt: [s] the control period the position limits are enforced over (the world's
+            ``SimConfig.dt``: :func:`wbj.simulation.world_tick` passes it).
         v_max: [rad/s] joint velocity limit, scalar or (12,); default ``wbj.model.VELOCITY_LIMIT``
             (20 rad/s, the URDF's joint velocity limit).
+        servo_bandwidth: [rad/s] ``ω`` of the position servo that carries the command out
+            (``SimConfig.servo_bandwidth``; 0 for a torque servo): the bounds hold for the joint
+            velocity it will drive, ``q'_a (1 + ω dt) + ω (q_cmd − q)``.
     """
 
     def __init__(
@@ -91,8 +101,9 @@ class HqpTick(Tick):
         R_ref=None,
         q_0=None,
         cob_offset=None,
-        dt: float = DT,
+        dt: float = DEFAULT_DT,
         v_max: np.ndarray | float = VELOCITY_LIMIT,
+        servo_bandwidth: float = 0.0,
     ) -> None:
         if controller != "hqp":
             raise ValueError(f"HqpTick runs controller 'hqp', got {controller!r}")
@@ -101,8 +112,15 @@ class HqpTick(Tick):
         v = np.broadcast_to(np.asarray(v_max, dtype=float), (N_JOINTS,)).copy()
         if not np.all(np.isfinite(v) & (v > 0)):
             raise ValueError(f"v_max must be positive and finite [rad/s], got {v_max!r}")
+        if not (isinstance(servo_bandwidth, int | float) and 0 <= servo_bandwidth < math.inf):
+            raise ValueError(
+                f"servo_bandwidth must be finite and >= 0 [rad/s], got {servo_bandwidth!r}"
+            )
         self.dt = float(dt)
         self.v_max = v
+        self.servo_bandwidth = float(servo_bandwidth)
+        self._servo_gain = 1.0 + self.servo_bandwidth * self.dt  # [-] q'_a's share of the drive
+        self._q_cmd: np.ndarray | None = None  # the servo's current position command [rad]
         super().__init__(controller, stance, gains, R_ref, q_0, cob_offset)
         self._f.inputs[9][:] = np.concatenate([[self.dt, BOUND_MARGIN], v])  # hqp_limits
         self._m = m = 6 if len(self.stance) == 4 else 9
@@ -119,6 +137,12 @@ class HqpTick(Tick):
     def _function_name(self) -> str:
         return f"hqp_{'_'.join(self.stance)}"
 
+    def set_servo_command(self, q_cmd: np.ndarray | None) -> None:
+        """The servo's position command (12,) [rad] before this tick adds ``q'_a dt`` (``None``:
+        the servo holds the measured angle). The bounds then limit the velocity the servo drives,
+        ``q'_a (1 + ω dt) + ω (q_cmd − q)``, not ``q'_a`` alone."""
+        self._q_cmd = None if q_cmd is None else np.asarray(q_cmd, dtype=float)
+
     def _solve(self) -> np.ndarray:
         """One DAQP solve on the generated terms at the inputs already written; ``q'_a`` (12,)."""
         self._f()
@@ -126,6 +150,13 @@ class HqpTick(Tick):
         if not math.isfinite(checksum[0]):
             self._checked(*unpack(self._f.input_block[:PACKED_SIZE].copy()))
             raise ValueError("the hqp terms are not finite from finite inputs")
+        if self.servo_bandwidth > 0 and self._q_cmd is not None:
+            servo = self.servo_bandwidth * (self._q_cmd - self._q_a)  # [rad/s] the servo's term
+            upper[:N_JOINTS] = (upper[:N_JOINTS] - servo) / self._servo_gain
+            lower[:N_JOINTS] = (lower[:N_JOINTS] - servo) / self._servo_gain
+        elif self._servo_gain != 1.0:
+            upper[:N_JOINTS] /= self._servo_gain
+            lower[:N_JOINTS] /= self._servo_gain
         self._sense[:] = 0
         y, _, exitflag, _ = daqp.solve(
             None, None, self._rows, upper, lower, self._sense, break_points=self._break_points

@@ -29,7 +29,7 @@ import numpy as np
 from wbj import validation
 from wbj.codegen_runtime import FastFunction
 from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
-from wbj.model import N_JOINTS, Q_NOMINAL
+from wbj.model import LEGS, N_JOINTS, Q_NOMINAL
 
 CONTROLLERS: tuple[str, ...] = ("partial-ik", "centering", "hybrid")
 """The paper's three controllers (what ``reproduce`` runs)."""
@@ -87,6 +87,7 @@ class Tick:
         if self.controller == "hqp" and type(self) is Tick:
             raise ValueError("'hqp' has its own tick: make_tick('hqp', ...) or HqpTick")
         self.stance = validation.stance(stance)
+        self.stance_indices: tuple[int, ...] = tuple(LEGS.index(leg) for leg in self.stance)
         self.gains = gains
         self._f = FastFunction(self._function_name())
         (

@@ -116,3 +116,72 @@ def polygon_centroid(polygon: np.ndarray) -> np.ndarray:
     if area == 0:
         return poly.mean(axis=0)
     return np.array([np.sum((x + xn) * c), np.sum((y + yn) * c)]) / (6.0 * area)
+
+
+SUPPORT_FORCE = 0.5  # [N]
+"""A foot supports the robot at a sample when its normal force is at least this [N]: the
+threshold of a stance foot unloading (:data:`wbj.metrics.contact_events.UNLOAD_FORCE`)."""
+
+
+def _convex_margin(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Signed distance (n,) [m] of points p (n, 2) to convex counter-clockwise polygons
+    (n, m, 2), one polygon per point, positive inside (as :func:`stability_margin`)."""
+    a, b = poly, np.roll(poly, -1, axis=1)
+    edge = b - a  # (n, m, 2)
+    length = np.linalg.norm(edge, axis=2)
+    rel = p[:, None, :] - a
+    line = (edge[..., 0] * rel[..., 1] - edge[..., 1] * rel[..., 0]) / length  # (n, m)
+    denom = np.sum(edge * edge, axis=2)
+    s = np.clip(np.sum(rel * edge, axis=2) / denom, 0.0, 1.0)
+    closest = a + s[..., None] * edge
+    outside = np.linalg.norm(p[:, None, :] - closest, axis=2).min(axis=1)
+    return np.where(np.all(line >= 0.0, axis=1), line.min(axis=1), -outside)
+
+
+def stability_margin_series(
+    point: np.ndarray,
+    contact_force: np.ndarray,
+    contact_point: np.ndarray,
+    min_force: float = SUPPORT_FORCE,
+) -> np.ndarray:
+    """Signed margin (N,) [m] of ``point`` (N, 2) [m] against the support polygon of the feet
+    actually down at each sample: the hull of the contact points (N, 4, 3) of the feet whose
+    normal force (``contact_force`` (N, 4, 3) [N], z) is at least ``min_force`` [N].
+
+    As :func:`stability_margin`: positive inside; with one or two feet down the polygon has no
+    interior (minus the distance to the point or segment); with none (airborne), minus the
+    distance to the nearest foot's ground point (finite, and never positive).
+    """
+    p = as_array(point, "point", (None, 2))
+    n = len(p)
+    f = as_array(contact_force, "contact_force", (n, 4, 3))
+    c = as_array(contact_point, "contact_point", (n, 4, 3))[:, :, :2]
+    if not (np.isfinite(min_force) and min_force > 0):
+        raise ValueError(f"min_force must be > 0 [N], got {min_force}")
+    down = f[:, :, 2] >= min_force  # (N, 4)
+    code = down @ (1 << np.arange(4))
+    out = np.zeros(n)
+    for mask in np.unique(code):
+        rows = np.flatnonzero(code == mask)
+        legs = [i for i in range(4) if mask >> i & 1]
+        pts = c[rows][:, legs]  # (r, k, 2)
+        if len(legs) == 0:
+            out[rows] = -np.linalg.norm(c[rows] - p[rows, None, :], axis=2).min(axis=1)
+            continue
+        if len(legs) <= 2:
+            for r, row in enumerate(rows):
+                out[row] = stability_margin(p[row], support_polygon(pts[r]))
+            continue
+        # order each sample's points counter-clockwise about their mean
+        centre = pts.mean(axis=1, keepdims=True)
+        angle = np.arctan2(pts[..., 1] - centre[..., 1], pts[..., 0] - centre[..., 0])
+        poly = np.take_along_axis(pts, np.argsort(angle, axis=1)[..., None], axis=1)
+        e = np.roll(poly, -1, axis=1) - poly
+        e_next = np.roll(e, -1, axis=1)
+        turn = e[..., 0] * e_next[..., 1] - e[..., 1] * e_next[..., 0]
+        convex = np.all(turn > 0.0, axis=1)
+        if convex.any():
+            out[rows[convex]] = _convex_margin(p[rows[convex]], poly[convex])
+        for r in np.flatnonzero(~convex):  # a foot inside the others' hull, or collinear feet
+            out[rows[r]] = stability_margin(p[rows[r]], support_polygon(pts[r]))
+    return out

@@ -376,6 +376,37 @@ def law_levels(
     return ContactLevels(Q, jac.com @ Q, None if jac.swing is None else jac.swing @ Q)
 
 
+def limit_level(
+    Q: np.ndarray,
+    q_a: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    d_lim: float,
+    k_lim: float,
+    lam_lim: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint-limit task as the top level of ``task-priority`` (docs/control_law.md):
+    ``(y_L, N_L)``, (m,) and (m, m).
+
+    Per joint j (``a_j``, ``v_j`` of :func:`joint_limit_task`), the row ``b_j = a_j Q_j`` asks
+    ``b_j y = a_j v_j``, taken one joint at a time in the null space of the ones before, damped by
+    ``lam_lim``: ``y += N b_jᵀ (a_j v_j − b_j y) / (b_j N b_jᵀ + lam_lim²)``,
+    ``N −= N b_jᵀ b_j N / (b_j N b_jᵀ + lam_lim²)``, from ``y = 0``, ``N = I``.
+    """
+    m = Q.shape[1]
+    y, N = np.zeros(m), np.eye(m)
+    to_upper, to_lower = upper - q_a, q_a - lower
+    a = np.clip(1.0 - np.minimum(to_upper, to_lower) / d_lim, 0.0, 1.0)
+    v = np.where(to_upper <= to_lower, k_lim * (upper - d_lim - q_a), k_lim * (lower + d_lim - q_a))
+    for j in range(len(q_a)):
+        b = a[j] * Q[j]
+        Nb = N @ b
+        denom = b @ Nb + lam_lim**2
+        y = y + Nb * ((a[j] * v[j] - b @ y) / denom)
+        N = N - np.outer(Nb, Nb) / denom
+    return y, N
+
+
 def task_priority(
     levels: ContactLevels,
     v_com: np.ndarray,
@@ -383,26 +414,30 @@ def task_priority(
     qd_ref: np.ndarray,
     lam: float,
     sigma_sing: float,
+    top: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """Strict recursive priority in ``y`` (docs/control_law.md), returns ``q'_a = Q y`` (12,).
+    """Strict recursive priority below a top level (docs/control_law.md), returns
+    ``q'_a = Q (y_L + N_L z)`` (12,).
 
-    ``y_0 = 0``, ``N_0 = I``; for each level k (COM, swing foot with three stance feet):
-    ``y_k = y_{k−1} + (A_k N_{k−1})⁺ (x'_k − A_k y_{k−1})``,
-    ``N_k = N_{k−1} − (A_k N_{k−1})⁺ (A_k N_{k−1})`` (⁺ = :func:`damped_pinv`); then the
-    partial-IK reference, ``y = y_K + N_K (Qᵀ q'_ref − y_K)``.
+    ``y_L, N_L = top`` (the joint-limit level, :func:`limit_level`; default ``0, I``). With
+    ``A_k = A_task N_L``, ``z_0 = 0``, ``M_0 = I``, for each level k (COM, swing foot with three
+    stance feet): ``z_k = z_{k−1} + (A_k M_{k−1})⁺ (x'_k − A_task y_L − A_k z_{k−1})``,
+    ``M_k = M_{k−1} − (A_k M_{k−1})⁺ (A_k M_{k−1})`` (⁺ = :func:`damped_pinv`); then the
+    partial-IK reference, ``z = z_K + M_K (Qᵀ q'_ref − y_L − z_K)``.
     """
     m = levels.Q.shape[1]
-    y, N = np.zeros(m), np.eye(m)
+    y0, N0 = (np.zeros(m), np.eye(m)) if top is None else top
+    z, M = np.zeros(m), np.eye(m)
     tasks = [(levels.A_com, v_com)]
     if levels.A_swing is not None:
         tasks.append((levels.A_swing, v_sw))
     for A, target in tasks:
-        AN = A @ N
-        P = damped_pinv(AN, lam, sigma_sing)
-        y = y + P @ (target - A @ y)
-        N = N - P @ AN
-    y = y + N @ (levels.Q.T @ qd_ref - y)
-    return levels.Q @ y
+        AM = A @ N0 @ M
+        P = damped_pinv(AM, lam, sigma_sing)
+        z = z + P @ (target - A @ y0 - A @ N0 @ z)
+        M = M - P @ AM
+    z = z + M @ (levels.Q.T @ qd_ref - y0 - z)
+    return levels.Q @ (y0 + N0 @ z)
 
 
 # --- one tick -----------------------------------------------------------------------------------
@@ -498,7 +533,8 @@ def reference_tick(
     elif controller == "task-priority":
         qd_ref = partial_ik(R_b, kin, stance, v_com, v_sw, omega, lam, sigma_sing)
         levels = law_levels(R_b, kin, stance, lam, sigma_sing)
-        qd_task = task_priority(levels, v_com, v_sw, qd_ref, lam, sigma_sing)
+        top = limit_level(levels.Q, q_a, robot.lower, robot.upper, d_lim, k_lim, lam_lim)
+        qd_task = task_priority(levels, v_com, v_sw, qd_ref, lam, sigma_sing, top)
     else:
         if controller == "centering":
             qd_ref = -k_center * (q_a - q_0)
@@ -514,7 +550,8 @@ def reference_tick(
         P_com = damped_pinv(jac.com, lam, sigma_sing)
         qd_task = P_com @ v_com + (eye - P_com @ jac.com) @ qd_1
 
-    qd_a = joint_limit_task(q_a, qd_task, robot.lower, robot.upper, d_lim, k_lim, lam_lim)
-    if levels is not None:  # task priority: the limit blend kept inside the stance constraint
-        qd_a = levels.Q @ (levels.Q.T @ qd_a)
+    if levels is not None:  # task priority: the limits are its top level already
+        qd_a = qd_task
+    else:
+        qd_a = joint_limit_task(q_a, qd_task, robot.lower, robot.upper, d_lim, k_lim, lam_lim)
     return ReferenceOutput(qd_a, com_world, swing_world)

@@ -125,6 +125,14 @@ class SimConfig:
     # the cost (calculateMassMatrix dominates a swing period otherwise).
     swing_inertia_period: int = 10  # [steps]
 
+    # Latency inside the position loop [s]: the stiff servo's ``servo_bandwidth (q_cmd - q)`` term
+    # sees the joint angle this long ago (a multiple of the physics step; 0: the implicit,
+    # undelayed motor). With a delay the term is computed from the delayed angle and the motor
+    # only drives the velocity, ``q' -> qd_cmd + servo_bandwidth (q_cmd - q(t - servo_delay))``.
+    # No published figure: a hardware-mismatch study only (python -m wbj realrobot); the default
+    # servo has none.
+    servo_delay: float = 0.0
+
     # --- feet ------------------------------------------------------------------------------
     foot: str = (
         "point"  # "point" (1 mm sphere, the default) or "ball" (11 mm): wbj.model.FOOT_RADII
@@ -132,11 +140,20 @@ class SimConfig:
 
     # --- bodies --------------------------------------------------------------------------
     link_damping: float = 0.0  # [1/s] PyBullet's default 0.04 drag removed: no air drag
+    # Mass mismatch of the simulated robot against the model the controllers use (wbj.model):
+    # the body's and each leg link's mass and inertia are scaled by these at load (PyBullet
+    # changeDynamics). 1.0 (the default): the URDF's masses, which are the model's.
+    body_mass_scale: float = 1.0  # [-]
+    leg_mass_scale: float = 1.0  # [-]
 
     @property
     def foot_radius(self) -> float:
         """[m] collision radius of the feet (``wbj.model.FOOT_RADII[foot]``)."""
         return model.FOOT_RADII[self.foot]
+
+    def servo_delay_steps(self) -> int:
+        """The servo delay in physics steps (``dt / servo_substeps``), rounded."""
+        return round(self.servo_delay * self.servo_substeps / self.dt)
 
     def command_window(self) -> np.ndarray:
         """(12,) [rad] how far the integrated position command may run ahead of the measured
@@ -171,6 +188,14 @@ class SimConfig:
             raise ValueError(f"swing_inertia_period must be >= 1, got {self.swing_inertia_period}")
         if self.servo_substeps < 1:
             raise ValueError(f"servo_substeps must be >= 1, got {self.servo_substeps}")
+        for name in ("body_mass_scale", "leg_mass_scale"):
+            value = getattr(self, name)
+            if not (value > 0 and value < float("inf")):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        if not (self.servo_delay >= 0 and self.servo_delay < float("inf")):
+            raise ValueError(f"servo_delay must be finite and >= 0 [s], got {self.servo_delay}")
+        if self.servo_delay > 0 and self.servo != "position":
+            raise ValueError("servo_delay is the position servo's; servo must be 'position'")
         if self.contact_stiffness <= 0 or self.contact_damping < 0:
             raise ValueError("contact_stiffness must be > 0 and contact_damping >= 0")
 

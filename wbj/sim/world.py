@@ -137,6 +137,7 @@ class World:
         self._robot = pb.loadURDF(path, [0.0, 0.0, 0.5], flags=flags, physicsClientId=cid)
         self._map_joints()
         self._set_dynamics()
+        self._scale_masses()
         self._k = np.array(config.servo_stiffness)
         self._b = np.array(config.servo_damping)
         self._tau_max = np.array(config.torque_limit)
@@ -146,6 +147,9 @@ class World:
         h = config.dt / config.servo_substeps  # [s] physics step
         self._position_gains = [config.servo_bandwidth * h] * model.N_JOINTS
         self._velocity_gains = [1.0] * model.N_JOINTS
+        # Servo delay (config.servo_delay): the position term from the angle delay steps ago
+        self._delay = config.servo_delay_steps()
+        self._q_past: list[np.ndarray] = []
         self._link_mass = np.array(
             [pb.getDynamicsInfo(self._robot, j, physicsClientId=cid)[0] for j in self._pb_joint]
         )  # (12,) [kg] mass of the child link of each joint
@@ -196,6 +200,20 @@ class World:
             spinningFriction=self.config.spinning_friction,
             physicsClientId=self._client,
         )
+
+    def _scale_masses(self) -> None:
+        """Scale the body's and the leg links' mass and inertia by ``config.body_mass_scale`` and
+        ``config.leg_mass_scale`` (a robot that differs from the model the controllers use)."""
+        cid, robot, cfg = self._client, self._robot, self.config
+        for link, scale in [(-1, cfg.body_mass_scale)] + [(j, cfg.leg_mass_scale)
+                                                          for j in self._pb_joint]:  # fmt: skip
+            if scale == 1.0:
+                continue
+            info = pb.getDynamicsInfo(robot, link, physicsClientId=cid)
+            pb.changeDynamics(
+                robot, link, mass=info[0] * scale,
+                localInertiaDiagonal=[v * scale for v in info[2]], physicsClientId=cid,
+            )  # fmt: skip
 
     def _map_joints(self) -> None:
         """Map PyBullet joint indices to ``JOINT_NAMES`` order, by name."""
@@ -315,6 +333,7 @@ class World:
         self._t = 0.0
         self._q_hold = q.copy()
         self._q = q.copy()
+        self._q_past = []
         self._qd = np.zeros(model.N_JOINTS)
         self._tau = np.zeros(model.N_JOINTS)
         self._contacts: tuple = ()
@@ -365,6 +384,7 @@ class World:
         self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
         self._foot_down = self._feet_down(-np.inf)  # after collision detection alone: no force yet
         self._q, self._qd = np.array(snap.q), np.array(snap.qd)
+        self._q_past = []
         self._q_hold = np.array(snap.q_hold)
         self._tau = np.zeros(model.N_JOINTS)
         self._step_count, self._substep_count = snap.step_count, snap.substep_count
@@ -413,7 +433,7 @@ class World:
         n_sub = self.config.servo_substeps
         position = self.config.servo == "position"
         tau_sum = np.zeros(model.N_JOINTS)
-        if position:  # the motor's targets hold for the whole period
+        if position and not self._delay:  # the motor's targets hold for the whole period
             pb.setJointMotorControlArray(
                 robot, joints, pb.POSITION_CONTROL, targetPositions=q_cmd.tolist(),
                 targetVelocities=qd_cmd.tolist(), positionGains=self._position_gains,
@@ -421,7 +441,9 @@ class World:
                 physicsClientId=cid,
             )  # fmt: skip
         for _ in range(n_sub):
-            if not position:
+            if position and self._delay:
+                self._delayed_servo(q_cmd, qd_cmd)
+            elif not position:
                 tau = self._pd_torque(q_cmd, qd_cmd)
                 pb.setJointMotorControlArray(
                     robot, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=cid
@@ -466,6 +488,22 @@ class World:
                 if leg is not None:
                     down[leg] = True
         return np.array(down)
+
+    def _delayed_servo(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        """The position servo with a delay in its loop: drive ``q'`` to
+        ``qd_cmd + servo_bandwidth (q_cmd - q(t - delay))`` within the torque limit (the motor's
+        velocity constraint alone, position gain 0)."""
+        self._q_past.append(self._q.copy())
+        if len(self._q_past) > self._delay + 1:
+            self._q_past.pop(0)
+        q_seen = self._q_past[0]  # the oldest kept: delay steps ago (the first angle early on)
+        target = qd_cmd + self.config.servo_bandwidth * (q_cmd - q_seen)
+        pb.setJointMotorControlArray(
+            self._robot, self._pb_joint, pb.POSITION_CONTROL, targetPositions=self._q.tolist(),
+            targetVelocities=target.tolist(), positionGains=[0.0] * model.N_JOINTS,
+            velocityGains=self._velocity_gains, forces=self._tau_max_list,
+            physicsClientId=self._client,
+        )  # fmt: skip
 
     def _pd_torque(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> np.ndarray:
         """The "pd" servo's torques (12,) [N m] for the current physics step, clipped."""
