@@ -5,10 +5,13 @@ inertial numbers exist in one place only. It has:
 
 - a free-floating base (``freejoint``) and every link's explicit inertial (no inertia from geoms);
 - the twelve hinges with the model's axes and limits, no joint damping or armature;
-- the same collision shapes as the URDF: the body box, the upper-leg cylinders and a sphere of
-  ``FOOT_RADII[foot]`` at each foot point. They collide with the ground and never with each other
-  (the URDF is loaded without self-collision): robot geoms ``contype=2 conaffinity=1``, ground
-  ``contype=1 conaffinity=2``. The lower-leg segment is visual only, as in the URDF;
+- the same collision shapes as the URDF, from :mod:`wbj.model`: the body box (``BODY_BOX``), the
+  legs' cylinders (``LEG_CYLINDERS``: the whole upper leg, the shin to ``SHIN_FOOT_GAP`` above the
+  foot) and a sphere of ``FOOT_RADII[foot]`` at each foot point, each its own geom, so a shin
+  contact is told from a foot contact by the geom. They collide with the ground and with each
+  other, except a body with its parent (MuJoCo's default, as PyBullet's self-collision with
+  ``EXCLUDE_PARENT``): robot geoms ``contype=2 conaffinity=3``, ground ``contype=1
+  conaffinity=2``. The full-length leg segments are visual only;
 - a site at each foot point (``FL_foot`` ...), which the world reads;
 - the stiff servo of each joint as a joint equality constraint (its target is moved every step,
   :class:`wbj.sim.MujocoWorld`) and a torque motor limited to ``torque_limit`` (used when the
@@ -32,11 +35,8 @@ from wbj.sim.mujoco_params import DEFAULT_MUJOCO, MujocoParams, contact_solref, 
 
 MJCF_FILES = mujoco_params.MJCF_FILES  # asset file name of each foot variant
 
-BODY_BOX = (0.24, 0.10, 0.05)  # [m] the body's box, as in derivations/urdf.py
-LEG_RADIUS = 0.008  # [m] leg cylinder radius, as in derivations/urdf.py
-UPPER_LEG_SHRINK = 0.02  # [m] the upper-leg collision cylinder is this much shorter than the link
-ROBOT_COLLISION = 'contype="2" conaffinity="1"'  # robot geoms touch the ground only
-GROUND_COLLISION = 'contype="1" conaffinity="2"'
+ROBOT_COLLISION = 'contype="2" conaffinity="3"'  # robot geoms touch the ground and each other
+GROUND_COLLISION = 'contype="1" conaffinity="2"'  # the ground touches the robot only
 NO_COLLISION = 'contype="0" conaffinity="0"'
 
 
@@ -60,18 +60,28 @@ def _inertial(inertia: model.LinkInertia) -> str:
     )
 
 
-def _cylinder(start, end, collide: bool, shrink: float, cls: str) -> str:
-    """A cylinder from ``start`` to ``end`` (in the x-z plane of the body frame), shortened by
-    ``shrink`` [m] about its middle, as the URDF's."""
+def _cylinder(start, end, radius: float, collide: bool, name: str = "") -> str:
+    """A cylinder from ``start`` to ``end`` (in the x-z plane of the body frame), as the URDF's:
+    a collision geom (``collide``) or a visual one."""
     dx, dz = end[0] - start[0], end[2] - start[2]
-    half = (math.hypot(dx, dz) - shrink) / 2
+    half = math.hypot(dx, dz) / 2
     mid = (start[0] + dx / 2, start[1], start[2] + dz / 2)
     pitch = math.atan2(dx, dz)
-    flags = ROBOT_COLLISION if collide else NO_COLLISION
+    head = f'<geom name="{name}" class="contact"' if collide else '<geom class="visual"'
+    flags = f" {ROBOT_COLLISION}" if collide else ""
     return (
-        f'<geom class="{cls}" type="cylinder" size="{_n(LEG_RADIUS)} {_n(half)}" '
-        f'pos="{_v(mid)}" euler="0 {_n(pitch)} 0" {flags}/>'
+        f'{head} type="cylinder" size="{_n(radius)} {_n(half)}" '
+        f'pos="{_v(mid)}" euler="0 {_n(pitch)} 0" material="leg"{flags}/>'
     )
+
+
+def _collision_cylinders(leg: str, link: str) -> list[str]:
+    """The collision cylinders of ``leg``'s ``link`` (:data:`wbj.model.LEG_CYLINDERS`)."""
+    shapes = [c for c in model.LEG_CYLINDERS[leg] if c.link == link]
+    return [
+        _cylinder(c.start, c.end, c.radius, True, f"{leg}_{link}" + (f"_{k}" if k else ""))
+        for k, c in enumerate(shapes)
+    ]
 
 
 def mjcf_text(
@@ -117,7 +127,7 @@ def mjcf_text(
         f'{h}{h}{h}<freejoint name="root"/>\n',
         f"{h}{h}{h}{_inertial(model.BODY_INERTIA)}\n",
         f'{h}{h}{h}<geom name="body" class="contact" type="box" '
-        f'size="{_v(s / 2 for s in BODY_BOX)}" '
+        f'size="{_v(s / 2 for s in model.BODY_BOX)}" '
         f'material="body" {ROBOT_COLLISION}/>\n',
     ]
     for i, leg in enumerate(model.LEGS):
@@ -132,12 +142,14 @@ def mjcf_text(
             f'{d3}{h}{h}<joint name="{leg}_hip_pitch" axis="0 1 0" range="{_v(lim[1])}"/>\n',
             f"{d3}{h}{h}{_inertial(model.UPPER_LEG_INERTIA)}\n",
             f"{d3}{h}{h}"
-            + _cylinder((0, 0, 0), model.KNEE_ORIGIN_UPPER, True, UPPER_LEG_SHRINK, "contact")
+            + _cylinder((0, 0, 0), model.KNEE_ORIGIN_UPPER, model.LEG_RADIUS, False)
             + "\n",
+            *(f"{d3}{h}{h}{g}\n" for g in _collision_cylinders(leg, "upper_leg")),
             f'{d3}{h}{h}<body name="{leg}_lower_leg" pos="{_v(model.KNEE_ORIGIN_UPPER)}">\n',
             f'{d3}{h}{h}{h}<joint name="{leg}_knee" axis="0 1 0" range="{_v(lim[2])}"/>\n',
             f"{d3}{h}{h}{h}{_inertial(model.LOWER_LEG_INERTIA)}\n",
-            f"{d3}{h}{h}{h}" + _cylinder((0, 0, 0), foot_point, False, 0.0, "visual") + "\n",
+            f"{d3}{h}{h}{h}" + _cylinder((0, 0, 0), foot_point, model.LEG_RADIUS, False) + "\n",
+            *(f"{d3}{h}{h}{h}{g}\n" for g in _collision_cylinders(leg, "lower_leg")),
             f'{d3}{h}{h}{h}<geom name="{leg}_foot" class="contact" type="sphere" '
             f'size="{_n(radius)}" pos="{_v(foot_point)}" material="foot" {ROBOT_COLLISION}/>\n',
             f'{d3}{h}{h}{h}<site name="{leg}_foot" pos="{_v(foot_point)}" size="0.002"/>\n',

@@ -72,9 +72,10 @@ def test_joints_axes_limits_and_servos_are_the_models() -> None:
         assert tuple(m.actuator_forcerange[a]) == (-model.TORQUE_LIMIT[k], model.TORQUE_LIMIT[k])
 
 
-def test_only_robot_ground_pairs_collide() -> None:
-    """Robot geoms touch the ground and never each other (the URDF is loaded without
-    self-collision); visual geoms touch nothing."""
+def test_collision_pairs_are_pybullets() -> None:
+    """Robot geoms touch the ground and each other, except a body and its parent (PyBullet's
+    self-collision with EXCLUDE_PARENT); the ground touches only the robot; visual geoms touch
+    nothing. The collision shapes are wbj.model's: the body box, LEG_CYLINDERS, the feet."""
     m = mujoco.MjModel.from_xml_path(str(mjcf_path()))
     ground = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
     robot = [
@@ -87,7 +88,20 @@ def test_only_robot_ground_pairs_collide() -> None:
         return bool(ab or ba)
 
     assert all(collide(g, ground) for g in robot)
-    assert not any(collide(a, b) for a in robot for b in robot)
+    assert all(collide(a, b) for a in robot for b in robot)
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT == 0  # parent pairs off
+    body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "body")
+    assert tuple(2 * m.geom_size[body]) == pytest.approx(model.BODY_BOX, abs=1e-15)
+    n_cylinders = sum(len(c) for c in model.LEG_CYLINDERS.values())
+    assert len(robot) == 1 + n_cylinders + 4
+    for leg in model.LEGS:
+        for shape in model.LEG_CYLINDERS[leg]:
+            g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_{shape.link}")
+            assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+            length = float(np.linalg.norm(np.subtract(shape.end, shape.start)))
+            assert tuple(m.geom_size[g, :2]) == pytest.approx((shape.radius, length / 2), 1e-12)
+            mid = (np.add(shape.start, shape.end)) / 2
+            assert m.geom_pos[g] == pytest.approx(mid, abs=1e-15)
     feet = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in model.LEGS}
     assert feet <= set(robot)
     for leg in model.LEGS:

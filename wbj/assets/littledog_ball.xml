@@ -23,19 +23,21 @@
     <body name="body" pos="0 0 0.2">
       <freejoint name="root"/>
       <inertial pos="0 0 0" mass="1.8" diaginertia="0.001625 0.009178 0.008794"/>
-      <geom name="body" class="contact" type="box" size="0.12 0.05 0.025" material="body" contype="2" conaffinity="1"/>
+      <geom name="body" class="contact" type="box" size="0.12 0.04 0.025" material="body" contype="2" conaffinity="3"/>
       <body name="FL_hip" pos="0.101 0.03625 0">
         <joint name="FL_hip_roll" axis="1 0 0" range="-0.6 0.6"/>
         <inertial pos="0 0.0029 0" mass="0.0623" diaginertia="4e-06 1.5e-05 1.5e-05"/>
         <body name="FL_upper_leg" pos="0 0.0236 0">
           <joint name="FL_hip_pitch" axis="0 1 0" range="-3.5 2.4"/>
           <inertial pos="0 0 -0.0166" mass="0.1279" diaginertia="8.2e-05 8.9e-05 1.5e-05"/>
-          <geom class="contact" type="cylinder" size="0.008 0.027549999999999998" pos="0 0 -0.03755" euler="0 3.141592653589793 0" contype="2" conaffinity="1"/>
+          <geom class="visual" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg"/>
+          <geom name="FL_upper_leg" class="contact" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg" contype="2" conaffinity="3"/>
           <body name="FL_lower_leg" pos="0 0 -0.0751">
             <joint name="FL_knee" axis="0 1 0" range="-3.1 1"/>
             <inertial pos="0 0 -0.0202" mass="0.0464" diaginertia="3.8e-05 3.5e-05 4e-06"/>
-            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="-0.01325 0 -0.04925" euler="0 -2.8787799717885303 0" contype="0" conaffinity="0"/>
-            <geom name="FL_foot" class="contact" type="sphere" size="0.011" pos="-0.0265 0 -0.0985" material="foot" contype="2" conaffinity="1"/>
+            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="-0.01325 0 -0.04925" euler="0 -2.8787799717885303 0" material="leg"/>
+            <geom name="FL_lower_leg" class="contact" type="cylinder" size="0.008 0.04100122547547265" pos="-0.010652023210918304 0 -0.039593369293413325" euler="0 -2.8787799717885303 0" material="leg" contype="2" conaffinity="3"/>
+            <geom name="FL_foot" class="contact" type="sphere" size="0.011" pos="-0.0265 0 -0.0985" material="foot" contype="2" conaffinity="3"/>
             <site name="FL_foot" pos="-0.0265 0 -0.0985" size="0.002"/>
           </body>
         </body>
@@ -46,12 +48,14 @@
         <body name="FR_upper_leg" pos="0 -0.0236 0">
           <joint name="FR_hip_pitch" axis="0 1 0" range="-3.5 2.4"/>
           <inertial pos="0 0 -0.0166" mass="0.1279" diaginertia="8.2e-05 8.9e-05 1.5e-05"/>
-          <geom class="contact" type="cylinder" size="0.008 0.027549999999999998" pos="0 0 -0.03755" euler="0 3.141592653589793 0" contype="2" conaffinity="1"/>
+          <geom class="visual" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg"/>
+          <geom name="FR_upper_leg" class="contact" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg" contype="2" conaffinity="3"/>
           <body name="FR_lower_leg" pos="0 0 -0.0751">
             <joint name="FR_knee" axis="0 1 0" range="-3.1 1"/>
             <inertial pos="0 0 -0.0202" mass="0.0464" diaginertia="3.8e-05 3.5e-05 4e-06"/>
-            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="-0.01325 0 -0.04925" euler="0 -2.8787799717885303 0" contype="0" conaffinity="0"/>
-            <geom name="FR_foot" class="contact" type="sphere" size="0.011" pos="-0.0265 0 -0.0985" material="foot" contype="2" conaffinity="1"/>
+            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="-0.01325 0 -0.04925" euler="0 -2.8787799717885303 0" material="leg"/>
+            <geom name="FR_lower_leg" class="contact" type="cylinder" size="0.008 0.04100122547547265" pos="-0.010652023210918304 0 -0.039593369293413325" euler="0 -2.8787799717885303 0" material="leg" contype="2" conaffinity="3"/>
+            <geom name="FR_foot" class="contact" type="sphere" size="0.011" pos="-0.0265 0 -0.0985" material="foot" contype="2" conaffinity="3"/>
             <site name="FR_foot" pos="-0.0265 0 -0.0985" size="0.002"/>
           </body>
         </body>
@@ -62,12 +66,14 @@
         <body name="BL_upper_leg" pos="0 0.0236 0">
           <joint name="BL_hip_pitch" axis="0 1 0" range="-2.4 3.5"/>
           <inertial pos="0 0 -0.0166" mass="0.1279" diaginertia="8.2e-05 8.9e-05 1.5e-05"/>
-          <geom class="contact" type="cylinder" size="0.008 0.027549999999999998" pos="0 0 -0.03755" euler="0 3.141592653589793 0" contype="2" conaffinity="1"/>
+          <geom class="visual" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg"/>
+          <geom name="BL_upper_leg" class="contact" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg" contype="2" conaffinity="3"/>
           <body name="BL_lower_leg" pos="0 0 -0.0751">
             <joint name="BL_knee" axis="0 1 0" range="-1 3.1"/>
             <inertial pos="0 0 -0.0202" mass="0.0464" diaginertia="3.8e-05 3.5e-05 4e-06"/>
-            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="0.01325 0 -0.04925" euler="0 2.8787799717885303 0" contype="0" conaffinity="0"/>
-            <geom name="BL_foot" class="contact" type="sphere" size="0.011" pos="0.0265 0 -0.0985" material="foot" contype="2" conaffinity="1"/>
+            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="0.01325 0 -0.04925" euler="0 2.8787799717885303 0" material="leg"/>
+            <geom name="BL_lower_leg" class="contact" type="cylinder" size="0.008 0.04100122547547265" pos="0.010652023210918304 0 -0.039593369293413325" euler="0 2.8787799717885303 0" material="leg" contype="2" conaffinity="3"/>
+            <geom name="BL_foot" class="contact" type="sphere" size="0.011" pos="0.0265 0 -0.0985" material="foot" contype="2" conaffinity="3"/>
             <site name="BL_foot" pos="0.0265 0 -0.0985" size="0.002"/>
           </body>
         </body>
@@ -78,12 +84,14 @@
         <body name="BR_upper_leg" pos="0 -0.0236 0">
           <joint name="BR_hip_pitch" axis="0 1 0" range="-2.4 3.5"/>
           <inertial pos="0 0 -0.0166" mass="0.1279" diaginertia="8.2e-05 8.9e-05 1.5e-05"/>
-          <geom class="contact" type="cylinder" size="0.008 0.027549999999999998" pos="0 0 -0.03755" euler="0 3.141592653589793 0" contype="2" conaffinity="1"/>
+          <geom class="visual" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg"/>
+          <geom name="BR_upper_leg" class="contact" type="cylinder" size="0.008 0.03755" pos="0 0 -0.03755" euler="0 3.141592653589793 0" material="leg" contype="2" conaffinity="3"/>
           <body name="BR_lower_leg" pos="0 0 -0.0751">
             <joint name="BR_knee" axis="0 1 0" range="-1 3.1"/>
             <inertial pos="0 0 -0.0202" mass="0.0464" diaginertia="3.8e-05 3.5e-05 4e-06"/>
-            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="0.01325 0 -0.04925" euler="0 2.8787799717885303 0" contype="0" conaffinity="0"/>
-            <geom name="BR_foot" class="contact" type="sphere" size="0.011" pos="0.0265 0 -0.0985" material="foot" contype="2" conaffinity="1"/>
+            <geom class="visual" type="cylinder" size="0.008 0.051001225475472645" pos="0.01325 0 -0.04925" euler="0 2.8787799717885303 0" material="leg"/>
+            <geom name="BR_lower_leg" class="contact" type="cylinder" size="0.008 0.04100122547547265" pos="0.010652023210918304 0 -0.039593369293413325" euler="0 2.8787799717885303 0" material="leg" contype="2" conaffinity="3"/>
+            <geom name="BR_foot" class="contact" type="sphere" size="0.011" pos="0.0265 0 -0.0985" material="foot" contype="2" conaffinity="3"/>
             <site name="BR_foot" pos="0.0265 0 -0.0985" size="0.002"/>
           </body>
         </body>

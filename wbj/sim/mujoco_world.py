@@ -82,6 +82,9 @@ class MujocoWorld:
         self.config = config
         self.params = params
         self.terrain = terrain
+        if mjcf is None and config.foot_radius_m is not None:
+            raise ValueError("the MuJoCo engine has the foot variants' files only; "
+                             "SimConfig.foot_radius_m needs engine='pybullet'")  # fmt: skip
         self._path = Path(mjcf) if mjcf is not None else mjcf_path(config.foot)
         self._closed = False
         self._twin: World | None = None  # a PyBullet world posed like this one, for render()
@@ -127,6 +130,7 @@ class MujocoWorld:
         m.opt.gravity[:] = (0.0, 0.0, -cfg.gravity)
         m.opt.integrator = _INTEGRATOR[par.integrator]
         m.opt.cone = _CONE[par.cone]
+        self._elliptic = par.cone == "elliptic"
         m.opt.impratio = par.impratio
         m.opt.iterations = par.solver_iterations
         m.opt.tolerance = par.solver_tolerance
@@ -180,12 +184,15 @@ class MujocoWorld:
         foot_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot")
                       for leg in model.LEGS]  # fmt: skip
         self._foot_geom_to_leg = {g: i for i, g in enumerate(foot_geoms)}
+        self._geom_leg = np.full(m.ngeom, -1)  # the leg of each foot geom, -1 for the others
+        self._geom_leg[foot_geoms] = np.arange(4)
         self._eq_to_joint = np.zeros(m.neq, dtype=int)
         self._eq_to_joint[self._eq] = np.arange(model.N_JOINTS)
         self._ground_geoms = frozenset(
             g for g in range(m.ngeom) if m.geom_bodyid[g] == 0 and m.geom_contype[g]
         )
-        self._force6 = np.zeros(6)
+        self._is_ground = np.zeros(m.ngeom, dtype=bool)
+        self._is_ground[list(self._ground_geoms)] = True
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -341,10 +348,9 @@ class MujocoWorld:
     def _servo_torque(self) -> np.ndarray:
         """(12,) [N m] the torque each servo constraint applied in the step just taken."""
         d = self._data
+        ne = d.ne  # MuJoCo orders the constraint rows equality first; one row per servo
         tau = np.zeros(model.N_JOINTS)
-        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        joint = self._eq_to_joint[d.efc_id[rows]]
-        tau[joint] = d.efc_force[rows]  # the constraint row is q - p: its Jacobian is +1
+        tau[self._eq_to_joint[d.efc_id[:ne]]] = d.efc_force[:ne]  # row q - p: Jacobian +1
         return tau
 
     def _physics_step(self, target: np.ndarray) -> np.ndarray:
@@ -411,8 +417,21 @@ class MujocoWorld:
             self._state = self._read_state()
         return self._state
 
+    def _contact_forces(self, index: np.ndarray, adr: np.ndarray) -> np.ndarray:
+        """(k, 3) [N] contact-frame forces (normal, two tangents) of geom1 on geom2 of the
+        contacts ``index`` (whose constraint rows start at ``adr``)."""
+        d = self._data
+        if self._elliptic:  # the constraint force is the contact-frame force itself
+            return d.efc_force[adr[:, None] + np.arange(3)]
+        out = np.empty((index.size, 3))
+        f6 = np.zeros(6)
+        for row, i in enumerate(index):
+            mujoco.mj_contactForce(self._model, d, int(i), f6)
+            out[row] = f6[:3]
+        return out
+
     def _read_state(self) -> MeasuredState:
-        m, d = self._model, self._data
+        d = self._data
         pos = d.xpos[self._body].copy()
         R = d.xmat[self._body].reshape(3, 3).copy()
         if self._fixed:
@@ -425,32 +444,36 @@ class MujocoWorld:
         point_sum = np.zeros((4, 3))
         normal_sum = np.zeros(4)
         non_foot = False
-        f6 = self._force6
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom[0]), int(c.geom[1])
-            ground_first = g1 in self._ground_geoms
-            robot_geom = g2 if ground_first else g1
-            other = g1 if ground_first else g2
-            leg = self._foot_geom_to_leg.get(robot_geom)
-            if leg is None or other not in self._ground_geoms:
-                non_foot = True
-                continue
-            if not self._contacts_valid or c.efc_address < 0:
-                continue
-            mujoco.mj_contactForce(m, d, i, f6)
-            frame = c.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), two tangents
-            f_world = frame.T @ f6[:3]  # force of geom1 on geom2
-            if not ground_first:
-                f_world = -f_world
-            force[leg] += f_world
-            fn = f6[0]
-            if fn > 0.0:
-                n = frame[0]
-                # the ground's surface point: the contact's midpoint moved half the distance
-                sign = -1.0 if ground_first else 1.0
-                point_sum[leg] += fn * (c.pos + sign * 0.5 * c.dist * n)
-                normal_sum[leg] += fn
+        ncon = d.ncon
+        if ncon:
+            con = d.contact
+            geom = con.geom[:ncon]
+            ground = self._is_ground[geom]  # (ncon, 2)
+            ground_first = ground[:, 0]
+            robot_geom = np.where(ground_first, geom[:, 1], geom[:, 0])
+            leg = self._geom_leg[robot_geom]  # -1: not a foot
+            foot = (leg >= 0) & (ground[:, 0] ^ ground[:, 1])
+            non_foot = bool((~foot).any())
+            if foot.any() and self._contacts_valid:
+                adr = con.efc_address[:ncon][foot]
+                active = adr >= 0
+                if active.any():
+                    frame = con.frame[:ncon][foot][active].reshape(-1, 3, 3)
+                    f_local = self._contact_forces(np.flatnonzero(foot)[active], adr[active])
+                    f_world = np.einsum("kij,ki->kj", frame, f_local)
+                    first = ground_first[foot][active]
+                    f_world[~first] *= -1.0
+                    legs = leg[foot][active]
+                    np.add.at(force, legs, f_world)
+                    fn = f_local[:, 0]
+                    press = fn > 0.0
+                    # the ground's surface point: the contact's midpoint moved half the distance
+                    sign = np.where(first, -1.0, 1.0)
+                    mid = con.pos[:ncon][foot][active]
+                    dist = con.dist[:ncon][foot][active]
+                    surface = mid + (sign * 0.5 * dist)[:, None] * frame[:, 0, :]
+                    np.add.at(point_sum, legs[press], fn[press, None] * surface[press])
+                    np.add.at(normal_sum, legs[press], fn[press])
         point = feet.copy()
         for leg in range(4):
             if normal_sum[leg] > 0.0:
