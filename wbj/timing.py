@@ -28,16 +28,19 @@ class PeriodTiming(NamedTuple):
         return self.period_us / self.bare_step_us
 
 
-def measure_period(controller: str = "hybrid", n: int = N_PERIODS) -> PeriodTiming:
-    """Median cost [µs] of the bare step and of a whole period, three feet, ``controller``."""
+def measure_period(
+    controller: str = "hybrid", n: int = N_PERIODS, engine: str = "pybullet"
+) -> PeriodTiming:
+    """Median cost [µs] of the bare step and of a whole period, three feet, ``controller``, on
+    the physics ``engine`` (:data:`wbj.sim.ENGINES`; the bare step is that engine's)."""
     from wbj.cases import paper_case
     from wbj.controllers import DEFAULT_GAINS, make_tick
     from wbj.protocol import DEFAULT_PROTOCOL
-    from wbj.sim.world import World
+    from wbj.sim import make_world
     from wbj.simulation import RunLog, case_references, prepare
 
     case = paper_case(3)
-    with World() as world:
+    with make_world(engine=engine) as world:
         drive = prepare(world, case, DEFAULT_PROTOCOL, DEFAULT_GAINS)
         refs = case_references(world, case, DEFAULT_PROTOCOL)
         tick = make_tick(controller, case.stance, DEFAULT_GAINS, R_ref=refs.start.R_b,
