@@ -151,3 +151,24 @@ def test_runs_sharing_a_preparation_go_in_one_task_with_the_same_results(
     b = run_study(shared, tmp_path / "b", scheduler=cluster.scheduler_address, progress=False)
     assert list(a.frame.rms_m) == list(b.frame.rms_m)  # same code path: bitwise
     assert b.failed == 0
+
+
+def test_a_run_on_the_engine_is_the_run_in_process(cluster, tmp_path):
+    """The same code path: a case and a walk on a worker give bitwise the direct call's numbers."""
+    from wbj.experiments.study.case_kind import build_case
+    from wbj.locomotion.walk import walk
+    from wbj.simulation import run as simulate_run
+
+    case = Run(target=3, controller="hybrid", protocol=SHORT, time_scale=2.0)
+    walk_run = Run(kind="walk", target="flat", controller="hybrid", options={"steps": 1})
+    report = run_study(Study((case, walk_run)), tmp_path, scheduler=cluster.scheduler_address,
+                       progress=False)  # fmt: skip
+    frame = report.frame
+    assert frame.error.isna().all()
+    direct = simulate_run(build_case(case), "hybrid", protocol=case.run_protocol()).result
+    assert frame.rms_m[0] == direct.rms and frame.case_name[0] == "case3_t2"
+    assert frame.duration_s[0] == 0.5  # twice as fast: case 3's 1 s in 0.5 s
+    w = walk("flat", 0, 1, "hybrid", "plain")
+    assert frame.distance_m[1] == w.measures.distance_m
+    assert frame.steps_completed[1] == 1 and bool(frame.success[1])
+    assert report.overhead_per_run() == report.overhead_per_run()  # finite: runs were timed

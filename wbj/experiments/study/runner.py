@@ -55,6 +55,15 @@ class StudyReport(NamedTuple):
     workers: int  # worker processes of the cluster (0: nothing to compute)
     run_seconds: float  # [s] sum over computed runs of the run's own wall time, in its child
     task_seconds: float  # [s] sum over tasks of their wall time in the worker (fork, pickling)
+    loop_seconds: float = 0.0  # [s] first task sent to last record written (no cluster start)
+
+    def overhead_per_run(self) -> float:
+        """[s] the runner's own wall time per computed run: the workers' time from the first
+        task sent to the last record written, less the runs' own time, per run (starting and
+        stopping the cluster excluded; the tail where a worker has nothing left included)."""
+        if not self.computed:
+            return float("nan")
+        return (self.loop_seconds * max(self.workers, 1) - self.run_seconds) / self.computed
 
     def line(self) -> str:
         """``runs=N computed=M cached=K failed=F seconds=S``."""
@@ -307,7 +316,7 @@ def run_study(
         tasks = kept
     computed_keys: set[str] = set()
     failed_keys: set[str] = set()
-    run_seconds = task_seconds = 0.0
+    run_seconds = task_seconds = loop_seconds = 0.0
     n_workers = 0
     bar = _progress(len(study.runs), cached, study.name, progress)
     multiplicity = defaultdict(int)
@@ -319,6 +328,7 @@ def run_study(
 
             with _client(scheduler, workers) as client:
                 n_workers = len(client.scheduler_info()["workers"])
+                loop_start = time.perf_counter()
                 futures = {}
                 for i, (task, cost) in enumerate(tasks):
                     future = client.submit(execute, task, key=f"wbj-study-{task.keys[0]}-{i}",
@@ -349,10 +359,11 @@ def run_study(
                     if time.monotonic() - last_table > TABLE_EVERY:
                         store.write_table(study.runs, keys)
                         last_table = time.monotonic()
+                loop_seconds = time.perf_counter() - loop_start
     finally:
         bar.close()
         frame = store.write_table(study.runs, keys)
     computed = sum(multiplicity[k] for k in computed_keys)
     failed = sum(multiplicity[k] for k in failed_keys)
     return StudyReport(len(study.runs), computed, cached, failed, time.perf_counter() - start,
-                       frame, n_workers, run_seconds, task_seconds)  # fmt: skip
+                       frame, n_workers, run_seconds, task_seconds, loop_seconds)  # fmt: skip
