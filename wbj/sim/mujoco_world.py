@@ -184,15 +184,11 @@ class MujocoWorld:
         foot_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot")
                       for leg in model.LEGS]  # fmt: skip
         self._foot_geom_to_leg = {g: i for i, g in enumerate(foot_geoms)}
-        self._geom_leg = np.full(m.ngeom, -1)  # the leg of each foot geom, -1 for the others
-        self._geom_leg[foot_geoms] = np.arange(4)
         self._eq_to_joint = np.zeros(m.neq, dtype=int)
         self._eq_to_joint[self._eq] = np.arange(model.N_JOINTS)
         self._ground_geoms = frozenset(
             g for g in range(m.ngeom) if m.geom_bodyid[g] == 0 and m.geom_contype[g]
         )
-        self._is_ground = np.zeros(m.ngeom, dtype=bool)
-        self._is_ground[list(self._ground_geoms)] = True
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -417,18 +413,15 @@ class MujocoWorld:
             self._state = self._read_state()
         return self._state
 
-    def _contact_forces(self, index: np.ndarray, adr: np.ndarray) -> np.ndarray:
-        """(k, 3) [N] contact-frame forces (normal, two tangents) of geom1 on geom2 of the
-        contacts ``index`` (whose constraint rows start at ``adr``)."""
+    def _contact_force(self, i: int, adr: int) -> np.ndarray:
+        """(3,) [N] contact-frame force (normal, two tangents) of geom1 on geom2 of contact
+        ``i``, whose constraint rows start at ``adr``."""
         d = self._data
         if self._elliptic:  # the constraint force is the contact-frame force itself
-            return d.efc_force[adr[:, None] + np.arange(3)]
-        out = np.empty((index.size, 3))
+            return d.efc_force[adr : adr + 3]
         f6 = np.zeros(6)
-        for row, i in enumerate(index):
-            mujoco.mj_contactForce(self._model, d, int(i), f6)
-            out[row] = f6[:3]
-        return out
+        mujoco.mj_contactForce(self._model, d, i, f6)
+        return f6[:3]
 
     def _read_state(self) -> MeasuredState:
         d = self._data
@@ -442,38 +435,37 @@ class MujocoWorld:
         feet = d.site_xpos[self._sites].copy()
         force = np.zeros((4, 3))
         point_sum = np.zeros((4, 3))
-        normal_sum = np.zeros(4)
+        normal_sum = [0.0] * 4
         non_foot = False
         ncon = d.ncon
-        if ncon:
+        if ncon:  # plain Python over the few contacts: numpy calls on 3-vectors dominate else
             con = d.contact
-            geom = con.geom[:ncon]
-            ground = self._is_ground[geom]  # (ncon, 2)
-            ground_first = ground[:, 0]
-            robot_geom = np.where(ground_first, geom[:, 1], geom[:, 0])
-            leg = self._geom_leg[robot_geom]  # -1: not a foot
-            foot = (leg >= 0) & (ground[:, 0] ^ ground[:, 1])
-            non_foot = bool((~foot).any())
-            if foot.any() and self._contacts_valid:
-                adr = con.efc_address[:ncon][foot]
-                active = adr >= 0
-                if active.any():
-                    frame = con.frame[:ncon][foot][active].reshape(-1, 3, 3)
-                    f_local = self._contact_forces(np.flatnonzero(foot)[active], adr[active])
-                    f_world = np.einsum("kij,ki->kj", frame, f_local)
-                    first = ground_first[foot][active]
-                    f_world[~first] *= -1.0
-                    legs = leg[foot][active]
-                    np.add.at(force, legs, f_world)
-                    fn = f_local[:, 0]
-                    press = fn > 0.0
+            geoms = con.geom[:ncon].tolist()
+            adrs = con.efc_address[:ncon].tolist()
+            frames = con.frame[:ncon]
+            mids, dists = con.pos[:ncon], con.dist[:ncon].tolist()
+            for i, (g1, g2) in enumerate(geoms):
+                ground_first = g1 in self._ground_geoms
+                leg = self._foot_geom_to_leg.get(g2 if ground_first else g1)
+                other = g1 if ground_first else g2
+                if leg is None or other not in self._ground_geoms:
+                    non_foot = True  # body, upper leg, shin, or the robot on itself
+                    continue
+                if not self._contacts_valid or adrs[i] < 0:
+                    continue
+                f_local = self._contact_force(i, adrs[i])
+                frame = frames[i].reshape(3, 3)  # rows: normal (geom1 -> geom2), two tangents
+                f_world = f_local @ frame  # force of geom1 on geom2
+                if ground_first:
+                    force[leg] += f_world
+                else:
+                    force[leg] -= f_world
+                fn = float(f_local[0])
+                if fn > 0.0:
                     # the ground's surface point: the contact's midpoint moved half the distance
-                    sign = np.where(first, -1.0, 1.0)
-                    mid = con.pos[:ncon][foot][active]
-                    dist = con.dist[:ncon][foot][active]
-                    surface = mid + (sign * 0.5 * dist)[:, None] * frame[:, 0, :]
-                    np.add.at(point_sum, legs[press], fn[press, None] * surface[press])
-                    np.add.at(normal_sum, legs[press], fn[press])
+                    half = (-0.5 if ground_first else 0.5) * dists[i]
+                    point_sum[leg] += fn * (mids[i] + half * frame[0])
+                    normal_sum[leg] += fn
         point = feet.copy()
         for leg in range(4):
             if normal_sum[leg] > 0.0:
@@ -492,7 +484,7 @@ class MujocoWorld:
             foot_world=feet,
             contact_force=force,
             contact_point=point,
-            in_contact=normal_sum > 0.0,
+            in_contact=np.array([n > 0.0 for n in normal_sum]),
             non_foot_contact=non_foot,
             body_height=float(pos[2] - self.ground_height(pos[0], pos[1])),
         )
