@@ -153,7 +153,7 @@ def comparisons(study: Study, frame: pd.DataFrame, store: Store) -> list[Compari
         if run.kind != "case":
             continue
         key = r.key
-        values = {**r._asdict(), "case": r.case_name, "contact_events": r.n_contact_events,
+        values = {**r._asdict(), "case": r.case_name, "contact_events": int(r.n_contact_events),
                   "fall_time_s": None if pd.isna(r.fall_time_s) else r.fall_time_s}  # fmt: skip
         row = {name: values[name] for name in _ROW}
         result = store.result(key) if run.option("keep") else None
@@ -168,7 +168,8 @@ def walk_table(frame: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame({
         "terrain": w.case.to_numpy(), "seed": w.seed.to_numpy(),
         "controller": w.controller.to_numpy(),
-        "steps_asked": w.steps.to_numpy(), "steps": w.steps_completed.astype(int).to_numpy(),
+        "steps_asked": w.steps.astype(int).to_numpy(),
+        "steps": w.steps_completed.astype(int).to_numpy(),
         "distance_m": w.distance_m.to_numpy(), "speed_m_s": w.speed_m_s.to_numpy(),
         "max_stance_slip_m": w.max_stance_slip_m.to_numpy(),
         "min_margin_m": w.min_margin_m.to_numpy(), "fell": w.fell.astype(bool).to_numpy(),
