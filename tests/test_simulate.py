@@ -152,8 +152,7 @@ def test_stance_foot_velocity_each_controller_implies(stance):
 HOLDING_CLAIMS = (
     ("1", "partial IK reasonably good; the centering appears to interfere"),
     ("2", "ZMP strays far from the COM projection with centering, stays close with hybrid"),
-    ("4", "joint limits play a large role"),
-)
+)  # case 4's joint-limit claim is "partly" since case 4 ends in a shin contact (REPRODUCTION §4.5)
 
 
 def test_the_claims_that_hold_on_the_default_model_still_hold():

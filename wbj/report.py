@@ -32,7 +32,7 @@ from wbj.metrics import rms_error
 from wbj.metrics.limits import joint_limit_activity
 from wbj.results import SimResult
 
-Runs = Mapping[tuple[int, str], SimResult]
+Runs = Mapping[tuple[int, str], "SimResult | RunMetrics"]
 FIGURE = {1: "fig1_case1", 2: "fig2_case2", 3: "fig4_case3", 4: "fig5_case4"}
 
 
@@ -104,9 +104,24 @@ def rms_until(r: SimResult, t_end: float) -> float:
 
 
 def _ranked(named: Mapping[str, SimResult]) -> tuple[dict[str, float], float]:
-    """Each run's RMS over the common window, and that window's end [s]."""
+    """Each run's RMS over the common window, and that window's end [s]. Runs known by their
+    scalars only (a study's rows, :class:`RunMetrics`) give their own RMS, and ``nan``."""
+    if not all(isinstance(v, SimResult) for v in named.values()):
+        return {k: v.rms for k, v in named.items()}, math.nan
     t_end = common_window(*named.values())
     return {k: rms_until(v, t_end) for k, v in named.items()}, t_end
+
+
+class RunMetrics(NamedTuple):
+    """The scalars of a run that :func:`claim_margins` reads (SI units), e.g. from a study's
+    row; the RMS is then the run's own window's, not the common window's."""
+
+    rms: float  # [m]
+    fell: bool
+    slip: float  # [m]
+    body_rotation: float  # [rad]
+    involvement: float  # [rad]
+    max_zmp_com_distance: float  # [m]
 
 
 def _limits(r: SimResult) -> float:

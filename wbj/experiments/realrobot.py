@@ -3,27 +3,34 @@
 Shkolnik & Tedrake (2007, section V.B) recorded the joint trajectories of the hybrid controller in
 their simulator and sent them to the real LittleDog as a feedforward command: cases 1–3 went
 "quite good". Run *with feedback* on the robot, the cases with a foot in the air did badly: the
-stance feet slipped, and feedback latency caused oscillations. This module reproduces that setup
-with the two mismatches the paper blames, applied to the simulated robot:
+stance feet slipped, and feedback latency caused oscillations. This module runs that experiment
+as the paper did: the command is **recorded on the nominal robot** (:func:`record`) and replayed
+open loop on **robots that differ from it** (:data:`ROBOTS`: leg and body mass ±10 %, the ground
+spring ×0.5 and ×2, the servo bandwidth ×0.5, LittleDog's 11 mm ball feet, lower friction),
+beside the hybrid controller with feedback on the same differing robot. A replay on the nominal
+robot is the recording itself (same deterministic model, same prepared state), so only the rows
+on a differing robot test the paper's claim.
 
-* **friction** ``μ`` (lower than the nominal 1.0) for the whole run. PyBullet multiplies the
-  plane's and the foot's coefficients; the plane's is set to ``μ / foot_friction`` so that the
-  product is ``μ``. It holds from the start, preparation included, because the default model
-  anchors static friction (``SimConfig.friction_anchor``) and Bullet keeps a persisting contact's
-  coefficient from when the contact began: a change at the case start would not take effect.
-  The preparation (settle, COM shift, lift) loads the stance feet far inside the cones of the
-  grid, so every run starts the case from nearly the same state (the start states are logged).
-* **latency** ``d`` [s] of the feedback: the hybrid controller sees the measured state of ``d / dt``
-  control periods ago (a ring buffer of :class:`~wbj.sim.state.MeasuredState`; before the case has
-  run ``d`` the controller sees the state at the case start, where the robot was at rest). The
-  servo PD loop itself stays local and undelayed, as on the robot's motor boards. An open-loop
-  replay has no feedback, so latency does not enter it.
+* **robot** (:class:`Mismatch` ``robot``): the differing robot, for the whole run (preparation
+  included, as the robot is the robot). A lower friction must hold from the start anyway: the
+  default model anchors static friction and Bullet keeps a persisting contact's coefficient.
+  The controllers keep the nominal model (their Jacobians and COM are the model's).
+* **latency** ``d`` [s] of the feedback loop: the controller sees the measured state and the
+  reference of ``d / dt`` periods ago, so its command is the undelayed loop's, ``d`` late (a ring
+  buffer of :class:`~wbj.sim.state.MeasuredState`; before ``d`` has passed, the state and
+  reference at the case start). Delaying the state alone (as an earlier version did) compared an
+  old state with a new reference, an error of about ``K d`` times the motion's amplitude that
+  the set-up made. An open-loop replay has no feedback: latency does not enter it.
+* **servo delay** (``SimConfig.servo_delay``): a delay inside the servo's position loop itself,
+  ``q' -> qd_cmd + ω (q_cmd − q(t − delay))``: the mechanism the paper names for oscillation,
+  latency in a stiff loop. It acts on feedback and replay alike. Each run reports its
+  oscillation (:func:`oscillation`): the RMS of the joint angles' part faster than a 20 ms moving
+  average, the joint where it is largest and its frequency.
 
 The *feedforward* mode (:func:`replay`) prepares the robot with the same protocol, then sends the
 recorded servo command ``q_cmd[k]`` with ``qd_cmd[k] = (q_cmd[k] - q_cmd[k-1]) / dt`` (its finite
-difference; ``q_cmd[-1]`` is the command the preparation ended with). The recording is the
-hybrid controller's run at nominal friction and zero latency (:func:`record`), simulated for the
-whole case even if it falls, so that there is a command for every sample of the case.
+difference; ``q_cmd[-1]`` is the command the preparation ended with). The recording is simulated
+for the whole case even if it falls, so that there is a command for every sample.
 
 Every run is measured the same way as :func:`wbj.simulation.run` (same tracked point, fall
 detection, stop ``protocol.stop_after_fall`` after a fall, :class:`~wbj.results.SimResult`).
@@ -45,29 +52,35 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbj.cases import Case, paper_case, scaled_case
+from wbj.cases import Case, paper_case
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.io import write_bytes, write_text
+from wbj.model import JOINT_NAMES
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
-from wbj.simulation import CaseReferences, RunLog, case_references, is_fallen, prepare
+from wbj.simulation import CaseReferences, RunLog, case_references, is_fallen, prepare, world_tick
 
 __all__ = [
     "FEEDBACK",
     "FEEDFORWARD",
     "FULL_GRID",
     "QUICK_GRID",
+    "ROBOTS",
     "Grid",
     "Mismatch",
+    "Oscillation",
     "Recording",
     "RowResult",
     "experiment",
     "feedback_run",
+    "find",
     "finite_difference_velocity",
     "main",
+    "oscillation",
+    "oscillation_of",
     "record",
     "replay",
 ]
@@ -78,29 +91,59 @@ CONTROLLER = "hybrid"  # the paper recorded and ran the hybrid controller
 
 
 # ---------------------------------------------------------------------------- types
+def _ground(factor: float) -> dict[str, float]:
+    return {"contact_stiffness": DEFAULT_CONFIG.contact_stiffness * factor,
+            "contact_damping": DEFAULT_CONFIG.contact_damping * math.sqrt(factor)}  # fmt: skip
+
+
+ROBOTS: dict[str, dict[str, object]] = {
+    "nominal": {},
+    "leg mass +10 %": {"leg_mass_scale": 1.1},
+    "leg mass -10 %": {"leg_mass_scale": 0.9},
+    "body mass +10 %": {"body_mass_scale": 1.1},
+    "body mass -10 %": {"body_mass_scale": 0.9},
+    "ground x0.5": _ground(0.5),
+    "ground x2": _ground(2.0),
+    "servo x0.5": {"servo_bandwidth": 0.5 * DEFAULT_CONFIG.servo_bandwidth},
+    "ball feet 11 mm": {"foot": "ball"},
+    "friction 0.4": {"ground_friction": 0.4},
+    "friction 0.15": {"ground_friction": 0.15},
+}
+"""The robots the recorded command is replayed on: SimConfig fields replaced on the model the
+command was made for (the ground's damper scaled by the square root of its spring; friction: the
+foot-ground product, the foot's coefficient being 1.0)."""
+
+
 @dataclass(frozen=True)
 class Mismatch:
     """A difference between the world the command was made for and the one it runs in.
 
     Attributes:
-        friction: [-] Coulomb coefficient of the feet on the ground during the case phase
-            (the product PyBullet uses); the nominal world has 1.0.
-        latency: [s] age of the measured state the feedback controller sees; a multiple of the
-            control period ``dt`` (rounded to one). Ignored by an open-loop replay.
+        robot: a name of :data:`ROBOTS`: the robot the run is on.
+        latency: [s] age of the state and reference the feedback controller sees; a multiple of
+            the control period ``dt`` (rounded to one). Ignored by an open-loop replay.
+        servo_delay: [s] delay inside the servo's position loop (``SimConfig.servo_delay``).
     """
 
-    friction: float = 1.0
+    robot: str = "nominal"
     latency: float = 0.0
+    servo_delay: float = 0.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.friction) and self.friction > 0):
-            raise ValueError(f"friction must be finite and > 0, got {self.friction}")
-        if not (math.isfinite(self.latency) and self.latency >= 0):
-            raise ValueError(f"latency must be finite and >= 0 [s], got {self.latency}")
+        if self.robot not in ROBOTS:
+            raise ValueError(f"unknown robot {self.robot!r}; choose one of {tuple(ROBOTS)}")
+        for name in ("latency", "servo_delay"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be finite and >= 0 [s], got {value}")
 
     def latency_steps(self, dt: float) -> int:
         """The latency in whole control periods of ``dt`` [s]."""
         return round(self.latency / dt)
+
+    def sim_config(self, base: SimConfig = DEFAULT_CONFIG) -> SimConfig:
+        """``base`` with the robot's fields and the servo delay replaced."""
+        return replace(base, **ROBOTS[self.robot], servo_delay=self.servo_delay)
 
 
 NOMINAL = Mismatch()
@@ -127,15 +170,20 @@ class RowResult:
 
     case: str
     mode: str  # FEEDBACK or FEEDFORWARD
-    mismatch: str  # "none", "friction" or "latency": which sweep the row belongs to
-    friction: float  # [-]
-    latency_ms: float  # [ms]
+    sweep: str  # "robot", "latency" or "servo delay": which table the row belongs to
+    robot: str  # a name of ROBOTS
+    latency_ms: float  # [ms] of the feedback loop (state and reference)
+    servo_delay_ms: float  # [ms] inside the servo's position loop
     rms_m: float  # tracking RMS over the samples before a fall [m]
     fell: bool
     fall_time_s: float  # [s] case time of the fall; NaN if it did not fall
     fall_reason: str  # "" if it did not fall
     max_stance_slip_m: float  # [m] largest horizontal displacement of a stance foot
     body_rotation_rms_rad: float  # [rad]
+    oscillation_rms_rad: float  # [rad] joint angles faster than a 20 ms average (oscillation)
+    oscillation_joint: str  # the joint where it is largest
+    oscillation_hz: float  # [Hz] that joint's dominant frequency of it
+    squeeze_end_n: float  # [N] internal squeeze of the stance feet, last 100 ms
     # [s] last simulated case time: a run stops 0.2 s after a fall, except the recording (the
     # nominal feedback row), which simulates the whole case so that the replay has every command
     t_end_s: float
@@ -144,38 +192,22 @@ class RowResult:
 
 @dataclass(frozen=True)
 class Grid:
-    """The experiment grid: which cases, frictions [-] and latencies [s]; ``max_case_time`` [s]
-    cuts every case short (quick mode) or ``None`` for whole cases."""
+    """The experiment grid: cases, robots (:data:`ROBOTS`), feedback latencies [s] and servo
+    delays [s]; ``max_case_time`` [s] cuts every case short (quick mode) or ``None``."""
 
     cases: tuple[int, ...] = (1, 2, 3)
-    frictions: tuple[float, ...] = (1.0, 0.4, 0.25, 0.15)
-    latencies: tuple[float, ...] = (0.0, 0.010, 0.020, 0.040)
+    robots: tuple[str, ...] = tuple(ROBOTS)
+    latencies: tuple[float, ...] = (0.010, 0.020, 0.040)
+    servo_delays: tuple[float, ...] = (0.005, 0.010, 0.015, 0.020)
     max_case_time: float | None = None
-    # Size of each case's figure-8 relative to the paper-sized one (wbj.cases.scaled_case). A
-    # replay needs a recording that completes; on the default stiff model the hybrid completes
-    # every paper-sized case, so the default is the paper's size (rows labelled case1..case3).
-    # On the soft servo model only smaller figure-8s completed (0.4, 0.2 and 1.0 of cases 1-3).
-    scales: tuple[tuple[int, float], ...] = ()
-
-    def scale(self, case: int) -> float:
-        """The figure-8 size used for ``case`` [-]."""
-        return dict(self.scales).get(case, 1.0)
 
 
 FULL_GRID = Grid()
-QUICK_GRID = Grid(cases=(1, 3), frictions=(1.0, 0.15), latencies=(0.0, 0.020), max_case_time=0.3)
+QUICK_GRID = Grid(cases=(3,), robots=("nominal", "ground x0.5"), latencies=(0.020,),
+                  servo_delays=(0.010,), max_case_time=0.3)  # fmt: skip
 
 
 # ---------------------------------------------------------------------------- runs
-def _with_friction(sim_config: SimConfig, friction: float | None) -> SimConfig:
-    """``sim_config`` with the foot-ground coefficient (plane x foot) equal to ``friction`` [-]
-    (unchanged for ``None`` or the nominal value)."""
-    if friction is None or friction == sim_config.ground_friction * sim_config.foot_friction:
-        return sim_config
-    Mismatch(friction=friction)  # validates
-    return replace(sim_config, ground_friction=friction / sim_config.foot_friction)
-
-
 def _meter(case: Case, gains: ControllerGains, refs: CaseReferences) -> Tick:
     """A hybrid tick evaluated on the *current* state, to measure the tracked point."""
     return make_tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
@@ -190,21 +222,22 @@ def feedback_run(
     protocol: Protocol = DEFAULT_PROTOCOL,
     stop_after_fall: bool = True,
 ) -> Recording:
-    """The hybrid controller on ``case`` under ``mismatch``, with the servo command it sent.
+    """The hybrid controller on ``case`` on the robot of ``mismatch``, with the command it sent.
 
     The loop of :func:`wbj.simulation.run`, except that the controller is given the measured state
-    ``mismatch.latency`` old, in a world of ``mismatch.friction``. With
-    ``Mismatch()`` (nominal) the run is bitwise that of ``wbj.simulation.run(case, "hybrid")``.
-    The logged tracked point is measured on the current state. With ``stop_after_fall=False``
-    the whole case is simulated even after a fall (a command for every sample, for a replay);
-    the metrics, which end at the fall, are the same either way.
+    and the reference ``mismatch.latency`` old. With ``Mismatch()`` (nominal) the run is bitwise
+    that of ``wbj.simulation.run(case, "hybrid")``. The logged tracked point is measured on the
+    current state, against the current reference. With ``stop_after_fall=False`` the whole case
+    is simulated even after a fall (a command for every sample, for a replay); the metrics, which
+    end at the fall, are the same either way.
     """
-    with World(_with_friction(sim_config, mismatch.friction)) as world:
+    with World(mismatch.sim_config(sim_config)) as world:
         drive = prepare(world, case, protocol, gains)
         refs = case_references(world, case, protocol)
         meter = _meter(case, gains, refs)
         q_cmd_start = drive.q_cmd.copy()
-        tick = make_tick(CONTROLLER, case.stance, gains, R_ref=refs.start.R_b, q_0=refs.start.q_a)
+        tick = world_tick(world, CONTROLLER, case.stance, gains, R_ref=refs.start.R_b,
+                          q_0=refs.start.q_a)  # fmt: skip
         delay = mismatch.latency_steps(world.config.dt)
         past: deque[MeasuredState] = deque([refs.start] * (delay + 1), maxlen=delay + 1)
         n = len(refs.t)
@@ -214,10 +247,11 @@ def feedback_run(
             state = world.state()
             past.append(state)
             seen = past[0]  # the state `delay` periods ago (the start state early on)
-            com_ref, swing_ref = refs.at(case, k)
+            com_ref, swing_ref = refs.at(case, max(k - delay, 0))  # the reference as old
             out = drive.step(tick, seen, com_ref, swing_ref)
             if delay:
-                out_now = meter(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
+                now_com, now_swing = refs.at(case, k)
+                out_now = meter(state.x_b, state.R_b, state.q_a, now_com, now_swing)
             else:
                 out_now = out
             actual = out_now.com_world if case.tracked == "com" else out_now.swing_world
@@ -238,7 +272,7 @@ def record(
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
 ) -> Recording:
-    """The trajectory to replay: the hybrid controller in the nominal world, whole case
+    """The trajectory to replay: the hybrid controller on the nominal robot, whole case
     (not stopped at a fall, so that every sample of the case has a command)."""
     return feedback_run(case, NOMINAL, gains=gains, sim_config=sim_config, protocol=protocol,
                         stop_after_fall=False)  # fmt: skip
@@ -257,18 +291,17 @@ def replay(
     q_cmd: np.ndarray,
     *,
     qd_cmd: np.ndarray | None = None,
-    friction: float | None = None,
+    mismatch: Mismatch = NOMINAL,
     gains: ControllerGains = DEFAULT_GAINS,
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
 ) -> SimResult:
-    """Open-loop replay of a servo command on ``case``; the result's controller is
-    ``"feedforward"``.
+    """Open-loop replay of a servo command on ``case``, on the robot of ``mismatch`` (its latency
+    is ignored: there is no feedback); the result's controller is ``"feedforward"``.
 
-    The robot is prepared by ``protocol`` (as for the recording: the same start state), the
-    friction is ``friction`` [-] (``None``: nominal) for the whole run, then sample ``k``
-    sends ``q_cmd[k]`` (n, 12) [rad] with ``qd_cmd[k]`` [rad/s]: by default the finite difference
-    of ``q_cmd`` (:func:`finite_difference_velocity` from the preparation's last command), or the
+    The robot is prepared by ``protocol`` (as for the recording), then sample ``k`` sends
+    ``q_cmd[k]`` (n, 12) [rad] with ``qd_cmd[k]`` [rad/s]: by default the finite difference of
+    ``q_cmd`` (:func:`finite_difference_velocity` from the preparation's last command), or the
     given (n, 12) array (e.g. :attr:`Recording.qd_cmd`, to reproduce a recording bitwise). The
     replay covers ``min(n, case samples)`` samples and stops ``protocol.stop_after_fall`` after a
     fall, like every run. ``gains`` only set the (unused for control) measuring tick.
@@ -276,7 +309,7 @@ def replay(
     q_cmd = np.asarray(q_cmd, dtype=float)
     if q_cmd.ndim != 2 or q_cmd.shape[1] != 12 or not np.all(np.isfinite(q_cmd)):
         raise ValueError(f"q_cmd must be a finite (n, 12) array, got shape {q_cmd.shape}")
-    with World(_with_friction(sim_config, friction)) as world:
+    with World(mismatch.sim_config(sim_config)) as world:
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
         refs = case_references(world, case, protocol)
@@ -305,22 +338,65 @@ def replay(
         return logs.result(case, FEEDFORWARD, refs, m)
 
 
+OSCILLATION_WINDOW = 0.02  # [s] the moving average an oscillation is measured against
+
+
+class Oscillation(NamedTuple):
+    """The fast part of a run's joint motion (:func:`oscillation`)."""
+
+    rms: float  # [rad] over every joint and sample of the window
+    joint: str  # the joint where it is largest
+    frequency: float  # [Hz] that joint's dominant frequency; 0 if the window is too short
+
+
+def oscillation(result: SimResult) -> Oscillation:
+    """:func:`oscillation_of` the measured joint angles of ``result``'s metric window."""
+    dt = float(result.t[1] - result.t[0]) if len(result.t) > 1 else 1e-3
+    return oscillation_of(np.asarray(result.q_a[: result.end_index]), dt)
+
+
+def oscillation_of(q: np.ndarray, dt: float) -> Oscillation:
+    """Joint angles ``q`` (n, 12) [rad] sampled every ``dt`` [s] minus their centred
+    :data:`OSCILLATION_WINDOW` moving average: its RMS [rad], the joint with the largest RMS, and
+    that joint's dominant frequency [Hz] (the peak of its spectrum). The paper's tasks are below
+    ~2 Hz, which such an average passes to 0.3 %; a servo-loop oscillation (tens of Hz) it does
+    not."""
+    w = 2 * round(OSCILLATION_WINDOW / (2 * dt)) + 1  # odd: centred on the sample
+    if len(q) <= 2 * w:
+        return Oscillation(0.0, JOINT_NAMES[0], 0.0)
+    kernel = np.ones(w) / w
+    smooth = np.column_stack([np.convolve(q[:, j], kernel, mode="same") for j in range(12)])
+    fast = (q - smooth)[w:-w]  # the ends, where the average is one-sided, left out
+    per_joint = np.sqrt(np.mean(fast**2, axis=0))
+    j = int(np.argmax(per_joint))
+    spectrum = np.abs(np.fft.rfft(fast[:, j]))
+    freqs = np.fft.rfftfreq(len(fast), dt)
+    frequency = float(freqs[1:][np.argmax(spectrum[1:])]) if len(freqs) > 1 else 0.0
+    return Oscillation(float(np.sqrt(np.mean(fast**2))), JOINT_NAMES[j], frequency)
+
+
 # ---------------------------------------------------------------------------- experiment
 def _row(result: SimResult, case: Case, mode: str, sweep: str, mismatch: Mismatch,
          max_case_time: float | None) -> RowResult:  # fmt: skip
     duration = case.duration if max_case_time is None else min(case.duration, max_case_time)
+    osc = oscillation(result)
     return RowResult(
         case=case.name,
         mode=mode,
-        mismatch=sweep,
-        friction=float(mismatch.friction),
+        sweep=sweep,
+        robot=mismatch.robot,
         latency_ms=round(mismatch.latency * 1e3, 6),
+        servo_delay_ms=round(mismatch.servo_delay * 1e3, 6),
         rms_m=float(result.rms),
         fell=bool(result.fell),
         fall_time_s=math.nan if result.fall_time is None else float(result.fall_time),
         fall_reason=result.fall_reason or "",
         max_stance_slip_m=float(result.slip),
         body_rotation_rms_rad=float(result.body_rotation),
+        oscillation_rms_rad=osc.rms,
+        oscillation_joint=osc.joint,
+        oscillation_hz=osc.frequency,
+        squeeze_end_n=float(result.squeeze_end),
         t_end_s=float(result.t[-1]),
         duration_s=float(duration),
     )
@@ -333,7 +409,6 @@ class _Job(NamedTuple):
     mismatch: Mismatch
     max_case_time: float | None
     q_cmd: np.ndarray | None  # feedforward only
-    scale: float = 1.0  # [-] figure-8 size relative to the paper-sized case
 
 
 def _protocol(max_case_time: float | None) -> Protocol:
@@ -342,12 +417,11 @@ def _protocol(max_case_time: float | None) -> Protocol:
 
 def _run_job(job: _Job) -> tuple[RowResult, np.ndarray | None]:
     """Worker: one run; the recording (nominal feedback) also returns its command (n, 12)."""
-    n = job.case_number
-    case = scaled_case(n, job.scale) if job.scale != 1.0 else paper_case(n)
+    case = paper_case(job.case_number)
     protocol = _protocol(job.max_case_time)
     if job.mode == FEEDFORWARD:
         assert job.q_cmd is not None
-        result = replay(case, job.q_cmd, friction=job.mismatch.friction, protocol=protocol)
+        result = replay(case, job.q_cmd, mismatch=job.mismatch, protocol=protocol)
         return _row(result, case, FEEDFORWARD, job.sweep, job.mismatch, job.max_case_time), None
     if job.mismatch == NOMINAL:
         rec = record(case, protocol=protocol)
@@ -361,23 +435,34 @@ def _run_job(job: _Job) -> tuple[RowResult, np.ndarray | None]:
 _CASE_COST = {1: 1.0, 2: 3.0, 3: 2.0, 4: 8.0}  # rough relative wall time, longest jobs first
 
 
-def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
-    """Run the grid: per case, the recording (feedback, nominal), feedback at each lower friction
-    and each non-zero latency, and the replay of the recording at each friction (latency does
-    not enter a replay). Returns the rows sorted by case, mode, sweep, friction, latency."""
+def _jobs(grid: Grid) -> tuple[list[_Job], list[tuple[int, str, Mismatch]]]:
+    """The feedback jobs (the recording first per case), and the replays to make once the
+    recordings are in: ``(case, sweep, mismatch)``."""
     feedback: list[_Job] = []
+    replays: list[tuple[int, str, Mismatch]] = []
+    t = grid.max_case_time
     for n in grid.cases:
-        k = grid.scale(n)
-        feedback.append(_Job(n, FEEDBACK, "none", NOMINAL, grid.max_case_time, None, k))
-        for mu in grid.frictions:
-            if mu != 1.0:
-                feedback.append(_Job(n, FEEDBACK, "friction", Mismatch(friction=mu),
-                                     grid.max_case_time, None, k))  # fmt: skip
+        feedback.append(_Job(n, FEEDBACK, "robot", NOMINAL, t, None))
+        replays.append((n, "robot", NOMINAL))
+        for robot in grid.robots:
+            if robot != "nominal":
+                feedback.append(_Job(n, FEEDBACK, "robot", Mismatch(robot=robot), t, None))
+                replays.append((n, "robot", Mismatch(robot=robot)))
         for d in grid.latencies:
-            if d != 0.0:
-                feedback.append(_Job(n, FEEDBACK, "latency", Mismatch(latency=d),
-                                     grid.max_case_time, None, k))  # fmt: skip
+            feedback.append(_Job(n, FEEDBACK, "latency", Mismatch(latency=d), t, None))
+        for d in grid.servo_delays:
+            feedback.append(_Job(n, FEEDBACK, "servo delay", Mismatch(servo_delay=d), t, None))
+            replays.append((n, "servo delay", Mismatch(servo_delay=d)))
     feedback.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
+    return feedback, replays
+
+
+def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
+    """Run the grid: per case, the recording (feedback, nominal robot), feedback on each other
+    robot, at each latency and each servo delay, and the replay of the recording on each robot
+    and at each servo delay (latency does not enter a replay). Returns the rows sorted by case,
+    sweep, robot, delays and mode."""
+    feedback, planned = _jobs(grid)
     rows: list[RowResult] = []
     commands: dict[int, np.ndarray] = {}
 
@@ -387,11 +472,8 @@ def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
             commands[job.case_number] = out[1]
 
     def replays() -> list[_Job]:
-        jobs = [
-            _Job(n, FEEDFORWARD, "none" if mu == 1.0 else "friction", Mismatch(friction=mu),
-                 grid.max_case_time, commands[n], grid.scale(n))
-            for n in grid.cases for mu in grid.frictions
-        ]  # fmt: skip
+        jobs = [_Job(n, FEEDFORWARD, sweep, mm, grid.max_case_time, commands[n])
+                for n, sweep, mm in planned]  # fmt: skip
         jobs.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
         return jobs
 
@@ -408,10 +490,10 @@ def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
             jobs = replays()
             for job, out in zip(jobs, pool.imap(_run_job, jobs), strict=True):
                 collect(job, out)
-    order = {FEEDBACK: 0, FEEDFORWARD: 1}
-    sweep_order = {"none": 0, "friction": 1, "latency": 2}
-    rows.sort(key=lambda r: (r.case, order[r.mode], sweep_order[r.mismatch], -r.friction,
-                             r.latency_ms))  # fmt: skip
+    robot_order = {r: i for i, r in enumerate(ROBOTS)}
+    sweep_order = {"robot": 0, "latency": 1, "servo delay": 2}
+    rows.sort(key=lambda r: (r.case, sweep_order[r.sweep], robot_order[r.robot], r.latency_ms,
+                             r.servo_delay_ms, r.mode))  # fmt: skip
     return rows
 
 
@@ -436,81 +518,101 @@ def csv_text(rows: Sequence[RowResult]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _find(rows: Sequence[RowResult], case: str, mode: str, friction: float,
-          latency_ms: float) -> RowResult | None:  # fmt: skip
+def find(rows: Sequence[RowResult], case: str, mode: str, robot: str = "nominal",
+         latency_ms: float = 0.0, servo_delay_ms: float = 0.0) -> RowResult | None:  # fmt: skip
+    """The row of that run, or ``None``."""
     for r in rows:
-        if (r.case, r.mode, r.friction, r.latency_ms) == (case, mode, friction, latency_ms):
+        if (r.case, r.mode, r.robot, r.latency_ms, r.servo_delay_ms) == (
+            case, mode, robot, latency_ms, servo_delay_ms,
+        ):  # fmt: skip
             return r
     return None
 
 
 def _cell(r: RowResult | None) -> str:
     if r is None:
-        return "– | – | –"
+        return "– | – | – | –"
     fell = f"**fell {r.fall_time_s:.2f} s**" if r.fell else "no"
-    return f"{r.rms_m * 1e3:.2f} | {fell} | {r.max_stance_slip_m * 1e3:.1f}"
+    return (f"{r.rms_m * 1e3:.2f} | {fell} | {r.max_stance_slip_m * 1e3:.1f} | "
+            f"{r.oscillation_rms_rad * 1e3:.2f}")  # fmt: skip
 
 
 def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
     """The Markdown report: one table per sweep, feedback and feedforward side by side."""
     cases = sorted({r.case for r in rows})
-    head = ("| case | {x} | FB rms [mm] | FB fell | FB slip [mm] | FF rms [mm] | FF fell | "
-            "FF slip [mm] |\n|---|---|---|---|---|---|---|---|")  # fmt: skip
+    head = (
+        "| case | {x} | FB rms [mm] | FB fell | FB slip [mm] | FB osc [mrad] | FF rms [mm] | "
+        "FF fell | FF slip [mm] | FF osc [mrad] |\n|---|---|---|---|---|---|---|---|---|---|"
+    )
     scope = "whole cases" if grid.max_case_time is None else f"cases cut at {grid.max_case_time} s"
     out = [
         "# Real-robot experiment in simulation: feedforward replay vs feedback (hybrid)",
         "",
-        f"Generated by `python -m wbj realrobot` ({scope}). Figure-8 sizes relative to the "
-        "paper-sized cases: "
-        + ", ".join(f"case {n} ×{grid.scale(n):g}" for n in grid.cases)
-        + " (a replay needs a recording that completes; on the default stiff model the hybrid "
-        "completes every paper-sized case). FB = hybrid controller with feedback; "
-        "FF = open-loop replay of the hybrid's servo command recorded at μ = 1.0, latency 0 "
-        "(`q_cmd[k]`, `qd_cmd` by finite differences). A lower friction holds for the whole "
-        "run, preparation included (the anchored static friction keeps a persisting contact's "
-        "coefficient, so it cannot be changed mid-run); latency applies from the case's t = 0. "
-        "Metrics cover the whole run, or the samples before a fall: rms = tracking RMS of the "
-        "tracked point, slip = largest horizontal displacement of a stance foot. Latency does "
-        "not enter an open-loop replay: its FF columns repeat the μ = 1.0 replay.",
+        f"Generated by `python -m wbj realrobot` ({scope}). The hybrid's servo command is "
+        "recorded on the nominal robot (the `nominal` FB row) and replayed open loop (FF, "
+        "`q_cmd[k]`, `qd_cmd` by finite differences) on robots that differ from it, beside the "
+        "hybrid with feedback (FB) on the same robot. The controllers keep the nominal model. "
+        "On the nominal robot the replay is the recording itself (same model, same prepared "
+        'state): only the other rows test the paper\'s "feedforward was quite good". rms = '
+        "tracking RMS of the tracked point, slip = largest horizontal displacement of a stance "
+        "foot (both before any fall), osc = RMS of the joint angles' part faster than a 20 ms "
+        "average (an oscillation; the tasks are below 2 Hz).",
         "",
-        "## Lower friction (whole run)",
+        "## Robots that differ from the one the command was made for",
         "",
-        head.format(x="μ"),
+        head.format(x="robot"),
     ]
     for case in cases:
-        for mu in grid.frictions:
-            fb, ff = _find(rows, case, FEEDBACK, mu, 0.0), _find(rows, case, FEEDFORWARD, mu, 0.0)
-            out.append(f"| {case} | {mu:g} | {_cell(fb)} | {_cell(ff)} |")
-    out += ["", "## Feedback latency (μ = 1.0)", "", head.format(x="latency [ms]")]
-    for case in cases:
-        for d in grid.latencies:
-            ms = round(d * 1e3, 6)
-            fb, ff = _find(rows, case, FEEDBACK, 1.0, ms), _find(rows, case, FEEDFORWARD, 1.0, 0.0)
-            out.append(f"| {case} | {ms:g} | {_cell(fb)} | {_cell(ff)} |")
+        for robot in grid.robots:
+            fb, ff = find(rows, case, FEEDBACK, robot), find(rows, case, FEEDFORWARD, robot)
+            out.append(f"| {case} | {robot} | {_cell(fb)} | {_cell(ff)} |")
     out += [
         "",
-        "## Rounding-noise floor",
+        "## Feedback latency (nominal robot): state and reference delayed",
         "",
-        "The μ = 1.0 replay sends the recorded command with `qd_cmd` from finite differences, "
-        "which differ from the recorded `qd_cmd` by ~1e-13 rad/s (rounding), and nothing else. "
-        "Where the run is near a fall, that grows to visible differences; feedback-vs-"
-        "feedforward differences of this size are not significant:",
+        "The controller sees the state and the reference of `d` ago. A replay has no feedback: "
+        "its columns repeat the nominal replay.",
         "",
-        "| case | FB rms [mm] | FF rms [mm] | FB fall [s] | FF fall [s] |",
-        "|---|---|---|---|---|",
+        head.format(x="latency [ms]"),
     ]
     for case in cases:
-        fb, ff = _find(rows, case, FEEDBACK, 1.0, 0.0), _find(rows, case, FEEDFORWARD, 1.0, 0.0)
-        if fb is None or ff is None:
-            continue
-        line = (f"| {case} | {fb.rms_m * 1e3:.3f} | {ff.rms_m * 1e3:.3f} | "
-                f"{fb.fall_time_s:.3f} | {ff.fall_time_s:.3f} |")  # fmt: skip
-        out.append(line.replace("nan", "–"))
+        for d in (0.0, *grid.latencies):
+            ms = round(d * 1e3, 6)
+            fb = find(rows, case, FEEDBACK, latency_ms=ms)
+            out.append(
+                f"| {case} | {ms:g} | {_cell(fb)} | {_cell(find(rows, case, FEEDFORWARD))} |"
+            )
+    out += [
+        "",
+        "## Delay inside the servo's position loop (nominal robot)",
+        "",
+        "`SimConfig.servo_delay`: the servo drives `q' -> qd_cmd + ω (q_cmd − q(t − delay))` "
+        "(ω = 100 rad/s), for feedback and replay alike. Where it oscillates: the joint with the "
+        "largest fast part and its frequency.",
+        "",
+        "| case | servo delay [ms] | FB rms [mm] | FB fell | FB osc [mrad] | FB where "
+        "| FF rms [mm] | FF fell | FF osc [mrad] | FF where |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for case in cases:
+        for d in (0.0, *grid.servo_delays):
+            ms = round(d * 1e3, 6)
+            cells = []
+            for mode in (FEEDBACK, FEEDFORWARD):
+                r = find(rows, case, mode, servo_delay_ms=ms)
+                if r is None:
+                    cells.append("– | – | – | –")
+                    continue
+                fell = f"**fell {r.fall_time_s:.2f} s**" if r.fell else "no"
+                cells.append(f"{r.rms_m * 1e3:.2f} | {fell} | {r.oscillation_rms_rad * 1e3:.2f} | "
+                             f"{r.oscillation_joint} {r.oscillation_hz:.0f} Hz")  # fmt: skip
+            out.append(f"| {case} | {ms:g} | " + " | ".join(cells) + " |")
     out += ["", "Fall reasons:", ""]
     for r in rows:
         if r.fell:
-            out.append(f"- {r.case}, {r.mode}, μ = {r.friction:g}, latency {r.latency_ms:g} ms: "
-                       f"{r.fall_reason} at {r.fall_time_s:.3f} s")  # fmt: skip
+            out.append(f"- {r.case}, {r.mode}, {r.robot}, latency {r.latency_ms:g} ms, servo "
+                       f"delay {r.servo_delay_ms:g} ms: {r.fall_reason} at "
+                       f"{r.fall_time_s:.3f} s")  # fmt: skip
     if not any(r.fell for r in rows):
         out.append("- none")
     return "\n".join(out) + "\n"
@@ -525,7 +627,8 @@ def write_outputs(rows: Sequence[RowResult], grid: Grid, out: Path) -> list[Path
     csv_path, md_path = results_dir / "realrobot.csv", results_dir / "realrobot.md"
     write_text(csv_path, csv_text(rows))
     write_text(md_path, markdown_text(rows, grid))
-    images = render(rows, grid.frictions, [round(d * 1e3, 6) for d in grid.latencies])
+    images = render(rows, grid.robots, [round(d * 1e3, 6) for d in grid.latencies],
+                    [round(d * 1e3, 6) for d in grid.servo_delays])  # fmt: skip
     paths = [csv_path, md_path]
     for ext, data in images.items():
         path = figures_dir / f"fig6_feedforward.{ext}"
@@ -538,7 +641,7 @@ def main(argv: list[str] | None = None) -> int:
     """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--processes P]``."""
     parser = argparse.ArgumentParser(
         prog="python -m wbj realrobot",
-        description="Feedforward replay vs feedback under lower friction and feedback latency.",
+        description="Feedforward replay vs feedback on robots that differ from the nominal one.",
     )
     parser.add_argument(
         "--out",

@@ -34,6 +34,7 @@ import pandas as pd
 from wbj.cases import PAPER_CLAIMS, PAPER_FIG1_RMS, paper_case
 from wbj.controllers import ALL_CONTROLLERS, CONTROLLERS
 from wbj.controllers.tick import controller_name
+from wbj.experiments.ensemble import ensemble_defaults, load_spreads
 from wbj.figures.io import write_frame, write_text
 from wbj.figures.paper import (
     commanded_path,
@@ -426,11 +427,50 @@ def _write_summary(
     write_text(results_dir / "summary.md", summary_markdown(table, mode))
     runs = {(_case_number(r), r.controller): r for r in [*results, *earlier]}
     if all((n, c) in runs for n in (1, 2, 3, 4) for c in CONTROLLERS):
-        checks = claim_checks(runs)
+        own = model == "stiff" and engine == "pybullet" and not quick  # the ensemble's robot
+        spreads = load_spreads(results_dir) if own else None
+        checks = claim_checks(runs, spreads)
         write_frame(results_dir / "claims.csv", claims_table(checks))
-        header = "# The paper's claims against this run\n\n" + mode + "\n\n"
+        header = (
+            "# The paper's claims against this run\n\n"
+            + mode
+            + "\n\n"
+            + _spread_note(spreads, checks, results_dir)
+        )
         write_text(results_dir / "claims.md", header + claims_markdown(checks))
     return table
+
+
+def _spread_note(spreads, checks, results_dir: Path) -> str:
+    """What the margin and spread columns are and where the spreads come from."""
+    if spreads is None:
+        return (
+            "Margin: the default robot's difference between the controllers the rule compares, "
+            "in the claim's unit. No ensemble spreads for this model (`results/ensemble.csv` is "
+            "made for `stiff` only): the verdicts are the rules' alone.\n\n"
+        )
+    default = ensemble_defaults(results_dir)
+    moved = [c.claim_id for c in checks
+             if c.claim_id in default and abs(default[c.claim_id] - c.margin) > 0.01]  # fmt: skip
+    note = (
+        "Margin: the default robot's difference between the controllers the rule compares, in "
+        "the claim's unit (mm; rad for rotation and involvement), positive where the paper's "
+        "ranking holds. Spread: the largest change of that margin over the ensemble of "
+        "plausible robots (ground spring ×0.5, ×3, ×10 with the damper ×√; servo bandwidth "
+        "×0.5, ×2; friction 0.5; 11 mm ball feet), read from `results/ensemble.csv`, which "
+        "`python -m wbj.experiments.ensemble` regenerates (`studies/ensemble.toml` on the study "
+        "engine; this command never runs it). Where the ranking decides the verdict and "
+        "|margin| <= spread, the verdict is **indistinguishable**: some plausible robot ranks "
+        "the controllers the other way, or too close to call. A claim over every case is "
+        "decided case by case."
+    )
+    if moved:
+        note += (
+            " The ensemble's own default-robot margin differs by more than 0.01 from this run's "
+            f"for {', '.join(moved)} (the ensemble's rows give each run's own-window RMS, not "
+            "the common window's; a larger gap means the ensemble is stale: regenerate it)."
+        )
+    return note + "\n\n"
 
 
 def _case_number(r: SimResult) -> int:

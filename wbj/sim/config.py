@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -214,9 +214,34 @@ SOFT_SERVO_CONFIG = SimConfig(
 """The earlier, compliant model: PD servos k = 7.5/7.5/6.7 N m/rad, b = 0.32 N m s/rad, limits
 0.68/0.68/1.0 N m, on 11 mm balls. Kept as a named alternative, never the default."""
 
+
+def _ground(factor: float) -> SimConfig:
+    """The default robot on a ground spring ``factor`` times the default's, its damper scaled by
+    ``sqrt(factor)`` (the same damping ratio for the same mass)."""
+    return replace(DEFAULT_CONFIG, contact_stiffness=DEFAULT_CONFIG.contact_stiffness * factor,
+                   contact_damping=DEFAULT_CONFIG.contact_damping * factor**0.5)  # fmt: skip
+
+
+ENSEMBLE: dict[str, SimConfig] = {
+    "stiff": DEFAULT_CONFIG,
+    "stiff-ground-x0.5": _ground(0.5),
+    "stiff-ground-x3": _ground(3.0),
+    "stiff-ground-x10": _ground(10.0),
+    "stiff-servo-x0.5": replace(DEFAULT_CONFIG, servo_bandwidth=50.0),
+    "stiff-servo-x2": replace(DEFAULT_CONFIG, servo_bandwidth=200.0),
+    "stiff-mu-0.5": replace(DEFAULT_CONFIG, ground_friction=0.5),
+    "stiff-ball": BALL_FOOT_CONFIG,
+}
+"""The plausible robots around the default that each verdict's margin must survive
+(``studies/ensemble.toml``, :mod:`wbj.experiments.ensemble`): the ground spring ×0.5–×10 (no
+measured value; its damper scaled by √), the servo bandwidth ×0.5–×2 (chosen, not published),
+friction μ = 0.5 (rubber on the terrain boards, unmeasured), and LittleDog's 11 mm balls instead
+of point feet."""
+
 CONFIGS: dict[str, SimConfig] = {
     "stiff": DEFAULT_CONFIG,
     "stiff-ball": BALL_FOOT_CONFIG,
     "soft": SOFT_SERVO_CONFIG,
+    **ENSEMBLE,
 }
-"""The named model configurations that the report compares."""
+"""The named model configurations: the three the report compares, and the ensemble's."""
