@@ -254,3 +254,29 @@ def test_render_draws_the_robot() -> None:
         img = w.render(160, 120, highlight_leg="FR")
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8 and img.std() > 10
     assert ((img[:, :, 0] > 180) & (img[:, :, 1] < 80) & (img[:, :, 2] < 80)).any()
+
+
+def test_the_configs_mismatches_reach_the_mujoco_robot() -> None:
+    """Mass scales, the friction product and the servo delay act as in PyBullet's world."""
+    heavy = replace(DEFAULT_CONFIG, body_mass_scale=1.2, leg_mass_scale=0.5)
+    with MujocoWorld(heavy) as w:
+        legs = model.TOTAL_MASS - model.BODY_INERTIA.mass
+        expect = 1.2 * model.BODY_INERTIA.mass + 0.5 * legs
+        assert float(w.mj_model.body_mass.sum()) == pytest.approx(expect, rel=1e-12)
+        w.reset()
+        s = w.settle(0.3)
+        assert s.contact_force[:, 2].sum() == pytest.approx(expect * 9.81, rel=1e-3)
+    slippery = replace(DEFAULT_CONFIG, ground_friction=0.4)
+    with MujocoWorld(slippery) as w:
+        m = w.mj_model
+        touching = [g for g in range(m.ngeom) if m.geom_contype[g]]
+        assert np.all(m.geom_friction[touching, 0] == pytest.approx(0.4))
+    delayed = replace(DEFAULT_CONFIG, servo_delay=0.005)
+    with MujocoWorld(delayed) as mj, World(delayed) as pb, MujocoWorld() as prompt:
+        err, _ = _knee_step(mj, 0.2)
+        err_pb, _ = _knee_step(pb, 0.2)
+        err_prompt, _ = _knee_step(prompt, 0.2)
+    assert np.abs(err - err_prompt).max() > 0.1 * STEP  # the delay changes the response
+    assert np.abs(err - err_pb).max() < 1e-3 * STEP  # as PyBullet's delayed servo
+    with pytest.raises(ValueError, match="rolling_friction"):
+        MujocoWorld(replace(DEFAULT_CONFIG, rolling_friction=0.01))

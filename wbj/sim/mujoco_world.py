@@ -99,6 +99,8 @@ class MujocoWorld:
         if self.terrain is not None:
             for k, box in enumerate(self.terrain.boxes()):
                 self._add_box(spec, ground_class, k, box)
+        for leg in model.LEGS:  # the config's foot radius (a study may set its own)
+            spec.geom(f"{leg}_foot").size = [self.config.foot_radius, 0.0, 0.0]
         if fixed_height is not None:
             spec.delete(spec.joint("root"))
             spec.body("body").pos = [0.0, 0.0, fixed_height]
@@ -125,6 +127,14 @@ class MujocoWorld:
     def _apply_config(self) -> None:
         """Write the configuration's numbers into the compiled model."""
         m, cfg, par = self._model, self.config, self.params
+        unsupported = {
+            name: getattr(cfg, name)
+            for name in ("rolling_friction", "spinning_friction", "restitution", "link_damping")
+            if getattr(cfg, name) != 0.0
+        }
+        if unsupported:
+            raise ValueError(f"the MuJoCo world has no {sorted(unsupported)} (condim 3, no "
+                             f"restitution, no drag); got {unsupported}")  # fmt: skip
         n_sub = cfg.servo_substeps
         m.opt.timestep = cfg.dt / n_sub
         m.opt.gravity[:] = (0.0, 0.0, -cfg.gravity)
@@ -167,7 +177,19 @@ class MujocoWorld:
             if m.geom_contype[g] or m.geom_conaffinity[g]:
                 m.geom_solref[g] = solref
                 m.geom_solimp[g, :2] = (par.contact_impedance, par.contact_impedance)
-                m.geom_friction[g, 0] = cfg.foot_friction
+                # PyBullet multiplies the foot's and the ground's coefficients; MuJoCo takes the
+                # larger of two geoms': every contact geom gets the product
+                m.geom_friction[g, 0] = cfg.foot_friction * cfg.ground_friction
+        for b in range(1, m.nbody):  # the body, and every leg link
+            scale = cfg.body_mass_scale if b == self._body_id(m) else cfg.leg_mass_scale
+            m.body_mass[b] *= scale
+            m.body_inertia[b] *= scale
+        self._delay = cfg.servo_delay_steps()  # [physics steps] in the position loop
+        self._q_past: list[np.ndarray] = []
+
+    @staticmethod
+    def _body_id(m: mujoco.MjModel) -> int:
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "body")
 
     def _map(self) -> None:
         """Addresses of the joints, actuators, feet and the ground in the compiled model."""
@@ -270,6 +292,7 @@ class MujocoWorld:
         self._t = step_count * self.config.dt
         self._q_hold = np.array(q_hold, dtype=float)
         self._tau = np.zeros(model.N_JOINTS)
+        self._q_past = []
         self._state: MeasuredState | None = None
 
     def fix_base(self, height: float = 0.4) -> None:
@@ -384,12 +407,27 @@ class MujocoWorld:
                 break
         return tau
 
+    def _delayed_target(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> np.ndarray:
+        """(12,) [rad] the constraint target that drives ``q'`` to
+        ``qd_cmd + servo_bandwidth (q_cmd - q(t - servo_delay))`` in one step (the constraint
+        gives ``q'+ = -omega (q - p)``, so ``p = q + target velocity / omega``), as PyBullet's
+        delayed servo."""
+        q = self._data.qpos[self._qadr].copy()
+        self._q_past.append(q)
+        if len(self._q_past) > self._delay + 1:
+            self._q_past.pop(0)
+        q_seen = self._q_past[0]  # the oldest kept: delay steps ago (the first angle early on)
+        velocity = qd_cmd + self._bandwidth * (q_cmd - q_seen)
+        return q + velocity / self._bandwidth
+
     def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
         m, d = self._model, self._data
         n_sub = self.config.servo_substeps
         tau_sum = np.zeros(model.N_JOINTS)
         for _ in range(n_sub):
-            if self._velocity_servo:  # PyBullet's motor: qd+ = qd_cmd + omega (q_cmd - q)
+            if self._velocity_servo and self._delay:  # the position term from a past angle
+                tau_sum += self._physics_step(self._delayed_target(q_cmd, qd_cmd))
+            elif self._velocity_servo:  # PyBullet's motor: qd+ = qd_cmd + omega (q_cmd - q)
                 tau_sum += self._physics_step(q_cmd + qd_cmd / self._bandwidth)
             else:  # the PD, clamped by MuJoCo at the torque limit
                 d.ctrl[self._act] = qd_cmd + self._k_over_d * q_cmd
