@@ -5,12 +5,14 @@ hybrid's recorded commands complete cases 1-3)."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import wbj
 from wbj.cases import paper_case
 from wbj.compliance import open_loop_body_gain
 from wbj.controllers import DEFAULT_GAINS
+from wbj.experiments import reproduce as rep
 from wbj.experiments.realrobot import finite_difference_velocity
 from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.results import SimResult
@@ -51,3 +53,21 @@ def test_hardware_facts_hold(case_number: int) -> None:
     assert np.isfinite(recorded.rms) and recorded.rms < 0.01  # [m]
     fell, sent = _replay(case_number, recorded)
     assert not fell and sent == len(recorded.t)
+
+
+def test_reproduce_on_mujoco_writes_the_same_tables(tmp_path) -> None:
+    """``reproduce --engine mujoco --quick``: the same files with the same columns and rows as
+    on PyBullet; the summary names the engine."""
+    mj, pb = tmp_path / "mujoco", tmp_path / "pybullet"
+    assert rep.main(["--quick", "--engine", "mujoco", "--workers", "2", "--no-progress",
+                     "--out", str(mj)]) == 0  # fmt: skip
+    rep.reproduce(out=pb, workers=2, quick=True, progress=False)
+    files = sorted(p.relative_to(mj) for p in mj.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(pb) for p in pb.rglob("*") if p.is_file())
+    assert len(pd.read_csv(mj / "results" / "summary.csv")) == 12  # 4 cases x 3 controllers
+    for table in ("summary.csv", "claims.csv"):
+        a, b = pd.read_csv(mj / "results" / table), pd.read_csv(pb / "results" / table)
+        assert list(a.columns) == list(b.columns) and len(a) == len(b) > 0
+        assert a.iloc[:, :2].equals(b.iloc[:, :2])  # the same rows, in the same order
+    assert "Engine: `mujoco`" in (mj / "results" / "summary.md").read_text()
+    assert "Engine:" not in (pb / "results" / "summary.md").read_text()
