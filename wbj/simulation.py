@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj import kinematics
-from wbj.cases import Case
+from wbj.cases import Case, time_scaled
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
@@ -340,6 +340,7 @@ def simulate(
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
     engine: str = "pybullet",
+    time_scale: float = 1.0,
 ) -> SimResult:
     """Simulate ``case`` with ``controller``: the paper's ``"partial-ik"`` (COB feedback),
     ``"centering"`` or ``"hybrid"``, or beyond the paper ``"partial-ik-com"`` (COM feedback),
@@ -355,7 +356,10 @@ def simulate(
     cut the metrics.
     The same gains, simulator settings and protocol serve every controller; ``sim_config``
     selects the robot model (:data:`wbj.sim.config.CONFIGS`), ``engine`` the physics engine
-    (:data:`wbj.sim.ENGINES`: ``"pybullet"``, the default, or ``"mujoco"``).
+    (:data:`wbj.sim.ENGINES`: ``"pybullet"``, the default, or ``"mujoco"``); ``time_scale`` runs
+    the case that many times faster (:func:`wbj.cases.time_scaled`: 2 is twice the speed).
     """
-    return run(case, controller, gains=gains, sim_config=sim_config, protocol=protocol,
-               engine=engine).result  # fmt: skip
+    if not isinstance(case, Case):
+        raise ValueError(f"case must be a wbj.Case, got {type(case).__name__}")
+    return run(time_scaled(case, time_scale), controller, gains=gains, sim_config=sim_config,
+               protocol=protocol, engine=engine).result  # fmt: skip

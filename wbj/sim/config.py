@@ -137,6 +137,10 @@ class SimConfig:
     foot: str = (
         "point"  # "point" (1 mm sphere, the default) or "ball" (11 mm): wbj.model.FOOT_RADII
     )
+    # [m] a foot sphere of this radius instead of the variant's (None: FOOT_RADII[foot]): the
+    # world loads the point-foot URDF with its spheres set to this radius (wbj.sim.world.urdf_for).
+    # For studies over the foot (1-11 mm: the paper's point feet to LittleDog's rubber balls).
+    foot_radius_m: float | None = None
 
     # --- bodies --------------------------------------------------------------------------
     link_damping: float = 0.0  # [1/s] PyBullet's default 0.04 drag removed: no air drag
@@ -148,7 +152,9 @@ class SimConfig:
 
     @property
     def foot_radius(self) -> float:
-        """[m] collision radius of the feet (``wbj.model.FOOT_RADII[foot]``)."""
+        """[m] collision radius of the feet: ``foot_radius_m``, else ``FOOT_RADII[foot]``."""
+        if self.foot_radius_m is not None:
+            return self.foot_radius_m
         return model.FOOT_RADII[self.foot]
 
     def servo_delay_steps(self) -> int:
@@ -196,11 +202,16 @@ class SimConfig:
             raise ValueError(f"servo_delay must be finite and >= 0 [s], got {self.servo_delay}")
         if self.servo_delay > 0 and self.servo != "position":
             raise ValueError("servo_delay is the position servo's; servo must be 'position'")
+        if self.foot_radius_m is not None and not 0 < self.foot_radius_m <= MAX_FOOT_RADIUS:
+            raise ValueError(f"foot_radius_m must be in (0, {MAX_FOOT_RADIUS}] [m] or None, "
+                             f"got {self.foot_radius_m}")  # fmt: skip
         if self.contact_stiffness <= 0 or self.contact_damping < 0:
             raise ValueError("contact_stiffness must be > 0 and contact_damping >= 0")
 
 
 SERVOS: tuple[str, ...] = ("position", "pd")
+
+MAX_FOOT_RADIUS = 0.02  # [m] largest foot sphere: the shin's collision cylinder ends 2 cm above it
 
 DEFAULT_CONFIG = SimConfig()
 """The default model: stiff position servos, point feet."""

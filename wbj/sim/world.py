@@ -8,6 +8,7 @@ Conventions (SI units, world axes, z up): ``q_a`` and every ``(12,)`` array foll
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
@@ -18,6 +19,7 @@ import numpy as np
 import pybullet as pb
 
 from wbj import model
+from wbj.io import write_text
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
 
@@ -56,6 +58,27 @@ class Terrain(Protocol):
     def boxes(self) -> Sequence[TerrainBox]: ...
 
     def height_at(self, x: float, y: float) -> float: ...
+
+
+def urdf_for(config: SimConfig) -> Path:
+    """The URDF ``config`` loads: the shipped file of ``config.foot`` or, with
+    ``config.foot_radius_m``, the point-foot file with every foot sphere (visual and collision)
+    set to that radius, written once (atomically) into a cache directory and reused."""
+    if config.foot_radius_m is None:
+        return urdf_path(config.foot)
+    source = urdf_path("point")
+    old = f'<sphere radius="{model.FOOT_RADII["point"]:.6g}"/>'
+    new = f'<sphere radius="{config.foot_radius_m:.6g}"/>'
+    text = source.read_text()
+    if text.count(old) != 2 * len(model.LEGS):
+        raise RuntimeError(f"{source} does not have one visual and one collision sphere per foot")
+    cache = Path(tempfile.gettempdir()) / "wbj-urdf"
+    path = cache / f"littledog_r{config.foot_radius_m:.6g}.urdf"
+    wanted = text.replace(old, new)
+    if not path.exists() or path.read_text() != wanted:
+        cache.mkdir(parents=True, exist_ok=True)
+        write_text(path, wanted)
+    return path
 
 
 def _quat_to_matrix(quat: tuple[float, float, float, float]) -> np.ndarray:
@@ -125,7 +148,7 @@ class World:
                 body = self._make_box(box)
                 self._set_ground_dynamics(body)
                 self._ground.add(body)
-        path = str(urdf if urdf is not None else urdf_path(config.foot))
+        path = str(urdf if urdf is not None else urdf_for(config))
         # Self-collision between every pair of links but a link and its parent (the upper and
         # lower leg share the knee); body and upper leg collide where geometry says so
         # (wbj.model.LEG_CYLINDERS). Any robot-robot contact is a non-foot contact.

@@ -2,7 +2,8 @@
 
 Reads and checks the TOML spec (a bad one exits with status 2 and a message naming what was
 wrong, before any run, writing nothing), runs it (:func:`~wbj.experiments.study.run_study`) and
-ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``.
+ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``. A spec with a ``[report]``
+table then calls its function, which writes the study's tables and figures (each path printed).
 """
 
 from __future__ import annotations
@@ -53,5 +54,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     report = run_study(study, args.store, scheduler=args.scheduler, workers=args.workers,
                        progress=not args.no_progress, limit=args.limit)  # fmt: skip
     print(f"wrote {args.store / 'runs.parquet'} ({len(report.frame)} rows)")
+    if study.report:
+        from wbj.experiments.study.kinds import resolve
+
+        options = dict(study.report)
+        written = resolve(options.pop("function"))(
+            study, report, args.store, scheduler=args.scheduler, workers=args.workers, **options
+        )
+        for path in written or ():
+            print(f"wrote {path}")
     print(report.line())
     return 0

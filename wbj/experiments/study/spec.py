@@ -19,6 +19,11 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
     [vary]       # lists of values, every combination: any field above, time_scale or seed
     [sample]     # n points drawn in ranges (scipy.stats.qmc): n, method, seed, ranges
     sample.ranges = { servo_bandwidth = { low = 5.0, high = 400.0, log = true } }
+    [design]     # instead of cases/walks/vary/sample: runs built by a function of this table,
+    design.function = "module:function"   # function(table) -> sequence of Run (e.g. a Morris
+                                          # design of robots, wbj.experiments.claim_map)
+    [report]     # after the runs: report.function(study, study_report, store_dir,
+    report.function = "module:function"   # scheduler=, workers=, **the rest of the table)
 
 With both ``[vary]`` and ``[sample]`` every combination is crossed with every sample point.
 Every value is checked against its field's type before any run; a bad spec raises
@@ -55,7 +60,7 @@ _FIELD_GROUP: dict[str, str] = {
 """Which dataclass a field name belongs to (SimConfig, ControllerGains and Protocol share none)."""
 _TOP_KEYS = {"name", "cases", "walks", "controllers", "model", "models", "seed", "seeds",
              "time_scale", "time_limit_s", "sim", "gains", "protocol", "options", "labels",
-             "vary", "sample"}  # fmt: skip
+             "vary", "sample", "design", "report"}  # fmt: skip
 SAMPLE_METHODS = ("sobol", "lhs")
 
 
@@ -231,14 +236,23 @@ def _case_label(kind: str, target: int | str) -> str:
 
 @dataclass(frozen=True)
 class Study:
-    """Runs in order, a name and the per-run time limit [s] (``None``: none)."""
+    """Runs in order, a name, the per-run time limit [s] (``None``: none) and the spec's
+    ``[report]`` table (``function`` and its options; empty: no report)."""
 
     runs: tuple[Run, ...]
     name: str = "study"
     time_limit_s: float | None = 600.0
+    report: Pairs = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "runs", tuple(self.runs))
+        object.__setattr__(self, "report", _pairs(self.report))
+        if self.report:
+            function = dict(self.report).get("function")
+            if not isinstance(function, str):
+                raise ValueError(f"report.function must be a 'module:function' string, "
+                                 f"got {function!r}")  # fmt: skip
+            resolve(function)
         if not self.runs:
             raise ValueError("a study needs at least one run")
         if not all(isinstance(r, Run) for r in self.runs):
@@ -363,6 +377,10 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
     unknown = set(data) - _TOP_KEYS
     if unknown:
         raise ValueError(f"unknown key(s) {sorted(unknown)}; the keys are {sorted(_TOP_KEYS)}")
+    report = _table(data, "report")
+    limit = data.get("time_limit_s", 600.0)
+    if "design" in data:
+        return _designed_study(data, str(data.get("name", name)), limit, report)
     targets = [("case", _check_case(c)) for c in _list(data, "case", "cases", [])]
     targets += [("walk", w) for w in _list(data, "walk", "walks", [])]
     if not targets:
@@ -400,8 +418,24 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
                                  if k in KINDS[kind].options}  # fmt: skip
             runs.append(Run(kind=kind, target=target, controller=controller, labels=labels,
                             **groups, **fields))  # fmt: skip
-    limit = data.get("time_limit_s", 600.0)
-    return Study(tuple(runs), name=str(data.get("name", name)), time_limit_s=limit)
+    return Study(tuple(runs), name=str(data.get("name", name)), time_limit_s=limit,
+                 report=report)  # fmt: skip
+
+
+def _designed_study(data: Mapping[str, Any], name: str, limit: Any,
+                    report: Mapping[str, Any]) -> Study:  # fmt: skip
+    """A study whose runs ``design.function(table)`` builds (the rest of ``[design]``)."""
+    alone = {"name", "time_limit_s", "design", "report"}
+    if set(data) - alone:
+        raise ValueError(f"[design] builds the runs itself; remove {sorted(set(data) - alone)}")
+    table = _table(data, "design")
+    function = table.pop("function", None)
+    if not isinstance(function, str):
+        raise ValueError(f"design.function must be a 'module:function' string, got {function!r}")
+    runs = resolve(function)(table)
+    if isinstance(runs, Run) or not all(isinstance(r, Run) for r in runs):
+        raise ValueError(f"design.function {function} must give a sequence of Run")
+    return Study(tuple(runs), name=name, time_limit_s=limit, report=report)
 
 
 def runs_product(**axes: Sequence[Any]) -> list[dict[str, Any]]:

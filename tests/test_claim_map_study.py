@@ -1,0 +1,107 @@
+"""The claim-map study end to end in its short mode (``studies/paper_robots_short.toml``, as CI
+runs it), and the committed best fit: ``wbj.simulate`` on ``results/study/best_fit.json`` gives
+back its RMS values.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from wbj import simulate
+from wbj.cases import PAPER_CONTROLLERS, paper_case
+from wbj.controllers import ControllerGains
+from wbj.experiments.study import cli
+from wbj.protocol import Protocol
+from wbj.report import CLAIM_IDS
+from wbj.sim.config import SimConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+SHORT_SPEC = ROOT / "studies" / "paper_robots_short.toml"
+BEST_FIT = ROOT / "results" / "study" / "best_fit.json"
+FIELDS = ("servo", "servo_bandwidth", "torque_limit", "contact_stiffness", "contact_damping",
+          "ground_friction", "foot_radius_m", "servo_delay", "K_com", "K_swing", "K_rot",
+          "time_scale")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def short_study(tmp_path_factory) -> Path:
+    store = tmp_path_factory.mktemp("paper_robots_short")
+    assert cli.main([str(SHORT_SPEC), "--store", str(store), "--workers", "2",
+                     "--no-progress"]) == 0  # fmt: skip
+    return store
+
+
+def test_short_study_writes_every_table_and_figure(short_study: Path) -> None:
+    for name in ("robots.parquet", "claims.csv", "sensitivity.csv", "best_fit.json",
+                 "verdicts.csv", "identification.csv", "fig10_claim_map.png",
+                 "fig11_best_fit.png"):  # fmt: skip
+        assert (short_study / name).stat().st_size > 0, name
+
+
+def test_robots_table_names_every_parameter_as_the_simulator_does(short_study: Path) -> None:
+    robots = pd.read_parquet(short_study / "robots.parquet")
+    assert set(FIELDS) <= set(robots.columns)
+    assert {"model", "case", "controller", "rms_m", "fell", "max_stance_slip_m"} <= set(robots)
+    assert robots["error"].isna().all()
+    n_robots = robots["robot"].nunique()
+    assert n_robots == 2 * 11
+    # cases 1-3 for every robot and controller, case 4 for the first trajectory's 11
+    assert len(robots) == n_robots * 9 + 11 * 3
+    pd_rows = robots[robots["servo"] == "pd"]
+    assert (pd_rows["servo_delay"] == 0).all() and pd_rows["servo_stiffness"].notna().all()
+
+
+def test_claims_table_has_the_report_ids_and_fractions(short_study: Path) -> None:
+    claims = pd.read_csv(short_study / "claims.csv")
+    assert list(claims.columns[:5]) == ["claim_id", "claim", "holds_fraction", "n_robots",
+                                        "deciding_parameters"]  # fmt: skip
+    assert list(claims["claim_id"]) == list(CLAIM_IDS)
+    assert claims["holds_fraction"].between(0, 1).all()
+    n = claims.set_index("claim_id")["n_robots"]
+    assert n["c1-hybrid-lowest-rms"] == 22 and n["c4-joint-limits"] == 11
+    verdicts = pd.read_csv(short_study / "verdicts.csv").set_index("robot")
+    for row in claims.itertuples():  # the fraction is the verdicts' own
+        v = verdicts[row.claim_id].dropna()
+        assert math.isclose(row.holds_fraction, (v == "reproduced").mean())
+
+
+def test_best_fit_of_short_study_has_both_readings(short_study: Path) -> None:
+    best = json.loads((short_study / "best_fit.json").read_text())
+    assert set(best["readings"]) == {"ocr", "swapped"}
+    assert best["objective"] == min(r["objective"] for r in best["readings"].values())
+    assert set(best["claims"]) == set(CLAIM_IDS)
+
+
+def _simulate_record(record: dict) -> dict[str, float]:
+    sim = SimConfig(**{k: tuple(v) if isinstance(v, list) else v
+                       for k, v in record["sim"].items()})  # fmt: skip
+    gains = ControllerGains(**record["gains"])
+    run = record["run"]
+    protocol = Protocol(**run["protocol"])
+    return {k: simulate(paper_case(run["case"]), k, gains=gains, sim_config=sim,
+                        protocol=protocol, engine=run["engine"],
+                        time_scale=run["time_scale"]).rms
+            for k in PAPER_CONTROLLERS}  # fmt: skip
+
+
+@pytest.mark.skipif(not BEST_FIT.exists(), reason="results/study/best_fit.json not committed")
+def test_committed_best_fit_gives_back_its_rms() -> None:
+    best = json.loads(BEST_FIT.read_text())
+    for name, record in best["readings"].items():
+        rms = _simulate_record(record)
+        for k in PAPER_CONTROLLERS:
+            # bitwise on the machine that wrote it; across CPUs within 2 % (a run is chaotic
+            # only near a fall, and the best fits complete)
+            assert rms[k] == pytest.approx(record["rms_m"][k], rel=0.02), (name, k)
+
+
+def test_short_best_fit_gives_back_its_rms(short_study: Path) -> None:
+    record = json.loads((short_study / "best_fit.json").read_text())
+    rms = _simulate_record(record)
+    for k in PAPER_CONTROLLERS:
+        assert rms[k] == record["rms_m"][k]  # same machine, same code path: bitwise

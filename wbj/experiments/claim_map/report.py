@@ -1,0 +1,320 @@
+"""The claim-map study's tables and figures: :func:`write`, the spec's ``[report]`` function.
+
+After ``python -m wbj study SPEC --store DIR`` has run the robots, :func:`write` writes
+
+* ``DIR/robots.parquet``: one row per robot, case and controller: every parameter under its
+  ``SimConfig`` / ``ControllerGains`` / ``simulate`` name (``servo``, ``servo_bandwidth``,
+  ``torque_limit``, ``servo_stiffness``, ``servo_damping``, ``contact_stiffness``,
+  ``contact_damping``, ``ground_friction``, ``foot_radius_m``, ``servo_delay``, ``K_com``,
+  ``K_swing``, ``K_rot``, ``time_scale``), the space's own coordinates
+  (``servo_static_stiffness``, ``ground_damping_ratio``, ``task_gain`` and ``u_<name>`` in the
+  unit cube), ``model``, ``case``, ``controller``, ``rms_m``, ``fell`` and the other metrics;
+* ``DIR/claims.csv``: ``claim_id, claim, holds_fraction, n_robots, deciding_parameters,
+  partly_fraction, where`` (the ids of ``results/claims.csv``);
+* ``DIR/verdicts.csv``: every robot's verdict on every claim;
+* ``DIR/sensitivity.csv``: Morris indices of every measure (:mod:`~.sensitivity`);
+* ``DIR/identification.csv`` and ``DIR/best_fit.json`` (:mod:`~.identify`): every evaluation of
+  the search, and the best robot of each reading of Fig. 1 with ``model``, ``sim``, ``gains``,
+  ``run`` and the RMS ``wbj.simulate`` gives on it in case 1, and which claims hold there;
+* ``figures/fig10_claim_map.*`` and ``figures/fig11_best_fit.*`` (:mod:`wbj.figures.claim_map`).
+
+``python -m wbj.experiments.claim_map.report SPEC --store DIR`` writes the same from a store
+whose runs are already there (no run is computed but the search's missing ones).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from wbj.cases import PAPER_CONTROLLERS, paper_case
+from wbj.experiments.claim_map.claims import HOLDS, claim_texts, verdict_table
+from wbj.experiments.claim_map.design import robot_runs
+from wbj.experiments.claim_map.identify import READINGS, Identification, identify, study_scores
+from wbj.experiments.claim_map.sensitivity import (
+    conditional_holds,
+    deciding,
+    morris_table,
+    robot_measures,
+)
+from wbj.experiments.claim_map.space import PARAMETER_NAMES, SPACE, robot_inputs
+from wbj.io import write_bytes, write_text
+from wbj.report import CLAIM_IDS
+
+__all__ = ["best_fit_record", "claims_frame", "design_levels", "main", "robots_frame", "write"]
+
+_TUPLES = ("torque_limit", "servo_stiffness", "servo_damping")  # every joint alike: one number
+
+
+def robots_frame(frame: pd.DataFrame) -> pd.DataFrame:
+    """``robots.parquet`` from the engine's ``runs.parquet`` (the robot kind's rows)."""
+    out = frame[frame["kind"] == "robot"].copy()
+    for name in _TUPLES:
+        if name in out:
+            out[name] = [v[0] if isinstance(v, list | tuple | np.ndarray) and len(v) else math.nan
+                         for v in out[name]]  # fmt: skip
+    for p in SPACE:  # the space's coordinates that are no simulator field, physical
+        if p.name not in out:
+            out[p.name] = [p.value(u) for u in out[f"u_{p.name}"]]
+    out["case"] = [int(str(c).removeprefix("case")) for c in out["case"]]
+    first = ["robot", "trajectory", "model", "case", "controller", "rms_m", "fell"]
+    return out[first + [c for c in out.columns if c not in first]].reset_index(drop=True)
+
+
+def _units(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.Series]:
+    first = frame.groupby("robot").first()
+    units = first[[f"u_{n}" for n in PARAMETER_NAMES]]
+    units.columns = list(PARAMETER_NAMES)
+    return units, first["trajectory"]
+
+
+def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame,
+                 units: pd.DataFrame) -> pd.DataFrame:  # fmt: skip
+    """``claims.csv``: per claim, the fraction of robots on which it holds, how many robots
+    decided it, the parameters that decide it (Morris ``mu_star`` of its 0/1 verdict) and the
+    fraction in the lower / upper half of each."""
+    texts = claim_texts()
+    rows = []
+    for claim_id in CLAIM_IDS:
+        v = verdicts[claim_id].dropna()
+        top = deciding(indices, f"holds:{claim_id}")
+        where = []
+        for name, _ in top:
+            low, high = conditional_holds(v, units, name)
+            where.append(f"{name}: {100 * low:.0f} % low / {100 * high:.0f} % high")
+        rows.append({
+            "claim_id": claim_id, "claim": texts[claim_id],
+            "holds_fraction": float((v == HOLDS).mean()) if len(v) else math.nan,
+            "n_robots": len(v),
+            "deciding_parameters": "; ".join(f"{n} (mu* {m:.2f})" for n, m in top)
+            or "none (the verdict is the same on every robot)",
+            "partly_fraction": float((v == "partly").mean()) if len(v) else math.nan,
+            "where": "; ".join(where),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, tuple | list):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def best_fit_record(unit: np.ndarray, reading: str, objective: float,
+                    claims: dict[str, str | None],
+                    max_case_time: float | None = None) -> dict[str, Any]:  # fmt: skip
+    """The best robot of ``reading`` as ``best_fit.json`` states it, with the case-1 RMS
+    that :func:`wbj.simulate` gives on it (run here, in this process)."""
+    from wbj.simulation import simulate
+
+    point = dict(zip(PARAMETER_NAMES, (float(x) for x in unit), strict=True))
+    run = robot_runs(point, [1], PAPER_CONTROLLERS, {}, max_case_time)[0]
+    sim, gains, protocol = run.sim_config(), run.controller_gains(), run.run_protocol()
+    rms, fell = {}, {}
+    for k in PAPER_CONTROLLERS:
+        r = simulate(paper_case(1), k, gains=gains, sim_config=sim, protocol=protocol,
+                     time_scale=run.time_scale)  # fmt: skip
+        rms[k], fell[k] = float(r.rms), bool(r.fell)
+    target = READINGS[reading]
+    return {
+        "reading": reading, "paper_rms_m": target, "objective": objective,
+        "model": run.model, "sim": _jsonable(dataclasses.asdict(sim)),
+        "gains": _jsonable(dataclasses.asdict(gains)),
+        "run": {"case": 1, "time_scale": run.time_scale, "engine": "pybullet",
+                "protocol": _jsonable(dataclasses.asdict(protocol))},
+        "rms_m": rms, "fell": fell,
+        "rms_over_paper": {k: rms[k] / target[k] for k in PAPER_CONTROLLERS},
+        "space": robot_inputs(point).values, "unit": point, "claims": claims,
+    }  # fmt: skip
+
+
+def _claims_at(points: dict[str, np.ndarray], store: Path, address: str | None,
+               workers: int | None, max_case_time: float | None) -> dict[str, dict]:  # fmt: skip
+    """Every claim's verdict on each best robot: cases 1-4, the three controllers."""
+    from wbj.experiments.study import Study, run_study
+
+    runs = []
+    for name, u in points.items():
+        point = dict(zip(PARAMETER_NAMES, (float(x) for x in u), strict=True))
+        runs += robot_runs(point, [1, 2, 3, 4], PAPER_CONTROLLERS, {"robot": name},
+                           max_case_time)  # fmt: skip
+    report = run_study(Study(tuple(runs), name="best-fit claims"), store, scheduler=address,
+                       workers=workers, progress=False)  # fmt: skip
+    frame = report.frame
+    out = {}
+    for name in points:
+        rows = frame[frame["robot"] == name]
+        out[name] = verdict_table(rows).iloc[0].to_dict()
+    return out
+
+
+def write(study, report, store: str | Path, *, scheduler: str | None = None,
+          workers: int | None = None, figures: str = "figures", generations: int = 12,
+          population: int = 8, seed: int = 17,
+          reuse_search: bool = False) -> list[Path]:  # fmt: skip
+    """Write the study's tables and figures (module docstring); returns the paths written.
+
+    ``figures``: the directory of figs. 10-11 ("" : the store itself); ``generations``,
+    ``population``, ``seed``: the CMA-ES search per reading (:func:`~.identify.identify`);
+    ``reuse_search``: read the search of an earlier :func:`search` from ``identification.csv``
+    instead of running it.
+    """
+    from wbj.figures.claim_map import best_fit_figure, claim_map_figure
+    from wbj.figures.io import save_figure
+
+    store = Path(store)
+    max_case_time = _max_case_time(study)
+    frame = robots_frame(report.frame)
+    verdicts = verdict_table(frame)
+    units, trajectories = _units(frame)
+    measures = robot_measures(frame, verdicts)
+    indices = morris_table(units, trajectories, measures, design_levels(units))
+    claims = claims_frame(verdicts, indices, units)
+    paths = [_parquet(store / "robots.parquet", frame)]
+    paths.append(write_text(store / "claims.csv", claims.to_csv(index=False, lineterminator="\n")))
+    paths.append(write_text(store / "verdicts.csv", verdicts.reset_index().to_csv(
+        index=False, lineterminator="\n")))  # fmt: skip
+    paths.append(write_text(store / "sensitivity.csv", indices.to_csv(
+        index=False, lineterminator="\n")))  # fmt: skip
+    scores = study_scores(report.frame)
+    starts = {name: units.loc[scores[name].idxmin()].to_numpy(float) for name in READINGS}
+    if reuse_search:
+        found = read_search(store / "identification.csv")
+    else:
+        found = search(report.frame, store, generations=generations, population=population,
+                       seed=seed, scheduler=scheduler, workers=workers,
+                       max_case_time=max_case_time)  # fmt: skip
+        paths.append(store / "identification.csv")
+    best = {name: found.best[name] for name in READINGS}
+    value = dict(found.best_objective)
+    for name in READINGS:  # the study's own best robot may beat the search's
+        if float(scores[name].min()) < value[name]:
+            best[name] = starts[name]
+            value[name] = float(scores[name].min())
+    at = _claims_at(best, store / "identification", scheduler, workers, max_case_time)
+    records = {name: best_fit_record(best[name], name, value[name], at[name], max_case_time)
+               for name in READINGS}  # fmt: skip
+    winner = min(records, key=lambda n: records[n]["objective"])
+    best_fit = {**records[winner], "readings": records,
+                "n_robots_study": int(frame["robot"].nunique()),
+                "n_evaluations": len(found.evaluations),
+                "study_best_objective": {n: float(scores[n].min()) for n in READINGS}}  # fmt: skip
+    paths.append(write_text(store / "best_fit.json", json.dumps(
+        best_fit, indent=2, sort_keys=False, allow_nan=True) + "\n"))  # fmt: skip
+    out_dir = store if figures == "" else Path(figures)
+    n = int(frame["robot"].nunique())
+    paths += save_figure(claim_map_figure(claims, verdicts, units, n), out_dir / "fig10_claim_map")
+    paths += save_figure(best_fit_figure(records), out_dir / "fig11_best_fit")
+    return paths
+
+
+def search(frame: pd.DataFrame, store: Path, **options) -> Identification:
+    """The CMA-ES search of each reading, started from the best robot of ``frame`` (the study's
+    runs) for it; every evaluation written to ``store/identification.csv`` (the start robots as
+    generation -1)."""
+    scores = study_scores(frame)
+    units, _ = _units(robots_frame(frame))
+    starts = {name: units.loc[scores[name].idxmin()].to_numpy(float) for name in READINGS}
+    found = identify(starts, store / "identification", **options)
+    start_rows = pd.DataFrame([
+        {"reading": name, "generation": -1, "robot": int(scores[name].idxmin()),
+         **{f"u_{n}": float(x) for n, x in zip(PARAMETER_NAMES, starts[name], strict=True)},
+         "objective": float(scores[name].min())} for name in READINGS])  # fmt: skip
+    evaluations = pd.concat([start_rows, found.evaluations], ignore_index=True)
+    write_text(store / "identification.csv", evaluations.to_csv(index=False,
+                                                                lineterminator="\n"))  # fmt: skip
+    return found
+
+
+def read_search(path: Path) -> Identification:
+    """A search written by :func:`search` (``identification.csv``), read back."""
+    table = pd.read_csv(path)
+    evaluations = table[table["generation"] >= 0].reset_index(drop=True)
+    best, value = {}, {}
+    for name in READINGS:
+        mine = evaluations[evaluations["reading"] == name]
+        top = mine.loc[mine["objective"].idxmin()]
+        best[name] = np.array([top[f"u_{n}"] for n in PARAMETER_NAMES], float)
+        value[name] = float(top["objective"])
+    return Identification(evaluations, best, value)
+
+
+def _parquet(path: Path, frame: pd.DataFrame) -> Path:
+    import io
+
+    buf = io.BytesIO()
+    frame.to_parquet(buf, index=False)
+    return write_bytes(path, buf.getvalue())
+
+
+def design_levels(units: pd.DataFrame) -> int:
+    """The Morris grid's levels: the fewest (even) ``L`` with every unit coordinate a multiple
+    of ``1 / (L - 1)``."""
+    values = units.to_numpy(float).ravel()
+    for levels in range(2, 41, 2):
+        grid = values * (levels - 1)
+        if np.allclose(grid, np.round(grid), atol=1e-9):
+            return levels
+    raise ValueError("the robots' unit coordinates are not on a Morris grid of <= 40 levels")
+
+
+def _max_case_time(study) -> float | None:
+    limits = {r.run_protocol().max_case_time for r in study.runs}
+    return limits.pop() if len(limits) == 1 else None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wbj.experiments.claim_map.report SPEC --store DIR``: the report of a study
+    whose runs are in DIR (its ``runs.parquet``), without running the study again."""
+    from wbj.experiments.study.runner import StudyReport
+    from wbj.experiments.study.spec import load_study
+
+    p = argparse.ArgumentParser(prog="python -m wbj.experiments.claim_map.report")
+    p.add_argument("spec", type=Path)
+    p.add_argument("--store", type=Path, required=True)
+    p.add_argument("--scheduler", default=None)
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument(
+        "--search-only",
+        action="store_true",
+        help="run only the CMA-ES search (from the runs there now)",
+    )
+    p.add_argument(
+        "--reuse-search",
+        action="store_true",
+        help="read the search from DIR/identification.csv instead of running it",
+    )
+    args = p.parse_args(argv)
+    study = load_study(args.spec)
+    frame = pd.read_parquet(args.store / "runs.parquet")
+    report = StudyReport(len(frame), 0, len(frame), 0, 0.0, frame, 0, 0.0, 0.0)
+    options = dict(study.report)
+    options.pop("function")
+    options.pop("figures", None) if args.search_only else None
+    if args.search_only:
+        search(frame, args.store, generations=options["generations"],
+               population=options["population"], seed=options["seed"],
+               scheduler=args.scheduler, workers=args.workers,
+               max_case_time=_max_case_time(study))  # fmt: skip
+        print(f"wrote {args.store / 'identification.csv'}")
+        return 0
+    for path in write(study, report, args.store, scheduler=args.scheduler, workers=args.workers,
+                      reuse_search=args.reuse_search, **options):  # fmt: skip
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
