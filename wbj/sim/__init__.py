@@ -4,7 +4,6 @@ MuJoCo; :func:`make_world`)."""
 
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.engines import DEFAULT_ENGINE, ENGINES, AnyWorld, check_engine, make_world
-from wbj.sim.mujoco_world import MujocoWorld, mjcf_path
 from wbj.sim.state import MeasuredState
 from wbj.sim.world import Terrain, TerrainBox, World, WorldSnapshot, urdf_path
 
@@ -25,3 +24,12 @@ __all__ = [
     "mjcf_path",
     "urdf_path",
 ]
+
+
+def __getattr__(name: str):
+    """``MujocoWorld`` and ``mjcf_path`` on first use: MuJoCo is imported only when needed."""
+    if name in ("MujocoWorld", "mjcf_path"):
+        from wbj.sim import mujoco_world
+
+        return getattr(mujoco_world, name)
+    raise AttributeError(f"module 'wbj.sim' has no attribute {name!r}")

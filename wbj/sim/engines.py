@@ -8,17 +8,19 @@ return the same :class:`~wbj.sim.MeasuredState`; code that builds its world thro
 
 from __future__ import annotations
 
-from typing import TypeAlias
+from typing import TYPE_CHECKING, TypeAlias, Union
 
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
-from wbj.sim.mujoco_world import MujocoWorld
 from wbj.sim.world import Terrain, World
+
+if TYPE_CHECKING:  # MuJoCo is imported only when a MuJoCo world is made (0.1-0.5 s)
+    from wbj.sim.mujoco_world import MujocoWorld
 
 ENGINES: tuple[str, ...] = ("pybullet", "mujoco")
 """The physics engines behind the world interface; the first is the default."""
 DEFAULT_ENGINE = ENGINES[0]
 
-AnyWorld: TypeAlias = World | MujocoWorld
+AnyWorld: TypeAlias = Union[World, "MujocoWorld"]
 """A world of either engine (the two classes share their public interface)."""
 
 
@@ -35,5 +37,7 @@ def make_world(
     """A new world of ``engine`` with the robot of ``config`` on the plane z = 0 plus
     ``terrain``'s boxes, reset to the nominal posture. Use it as a context manager."""
     if check_engine(engine) == "mujoco":
+        from wbj.sim.mujoco_world import MujocoWorld
+
         return MujocoWorld(config, terrain=terrain)
     return World(config, terrain=terrain)
