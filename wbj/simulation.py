@@ -106,10 +106,11 @@ def reanchored_command(
     r_world[:, 2] = 0.0
     r = r_world @ state.R_b
     out = np.array(q_cmd, dtype=float)
+    delta = np.linalg.solve(jac[idx], r[:, :, None])[:, :, 0]  # (k, 3) one batched solve
+    rows = (3 * np.asarray(idx)[:, None] + np.arange(3)).ravel()
+    out[rows] -= delta.ravel()
     residual = np.zeros((4, 3))
-    for row, leg in enumerate(idx):
-        out[3 * leg : 3 * leg + 3] -= np.linalg.solve(jac[leg], r[row])
-        residual[leg] = r[row]
+    residual[idx] = r
     return Anchoring(out, residual)
 
 

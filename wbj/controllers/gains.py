@@ -14,9 +14,15 @@ class ControllerGains:
     The order of the fields is the order of the generated functions' ``gains`` input.
     """
 
-    # Task feedback: x'_cmd = x'_des + K (x_des - x). The soft, torque-limited servos make the
-    # robot on three feet lose stability between K = 4 and 5 1/s (measured with all three
-    # controllers alike, standing on three feet after the lift); K = 2 1/s keeps a gain margin of 2.
+    # Task feedback: x'_cmd = x'_des + K (x_des - x), one K for every task and controller. Chosen
+    # as 2 1/s for the earlier soft servo model (it lost stability on three feet between 4 and
+    # 5 1/s) and kept for the stiff default after a sweep of K for every controller alike
+    # (python -m wbj.experiments.mechanisms gain, results/feedback_gain.md): on the stiff model
+    # the first failure is centering falling in case 1 at K = 16, and case 3 degrades for every
+    # controller at K = 32 (the swing loop nearing the 100 rad/s servo), so K = 2 has a margin of
+    # 8. A larger K lowers the COM-case errors of every controller (case 1 at K = 8: hybrid 0.78,
+    # partial IK 0.73 mm, against 1.15 and 0.75 at K = 2); K = 2 is kept, not tuned, so that the
+    # comparison stays one of the controllers' own maps, with feedback for the slow drift only.
     K_com: float = 2.0  # [1/s] COM position feedback
     K_swing: float = 2.0  # [1/s] swing-foot position feedback
     K_rot: float = 2.0  # [1/s] body-orientation feedback of partial IK

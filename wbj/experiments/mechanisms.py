@@ -11,9 +11,11 @@
   cycles after the first), for every controller. A kinematically exact controller on a rigid
   robot would give 1.000; the ground springs let the body rock, the dynamic ZMP shift moving the
   load between the feet's springs. Writes ``results/body_gain.{csv,md}``.
+* **Case 1's time scaling** (:func:`time_scaling`): the quintic figure-8 against the same path
+  at a constant phase rate, every controller. Writes ``results/time_scaling_case1.{csv,md}``.
 * **Case 4's stall** (:func:`case4_limits`): case 4 with the joint-limit zone ``d_lim`` at its
   0.15 rad and narrowed to 0.02 rad, for the paper's controllers and ``hqp``: RMS, fall, and the
-  share of the run each FR joint spends in its zone. Writes ``results/case4_limits.{csv,md}``.
+  share of the run each FR joint spends in its zone. Writes ``results/limits_case4.{csv,md}``.
 
 Each run is :func:`wbj.simulation.run` in a process pool (the runs are independent; a lean pool,
 not the study engine, because the measurement needs the time series, not only the scalars).
@@ -38,7 +40,7 @@ from wbj.experiments import REPO_ROOT
 from wbj.io import write_text
 from wbj.model import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, LEGS
 
-__all__ = ["BodySine", "body_gain", "case4_limits", "gain_sweep", "main"]
+__all__ = ["BodySine", "body_gain", "case4_limits", "gain_sweep", "main", "time_scaling"]
 
 GAINS_K = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0)  # [1/s]
 FREQUENCIES = (0.25, 0.5, 1.0, 2.0, 4.0)  # [Hz]
@@ -132,6 +134,26 @@ def _case4_job(job: tuple[str, float]) -> dict:
                 r.R_b[: r.end_index, 0, 2], -1, 1)))))}  # fmt: skip
 
 
+def _rate_job(job: tuple[str, str]) -> dict:
+    from wbj.cases import paper_case_constant_rate
+    from wbj.simulation import run
+
+    controller, rate = job
+    case = paper_case(1) if rate == "quintic" else paper_case_constant_rate(1)
+    r = run(case, controller).result
+    unload = [e for e in r.contact_events if e.kind == "unload"]
+    return {"controller": controller, "rate": rate, "rms_m": float(r.rms), "fell": bool(r.fell),
+            "slip_m": float(r.slip), "unloads": len(unload),
+            "unloaded_s": float(sum(e.duration for e in unload)),
+            "min_com_margin_m": float(r.min_stability_margin)}  # fmt: skip
+
+
+def time_scaling(processes: int = 2) -> pd.DataFrame:
+    """Case 1 with the quintic time scaling and at a constant phase rate, every controller."""
+    jobs = [(c, rate) for rate in ("quintic", "constant") for c in ALL_CONTROLLERS]
+    return pd.DataFrame(_pool(_rate_job, jobs, processes))
+
+
 def _pool(func, jobs: Sequence, processes: int) -> list[dict]:
     if processes <= 1:
         return [func(j) for j in jobs]
@@ -172,8 +194,8 @@ def _table(frame: pd.DataFrame, index: str, columns: str, value: str, fmt: str) 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mechanisms",
                                      description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("which", nargs="*", default=["gain", "body", "case4"],
-                        choices=["gain", "body", "case4"])  # fmt: skip
+    parser.add_argument("which", nargs="*", default=["gain", "body", "case4", "rate"],
+                        choices=["gain", "body", "case4", "rate"])  # fmt: skip
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--processes", type=int, default=2)
     args = parser.parse_args(argv)
@@ -224,6 +246,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             md += ["", "## Phase [deg]", ""]
             md += _table(frame, "frequency_hz", "controller", "phase_deg", ".1f")
             name = "body_gain"
+        elif which == "rate":
+            frame = time_scaling(args.processes)
+            frame["rms_mm"] = 1e3 * frame["rms_m"]
+            md = [
+                "# Case 1: quintic time scaling against a constant phase rate",
+                "",
+                "`python -m wbj.experiments.mechanisms rate`. The same figure-8 in 2 s "
+                "(`wbj.cases.paper_case_constant_rate`); unloads: stance-foot unloading events "
+                "(< 0.5 N for >= 5 ms), unloaded_s their total time.",
+                "",
+                frame.drop(columns=["rms_m"]).to_markdown(index=False, floatfmt=".3g"),
+            ]
+            name = "time_scaling_case1"
         else:
             frame = case4_limits(args.processes)
             md = ["# Case 4 with the joint-limit zone at 0.15 and 0.02 rad", "",
@@ -234,7 +269,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                   "(the 8 is 0.30 m tall).", "",
                   frame.drop(columns=["rms_m"]).assign(rms_mm=1e3 * frame["rms_m"]).to_markdown(
                       index=False, floatfmt=".3g")]  # fmt: skip
-            name = "case4_limits"
+            name = "limits_case4"
         write_text(results / f"{name}.csv", frame.to_csv(index=False, float_format="%.6g"))
         md += ["", f"Wall time {time.perf_counter() - t0:.0f} s, {args.processes} processes."]
         write_text(results / f"{name}.md", "\n".join(md) + "\n")
