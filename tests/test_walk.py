@@ -20,7 +20,8 @@ from wbj.metrics.support import stability_margin, support_polygon
 from wbj.model import LEGS
 
 _LAST_LINE = re.compile(
-    r"^steps=\d+ distance_m=-?\d+\.\d{4} fell=(true|false) min_margin_m=-?\d+\.\d{4}$"
+    r"^steps=\d+ distance_m=-?\d+\.\d{4} fell=(true|false) min_margin_m=-?\d+\.\d{4} "
+    r"speed_m_s=-?\d+\.\d{4}$"
 )
 
 

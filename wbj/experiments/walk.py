@@ -1,7 +1,14 @@
 """``python -m wbj walk``: one walk, or (``--batch``) the whole table ``results/walk.*``.
 
 One walk prints a few lines and ends with exactly
-``steps=<completed> distance_m=<forward COM distance> fell=<true|false> min_margin_m=<value>``.
+``steps=<completed> distance_m=<forward COM distance> fell=<true|false> min_margin_m=<value>
+speed_m_s=<value>`` (one line).
+
+``--speed V`` [m/s] sets the gait for a forward speed V (:func:`wbj.locomotion.gait.gait_for_speed`:
+stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of the default
+gait scaled so that a step takes stride / (4 V)). ``--max-height H`` [m]: the rough terrain's
+block tops uniform in 0-H (default 2.5 cm). ``--terrain stairs``: two 4 cm stairs up, a
+landing, two down.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.
@@ -15,6 +22,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["main"]
 
 from wbj.experiments import REPO_ROOT
@@ -24,7 +33,11 @@ from wbj.experiments.walk_batch import FLAT_STEPS, ROUGH_SEEDS, ROUGH_STEPS
 # ---------------------------------------------------------------------------- command line
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m wbj walk", description=__doc__.split("\n")[0])
-    p.add_argument("--terrain", choices=("flat", "rough"), default="flat")
+    p.add_argument("--terrain", choices=("flat", "rough", "stairs"), default="flat")
+    p.add_argument("--speed", type=float, default=None, help="[m/s] forward speed of the gait")
+    p.add_argument(
+        "--max-height", type=float, default=None, help="[m] rough: highest block top (0.025)"
+    )
     p.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
     p.add_argument("--steps", type=int, default=FLAT_STEPS, help="crawl steps to walk")
     p.add_argument("--controller", default="hybrid")
@@ -38,6 +51,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, help="batch: a Dask scheduler ADDRESS")
     p.add_argument("--store", default=None, help="batch: keep the walks in DIR, resume")
     p.add_argument("--no-figure", action="store_true", help="batch: skip figure 9")
+    p.add_argument(
+        "--speed-study",
+        action="store_true",
+        help="success against speed, every controller (results/walk_speed.*, fig. 12)",
+    )
+    p.add_argument("--quick", action="store_true", help="speed study: the short test mode")
     return p
 
 
@@ -45,6 +64,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m wbj walk``; returns the exit status."""
     args = _parser().parse_args(argv)
     out = Path(args.out)
+    if args.speed_study:
+        from wbj.experiments.walk_speed import main as speed_main
+
+        store = Path(args.store) if args.store else None
+        return speed_main(out, args.quick, args.workers, store, not args.no_figure, args.scheduler)
     if args.batch:
         from wbj.experiments.walk_batch import batch_specs, run_batch, write_tables
 
@@ -70,8 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         recorder = WalkGifRecorder()
     try:
         result = walk(
-            args.terrain, args.seed, args.steps, args.controller, args.option, on_sample=recorder
-        )
+            args.terrain, args.seed, args.steps, args.controller, args.option,
+            on_sample=recorder, speed=args.speed, max_height=args.max_height,
+        )  # fmt: skip
     except ValueError as exc:
         print(f"python -m wbj walk: {exc}", file=sys.stderr)
         return 2  # fmt: skip
@@ -79,6 +104,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"walk: {args.terrain} terrain (seed {args.seed}), {args.controller}, {args.option}")
     print(f"time_s={m.duration_s:.2f} speed_m_s={m.speed_m_s:.4f} "
           f"max_stance_slip_m={m.max_stance_slip_m:.4f}")  # fmt: skip
+    landed = result.landed_loads()
+    if len(landed):
+        share = result.static_share_n
+        print(f"load of the foot last down at each COM shift's start [N]: min {landed.min():.2f}"
+              f" median {np.median(landed):.2f} (static share {share:.2f})")  # fmt: skip
     if result.cause:
         print(f"stopped: {result.cause}")
     if recorder is not None:

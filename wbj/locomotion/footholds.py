@@ -5,11 +5,22 @@ How a foothold is chosen (:class:`FootholdPlanner`):
 1. **Nominal pattern.** Leg ``i``'s ``k``-th foothold is its start position moved ``k`` strides
    forward: ``p_i,k = p_i,0 + k L x̂`` (``L`` the stride [m]), so every leg advances one stride
    per gait cycle and the stance keeps its shape.
-2. **On the block top.** On a :class:`~wbj.locomotion.terrain.BlockTerrain`, the nominal point is
-   moved to the nearest point of the block under it that lies at least ``edge_margin`` inside
-   that block's edges, so the foot lands on the block's top face, never on an edge or a side.
-   The foothold height is that block's top (the ground plane on the flat pad).
-3. **Foot centre.** The target of the swing-foot task is the foot-sphere centre: the foothold
+2. **On a block top, away from its edges.** On a :class:`~wbj.locomotion.terrain.BlockTerrain`,
+   a foothold lies at least ``edge_margin`` inside the edges of the block under it (so the foot
+   lands on the top face, never on an edge or a side); on the flat pad, at least ``edge_margin``
+   from a block's side. The foothold height is that block's top (the ground plane on the pad).
+3. **The whole leg, not the foot point** (with ``com_height`` given). The leg's collision
+   cylinders (:data:`wbj.model.LEG_CYLINDERS`) must stay :data:`LEG_CLEARANCE` above the
+   terrain, and the leg inside its workspace (a closed-form IK solution on the nominal knee
+   branch, every joint :data:`LIMIT_MARGIN` inside its limits, the foot within
+   :data:`MAX_EXTENSION` of the leg's full length from the hip), for every body pose the foot
+   will stand under: the body of each support polygon the foothold belongs to, from its
+   touchdown to its next lift-off: the gait's COM goal of each of those steps for the nominal
+   feet, ±``BODY_SPREAD`` along x, with the body pose :meth:`FootholdPlanner.pose_for`
+   chooses. Candidates are taken on a 5 mm grid around the nominal point, nearest first; the
+   first that passes wins. If none does, the candidate with the largest worst-case clearance
+   is taken (and ``Foothold.fits`` is ``False``).
+4. **Foot centre.** The target of the swing-foot task is the foot-sphere centre: the foothold
    point plus the foot radius up.
 """
 
@@ -20,11 +31,36 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbj.model import FOOT_RADIUS, LEGS
+from wbj.kinematics import com_body
+from wbj.locomotion.body_pose import BodyPose, body_pose, pitch_rotation
+from wbj.locomotion.gait import CRAWL_SEQUENCE, com_target
+from wbj.locomotion.leg import leg_clearance, leg_ik
+from wbj.model import FOOT_RADIUS, LEGS, Q_NOMINAL
 
-__all__ = ["EDGE_MARGIN", "Foothold", "FootholdPlanner"]
+__all__ = [
+    "BODY_SPREAD",
+    "EDGE_MARGIN",
+    "LEG_CLEARANCE",
+    "LIMIT_MARGIN",
+    "MAX_EXTENSION",
+    "Foothold",
+    "FootholdPlanner",
+]
 
 EDGE_MARGIN = 0.012  # [m] a foothold lies at least this far inside its block's edges
+LEG_CLEARANCE = 0.006  # [m] the leg's cylinders stay this far above the terrain (surface)
+LIMIT_MARGIN = 0.15  # [rad] every joint of a planned leg posture stays this far inside its limits
+MAX_EXTENSION = 0.95  # [-] a planned foot stays within this share of the leg's full length
+BODY_SPREAD = 0.01  # [m] the COB is checked this far ahead and behind each planned COM goal
+_GRID_STEP = 0.005  # [m] spacing of the candidate footholds around the nominal point
+_GRID_X = 8  # candidates up to _GRID_X steps ahead and behind (4 cm)
+_GRID_Y = 3  # and _GRID_Y steps to either side (1.5 cm)
+
+
+def _in_workspace(pose) -> bool:
+    """The workspace rule: joints :data:`LIMIT_MARGIN` inside their limits, the foot within
+    :data:`MAX_EXTENSION` of the leg's length."""
+    return pose.limit_margin >= LIMIT_MARGIN and pose.extension <= MAX_EXTENSION
 
 
 class Foothold(NamedTuple):
@@ -36,6 +72,8 @@ class Foothold(NamedTuple):
     ground: np.ndarray  # (3,) [m] the contact point on the terrain's top surface
     foot_centre: np.ndarray  # (3,) [m] the swing-foot target: ground + foot radius up
     moved: float  # [m] horizontal distance from the nominal point to the chosen one
+    clearance: float  # [m] worst-case leg clearance over the stance (inf: not checked)
+    fits: bool  # clearance and workspace rules met (True when not checked)
 
 
 class FootholdPlanner:
@@ -48,6 +86,9 @@ class FootholdPlanner:
         stride: [m] forward advance of each foot per gait cycle, > 0.
         edge_margin: [m] see :data:`EDGE_MARGIN`.
         foot_radius: [m] radius of the foot sphere.
+        com_height: [m] the COM's height above the mean foot height (the body pose rule); with
+            it, every foothold is checked for the whole leg (rule 3), without it only rule 2.
+        com_margin: [m] the gait's static margin of the COM goals (``GaitParams.margin``).
     """
 
     def __init__(
@@ -57,6 +98,8 @@ class FootholdPlanner:
         stride: float,
         edge_margin: float = EDGE_MARGIN,
         foot_radius: float = FOOT_RADIUS,
+        com_height: float | None = None,
+        com_margin: float = 0.025,
     ) -> None:
         start = np.asarray(start_xy, dtype=float)
         if start.shape != (4, 2) or not np.all(np.isfinite(start)):
@@ -70,6 +113,119 @@ class FootholdPlanner:
         self.stride = float(stride)
         self.edge_margin = float(edge_margin)
         self.foot_radius = float(foot_radius)
+        self.com_height = None if com_height is None else float(com_height)
+        self.com_margin = float(com_margin)
+        self._cob_from_com = -com_body(Q_NOMINAL)  # (3,) [m] body frame, nominal posture
+        self._cache: dict[tuple[str, int], Foothold] = {}
+
+    def nominal_xy(self, leg: str, index: int) -> np.ndarray:
+        """(2,) [m] leg ``leg``'s ``index``-th point of the nominal pattern."""
+        return self.start_xy[LEGS.index(leg)] + np.array([index * self.stride, 0.0])
+
+    def _nominal_feet(self, steps_done: int) -> np.ndarray:
+        """(4, 3) [m] the nominal ground points of the four feet after ``steps_done`` steps."""
+        feet = np.zeros((4, 3))
+        for j, leg in enumerate(LEGS):
+            pos = CRAWL_SEQUENCE.index(leg)
+            swings = (steps_done - pos + 3) // 4 if steps_done > pos else 0
+            xy = self.on_block_top(self.nominal_xy(leg, swings))
+            feet[j] = (xy[0], xy[1], self.terrain.height_at(float(xy[0]), float(xy[1])))
+        return feet
+
+    def pose_for(self, feet_ground: np.ndarray, com_xy: np.ndarray) -> BodyPose:
+        """The body pose for the feet ``feet_ground`` (4, 3) [m] with the COM over ``com_xy``
+        (2,) [m]: :func:`~wbj.locomotion.body_pose.body_pose`, its pitch halved and then zeroed
+        until every leg is inside the workspace rule with :data:`LEG_CLEARANCE` above the
+        terrain (pitch 0 if none is)."""
+        feet = np.asarray(feet_ground, dtype=float)
+        pose = body_pose(feet, self.com_height)
+        for pitch in (pose.pitch, 0.5 * pose.pitch):
+            trial = pose._replace(pitch=pitch, R_b=pitch_rotation(pitch))
+            clearance = self._legs_clearance(feet, com_xy, trial)
+            if clearance is not None and clearance >= LEG_CLEARANCE:
+                return trial
+        return pose._replace(pitch=0.0, R_b=pitch_rotation(0.0))
+
+    def _legs_clearance(self, feet: np.ndarray, com_xy: np.ndarray, pose: BodyPose):
+        """[m] the smallest clearance of the four legs in ``pose``, or ``None`` if a leg is
+        outside the workspace rule."""
+        x_b = self.body_at(np.array([com_xy[0], com_xy[1], pose.com_z]), pose.R_b)
+        worst = math.inf
+        for j, leg in enumerate(LEGS):
+            centre = feet[j] + np.array([0.0, 0.0, self.foot_radius])
+            leg_pose = leg_ik(leg, pose.R_b.T @ (centre - x_b))
+            if leg_pose is None or not _in_workspace(leg_pose):
+                return None
+            worst = min(worst, leg_clearance(self.terrain, leg, leg_pose.q, x_b, pose.R_b))
+        return worst
+
+    def _com_goal(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(com_xy, feet)``: where the gait puts the COM before the swing of step ``n`` (the
+        nominal feet after ``n`` steps, :func:`~wbj.locomotion.gait.com_target`), and those
+        feet (4, 3) [m]."""
+        feet = self._nominal_feet(n)
+        swing = LEGS.index(CRAWL_SEQUENCE[n % 4])
+        support = feet[[j for j in range(4) if j != swing], :2]
+        return com_target(support, feet[:, :2], self.com_margin), feet
+
+    def _stance_bodies(self, leg: str, index: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The body poses ``(x_b, R_b)`` the ``index``-th foothold of ``leg`` stands under: at
+        the COM goal of every step from the one that puts it down to the one that lifts it
+        again, and ``BODY_SPREAD`` ahead and behind each (the COM lags and overshoots)."""
+        landing = 4 * (index - 1) + CRAWL_SEQUENCE.index(leg)  # the step that puts it down
+        poses = []
+        for n in range(landing, landing + 5):
+            com_xy, feet = self._com_goal(n)
+            if n == landing:  # the foothold is down after this step's swing
+                feet[LEGS.index(leg)] = self._nominal_feet(n + 1)[LEGS.index(leg)]
+            pose = self.pose_for(feet, com_xy)
+            for dx in (-BODY_SPREAD, 0.0, BODY_SPREAD):
+                com = np.array([com_xy[0] + dx, com_xy[1], pose.com_z])
+                poses.append((self.body_at(com, pose.R_b), pose.R_b))
+        return poses
+
+    def check(self, leg: str, ground: np.ndarray, bodies) -> tuple[float, bool]:
+        """``(clearance, fits)``: the worst leg clearance [m] over ``bodies`` (a list of
+        ``(x_b, R_b)``) with the foot at ``ground`` (3,) [m], and whether the rules hold."""
+        centre = np.asarray(ground, dtype=float) + np.array([0.0, 0.0, self.foot_radius])
+        worst, fits = math.inf, True
+        for x_b, R_b in bodies:
+            pose = leg_ik(leg, R_b.T @ (centre - x_b))
+            if pose is None:
+                return -math.inf, False
+            if not _in_workspace(pose):
+                fits = False
+            worst = min(worst, leg_clearance(self.terrain, leg, pose.q, x_b, R_b))
+        return worst, fits and worst >= LEG_CLEARANCE
+
+    def clearance_at(
+        self, leg: str, foot_centre: np.ndarray, x_b: np.ndarray, R_b: np.ndarray
+    ) -> float | None:
+        """[m] ``leg``'s cylinders' clearance above the terrain with its foot centre at
+        ``foot_centre`` (3,) [m] under the body pose ``x_b`` (3,) [m], ``R_b`` (3, 3); ``None``
+        if the point is out of the leg's reach."""
+        pose = leg_ik(leg, R_b.T @ (np.asarray(foot_centre, dtype=float) - x_b))
+        if pose is None:
+            return None
+        return leg_clearance(self.terrain, leg, pose.q, x_b, R_b)
+
+    def body_at(self, com: np.ndarray, R_b: np.ndarray) -> np.ndarray:
+        """(3,) [m] the COB of a body in the nominal posture with COM ``com`` (3,) [m] and
+        rotation ``R_b``."""
+        return np.asarray(com, dtype=float) + R_b @ self._cob_from_com
+
+    def _candidates(self, nominal: np.ndarray) -> list[np.ndarray]:
+        """Footholds obeying rule 2 on a grid around ``nominal`` (2,) [m], nearest first."""
+        out = []
+        for ix in range(-_GRID_X, _GRID_X + 1):
+            for iy in range(-_GRID_Y, _GRID_Y + 1):
+                p = nominal + _GRID_STEP * np.array([ix, iy])
+                q = self.on_block_top(p)
+                if np.allclose(p, q, atol=1e-12):
+                    out.append(p)
+        first = self.on_block_top(nominal)
+        out.sort(key=lambda p: float(np.linalg.norm(p - nominal)))
+        return [first, *out]
 
     def foothold(self, leg: str, index: int) -> Foothold:
         """Leg ``leg``'s ``index``-th foothold (``index >= 0``; 0 is its start point)."""
@@ -77,12 +233,31 @@ class FootholdPlanner:
             raise ValueError(f"unknown leg {leg!r}; legs are {LEGS}")
         if index < 0:
             raise ValueError(f"foothold index must be >= 0, got {index}")
-        nominal = self.start_xy[LEGS.index(leg)] + np.array([index * self.stride, 0.0])
-        xy = self.on_block_top(nominal)
-        top = float(self.terrain.height_at(float(xy[0]), float(xy[1])))
-        ground = np.array([xy[0], xy[1], top])
+        key = (leg, index)
+        if key not in self._cache:
+            self._cache[key] = self._choose(leg, index)
+        return self._cache[key]
+
+    def _ground(self, xy: np.ndarray) -> np.ndarray:
+        return np.array([xy[0], xy[1], float(self.terrain.height_at(float(xy[0]), float(xy[1])))])
+
+    def _choose(self, leg: str, index: int) -> Foothold:
+        nominal = self.nominal_xy(leg, index)
+        best_xy, clearance, fits = self.on_block_top(nominal), math.inf, True
+        if self.com_height is not None and index > 0:
+            bodies = self._stance_bodies(leg, index)
+            best_score = -math.inf
+            for xy in self._candidates(nominal):
+                c, ok = self.check(leg, self._ground(xy), bodies)
+                if ok:
+                    best_xy, clearance, fits = xy, c, True
+                    break
+                if c > best_score:
+                    best_xy, clearance, fits, best_score = xy, c, False, c
+        ground = self._ground(best_xy)
         centre = ground + np.array([0.0, 0.0, self.foot_radius])
-        return Foothold(leg, index, nominal, ground, centre, float(np.linalg.norm(xy - nominal)))
+        moved = float(np.linalg.norm(best_xy - nominal))
+        return Foothold(leg, index, nominal, ground, centre, moved, clearance, fits)
 
     def on_block_top(self, xy: np.ndarray) -> np.ndarray:
         """(2,) [m] the point nearest ``xy`` at least ``edge_margin`` inside the block under it

@@ -14,7 +14,16 @@ One step of the crawl (:class:`GaitParams` holds every number):
    normal force above ``touchdown_force`` [N] for ``touchdown_samples`` control periods, armed
    in the lower segment only. If the lowering ends without touchdown, the foot keeps descending at
    ``search_speed`` for at most ``search_depth``; then the step fails ("no touchdown").
-4. **Settle, four feet down** for ``settle_time``: the COM is held.
+4. **Load transfer, three feet still controlled**: after touchdown the foot keeps being pressed
+   down at ``search_speed`` until it carries ``load_share`` of the robot's static share per
+   foot (``m g / 4``), for at most ``load_time``: a foot that has just touched down carries
+   almost nothing, and the next COM shift would make it slide.
+5. **Settle, four feet down** for ``settle_time``: the COM is held.
+
+**Speed** (:func:`gait_for_speed`): for a forward speed ``V`` [m/s] the stride is
+:func:`stride_for_speed` and every duration of the default gait is scaled by one factor, so
+that a step (shift, hold, swing, load, settle) takes ``stride / (4 V)``: the body advances a
+quarter stride per step.
 
 The sequence :data:`CRAWL_SEQUENCE` is the regular crawl, each hind leg followed by the front
 leg on its side (BR, FR, BL, FL), so a swing foot always lands before the next one lifts and the
@@ -24,7 +33,7 @@ COM never has to cross the whole polygon.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -33,12 +42,15 @@ from wbj.protocol import minimum_jerk
 __all__ = [
     "CRAWL_SEQUENCE",
     "DEFAULT_GAIT",
+    "SCALED_DURATIONS",
     "GaitParams",
     "SwingPath",
     "TouchdownDetector",
     "closest_point_in_triangle",
     "com_target",
+    "gait_for_speed",
     "inset_triangle",
+    "stride_for_speed",
     "triangle_margin",
 ]
 
@@ -67,6 +79,8 @@ class GaitParams:
     touchdown_force: float = 1.5  # [N] normal force that counts as touchdown
     touchdown_samples: int = 3  # [-] consecutive control periods above touchdown_force
     settle_time: float = 0.15  # [s] four feet down after touchdown, COM held
+    load_share: float = 0.6  # [-] load transfer ends when the foot carries this of m g / 4
+    load_time: float = 0.1  # [s] longest load transfer
     # the potential option (wbj.locomotion.potential): COM moved until its margin reaches
     # `margin`, then free; the shift phase ends after at most this long
     shift_timeout: float = 2.0  # [s]
@@ -82,8 +96,58 @@ class GaitParams:
         """[s] nominal duration of the lift - move - lower path."""
         return self.lift_time + self.move_time + self.lower_time
 
+    @property
+    def step_time(self) -> float:
+        """[s] nominal duration of one step: shift, hold, swing, load transfer, settle."""
+        return (
+            self.shift_time + self.shift_hold + self.swing_time + self.load_time + self.settle_time
+        )
+
+    @property
+    def speed(self) -> float:
+        """[m/s] nominal forward speed: a quarter stride per :attr:`step_time`."""
+        return self.stride / 4 / self.step_time
+
 
 DEFAULT_GAIT = GaitParams()
+
+SCALED_DURATIONS: tuple[str, ...] = (
+    "shift_time",
+    "shift_hold",
+    "lift_time",
+    "move_time",
+    "lower_time",
+    "load_time",
+    "settle_time",
+)
+"""The durations :func:`gait_for_speed` scales (the touchdown rule and the search stay)."""
+
+MIN_STRIDE = 0.08  # [m] the default stride, kept up to SLOW_SPEED
+MAX_STRIDE = 0.10  # [m] the longest stride: the feet move ±5 cm about the hips
+SLOW_SPEED = 0.02  # [m/s] up to this speed the stride stays MIN_STRIDE
+FAST_SPEED = 0.04  # [m/s] from this speed on the stride is MAX_STRIDE (linear in between)
+MAX_SPEED = 0.2  # [m/s] the fastest speed a gait is made for
+
+
+def stride_for_speed(speed: float) -> float:
+    """[m] the stride for a forward speed ``speed`` [m/s]: :data:`MIN_STRIDE` up to
+    :data:`SLOW_SPEED`, rising linearly to :data:`MAX_STRIDE` at :data:`FAST_SPEED`, then held
+    (a longer stride buys speed without shortening every phase, up to the workspace)."""
+    if not (math.isfinite(speed) and 0 < speed <= MAX_SPEED):
+        raise ValueError(f"speed must be in (0, {MAX_SPEED}] m/s, got {speed}")
+    s = min(max((speed - SLOW_SPEED) / (FAST_SPEED - SLOW_SPEED), 0.0), 1.0)
+    return MIN_STRIDE + s * (MAX_STRIDE - MIN_STRIDE)
+
+
+def gait_for_speed(speed: float, base: GaitParams = DEFAULT_GAIT) -> GaitParams:
+    """The gait for a forward speed ``speed`` [m/s]: stride :func:`stride_for_speed`, and every
+    duration of :data:`SCALED_DURATIONS` of ``base`` times ``k = stride / (4 speed) /
+    base.step_time``, so ``result.speed == speed``. The touchdown rule (force, samples), the
+    search (speed, depth), the clearance and margins stay ``base``'s."""
+    stride = stride_for_speed(speed)
+    k = stride / (4 * speed) / base.step_time
+    scaled = {name: getattr(base, name) * k for name in SCALED_DURATIONS}
+    return replace(base, stride=stride, **scaled)
 
 
 # ---------------------------------------------------------------------------- COM placement

@@ -10,10 +10,11 @@ from wbj.sim.state import MeasuredState
 
 __all__ = ["PHASES", "WalkLog", "WalkTrace"]
 
-PHASES: tuple[str, ...] = ("shift", "swing", "settle", "replay", "hold")
+PHASES: tuple[str, ...] = ("shift", "swing", "settle", "replay", "hold", "load")
 """Phase names, indexed by ``WalkTrace.phase``: COM shift (four feet), swing (three feet), settle
 after touchdown (four feet), open-loop replay of a planned step, the feedback hold between
-replayed steps (four feet)."""
+replayed steps (four feet), load transfer onto the foot just down (three feet controlled, four
+down)."""
 
 
 class WalkTrace(NamedTuple):

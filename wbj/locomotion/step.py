@@ -15,6 +15,7 @@ import numpy as np
 
 from wbj import kinematics
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
+from wbj.locomotion.body_pose import body_pose, pitch_rotation
 from wbj.locomotion.footholds import Foothold, FootholdPlanner, highest_ground
 from wbj.locomotion.gait import (
     CRAWL_SEQUENCE,
@@ -28,13 +29,29 @@ from wbj.locomotion.log import WalkLog
 from wbj.locomotion.potential import POTENTIAL_MARGIN_EXTRA, FlatRegionPotential
 from wbj.metrics import falls
 from wbj.metrics.support import stability_margin, support_polygon
-from wbj.model import LEGS, Q_NOMINAL, STANCE_SETS
+from wbj.model import LEGS, Q_NOMINAL, STANCE_SETS, TOTAL_MASS
 from wbj.protocol import minimum_jerk
 from wbj.sim import World
 from wbj.sim.state import MeasuredState
 from wbj.simulation import Drive, is_fallen
 
-__all__ = ["OPTIONS", "StepOutcome", "StepPlan", "Walker", "fall_cause", "plan_step"]
+__all__ = [
+    "MAX_EXTRA_CLEARANCE",
+    "OPTIONS",
+    "SWING_LEG_CLEARANCE",
+    "StepOutcome",
+    "StepPlan",
+    "Walker",
+    "fall_cause",
+    "plan_step",
+]
+
+SWING_LEG_CLEARANCE = 0.008  # [m] the swing leg's cylinders stay this far above the terrain
+MAX_EXTRA_CLEARANCE = 0.03  # [m] the swing's top is raised by at most this for the leg
+_RAISE_STEP = 0.005  # [m] the swing's top is raised in steps of this
+_PATH_SPACING = 0.01  # [m] the swing path is checked every this much
+_TOP_FACE_TOLERANCE = 0.003  # [m] a contact this close to the terrain top is on a top face
+_LOAD_HELD = 20  # [periods] the load transfer ends once the target held this long (20 ms)
 
 OPTIONS: tuple[str, ...] = ("plain", "feedforward", "potential")
 """``plain``: exact COM path under feedback; ``feedforward``: each step planned with feedback in a
@@ -71,6 +88,8 @@ class StepPlan(NamedTuple):
     com_goal: np.ndarray  # (3,) [m] COM target before the swing (margin `gait.margin` inside)
     swing_start: np.ndarray  # (3,) [m] swing-foot centre at the start
     swing_top: float  # [m] height of the swing's move segment
+    pitch: float  # [rad] body pitch reference of the support polygon after the step
+    swing_clearance: float  # [m] the swing leg's least planned clearance over the path
 
 
 def plan_step(
@@ -84,8 +103,13 @@ def plan_step(
     """Plan step ``index`` of the crawl from the measured ``state`` and COM ``com`` (3,) [m].
 
     The swing leg is ``CRAWL_SEQUENCE[index % 4]``; its foothold is the planner's
-    ``index // 4 + 1``-th; the COM goal is :func:`~wbj.locomotion.gait.com_target` at height
-    ``com_height`` [m] above the mean ground height of the four feet after the step.
+    ``index // 4 + 1``-th; the COM goal is :func:`~wbj.locomotion.gait.com_target`, at the
+    height and with the pitch of :func:`~wbj.locomotion.body_pose.body_pose` for the four feet
+    after the step (``com_height`` [m] above their mean height). The swing's top is the gait's
+    clearance above the highest ground under the foot's path, raised (by up to
+    :data:`MAX_EXTRA_CLEARANCE`) until the whole swing leg clears the terrain by
+    :data:`SWING_LEG_CLEARANCE` along the lift, the move and the lowering, the body at the COM
+    goal.
     """
     leg = CRAWL_SEQUENCE[index % 4]
     i = LEGS.index(leg)
@@ -94,12 +118,21 @@ def plan_step(
     ground = np.array(state.contact_point, dtype=float)
     support = ground[[LEGS.index(x) for x in stance], :2]
     goal_xy = com_target(support, ground[:, :2], gait.margin)
-    after = ground[:, 2].copy()
-    after[i] = foothold.ground[2]
-    goal = np.array([goal_xy[0], goal_xy[1], float(after.mean()) + com_height])
+    after = ground.copy()
+    after[i] = foothold.ground
+    pose = planner.pose_for(after, goal_xy) if planner.com_height else body_pose(after, com_height)
+    goal = np.array([goal_xy[0], goal_xy[1], pose.com_z])
     start = np.array(state.foot_world[i], dtype=float)
     top = highest_ground(planner.terrain, start[:2], foothold.ground[:2]) + planner.foot_radius
     top = max(top, start[2], foothold.foot_centre[2]) + gait.clearance
+    x_b = planner.body_at(goal, pose.R_b)
+    clear = _path_clearance(planner, leg, start, foothold.foot_centre, top, x_b, pose.R_b)
+    extra = 0.0
+    while clear < SWING_LEG_CLEARANCE and extra < MAX_EXTRA_CLEARANCE - 1e-9:
+        extra += _RAISE_STEP
+        clear = _path_clearance(
+            planner, leg, start, foothold.foot_centre, top + extra, x_b, pose.R_b
+        )
     return StepPlan(
         index,
         leg,
@@ -110,8 +143,34 @@ def plan_step(
         np.array(com, float),
         goal,
         start,
-        float(top),
+        float(top + extra),
+        pose.pitch,
+        float(clear),
     )
+
+
+def _path_clearance(planner, leg, start, goal, top, x_b, R_b) -> float:
+    """[m] least clearance of ``leg``'s cylinders along the lift (from ``start``), the move (at
+    ``top``) and the lowering towards ``goal`` (3,) [m] (to 1 cm above it), body at ``x_b``,
+    ``R_b``; points out of reach are skipped (``inf`` if every point is)."""
+    points = []
+    n_up = max(2, int(np.ceil((top - start[2]) / _PATH_SPACING)) + 1)
+    for z in np.linspace(start[2], top, n_up)[1:]:
+        points.append(np.array([start[0], start[1], z]))
+    span = float(np.linalg.norm(goal[:2] - start[:2]))
+    for s in np.linspace(0.0, 1.0, max(2, int(np.ceil(span / _PATH_SPACING)) + 1)):
+        xy = start[:2] + s * (goal[:2] - start[:2])
+        points.append(np.array([xy[0], xy[1], top]))
+    low = goal[2] + _PATH_SPACING  # the lowering, down to 1 cm above the foothold
+    if top > low:
+        for z in np.linspace(top, low, max(2, int(np.ceil((top - low) / _PATH_SPACING)) + 1)):
+            points.append(np.array([goal[0], goal[1], z]))
+    best = np.inf
+    for p in points:
+        c = planner.clearance_at(leg, p, x_b, R_b)
+        if c is not None:
+            best = min(best, c)
+    return float(best)
 
 
 class StepOutcome(NamedTuple):
@@ -125,6 +184,8 @@ class StepOutcome(NamedTuple):
     touchdown_error: float  # [m] horizontal distance of the touchdown point from the foothold
     q_cmd: np.ndarray | None  # (n, 12) [rad] servo commands sent, when recorded
     qd_cmd: np.ndarray | None  # (n, 12) [rad/s]
+    shift_loads: np.ndarray | None = None  # (4,) [N] each foot's normal force at the shift start
+    early: bool = False  # touchdown found before the lowering (on a top face)
 
 
 def _blend(a: np.ndarray, b: np.ndarray, t: float, duration: float) -> np.ndarray:
@@ -170,6 +231,7 @@ class Walker:
         self.plan: StepPlan | None = None  # the step being made
         self.phase = ""  # the phase of the last logged sample (log.PHASES)
         self.phase_samples = 0  # [periods] logged in that phase so far
+        self.pitch = 0.0  # [rad] the body's pitch reference in force
         self._record: list[tuple[np.ndarray, np.ndarray]] | None = None
 
     # ------------------------------------------------------------------ one period
@@ -178,11 +240,13 @@ class Walker:
         return kinematics.world_points(state.x_b, state.R_b, state.q_a).com_world
 
     def _latch(self, tick: Tick, state: MeasuredState) -> None:
-        """Partial IK's COB reference starts on the COB at each phase (``cob_offset``)."""
+        """The rotation reference (pitch :attr:`pitch`) and, at each phase, partial IK's COB
+        reference on the COB (``cob_offset``)."""
+        R_ref = pitch_rotation(self.pitch)
         try:
-            tick.set_reference(_LEVEL, Q_NOMINAL, state.x_b - self.com(state))
+            tick.set_reference(R_ref, Q_NOMINAL, state.x_b - self.com(state))
         except TypeError:  # a Tick without a COB offset
-            pass
+            tick.set_reference(R_ref, Q_NOMINAL)
 
     def _period(
         self,
@@ -243,6 +307,9 @@ class Walker:
         three = np.array([x != plan.leg for x in LEGS])
         fail = None
 
+        loads: np.ndarray | None = None
+        early = False
+
         def result(completed, cause, margin=float("nan"), t_td=None, err=float("nan")):
             rec, self._record = self._record, None
             q = np.array([r[0] for r in rec]) if rec else None
@@ -253,8 +320,9 @@ class Walker:
                 tilt = float(np.degrees(np.arccos(np.clip(s.R_b[2, 2], -1.0, 1.0))))
                 cause = f"{cause} (body tilt {tilt:.0f} deg)"
             return StepOutcome(
-                completed, self.fall if fell else cause, fell, margin, t_td, err, q, qd
-            )
+                completed, self.fall if fell else cause, fell, margin, t_td, err, q, qd, loads,
+                early,
+            )  # fmt: skip
 
         # 1. COM shift on four feet
         tick = self.ticks[LEGS]
@@ -265,9 +333,15 @@ class Walker:
         # the potential's flat regions: the next triangle shrunk for the shift, then by `margin`
         shift_potential = FlatRegionPotential(plan.support_xy, gait.margin + POTENTIAL_MARGIN_EXTRA)
         swing_potential = FlatRegionPotential(plan.support_xy, gait.margin)
+        loads = np.array(state.contact_force[:, 2], dtype=float)  # [N] at the shift's start
+        pitch_start = self.pitch
         while True:
             t = k * dt
             ref = _blend(plan.com_start, plan.com_goal, t, gait.shift_time)
+            if plan.pitch != pitch_start:  # the body's pitch follows the COM to its new pose
+                s_pitch = minimum_jerk(min(t / gait.shift_time, 1.0))[0]
+                self.pitch = pitch_start + s_pitch * (plan.pitch - pitch_start)
+                tick.set_reference(pitch_rotation(self.pitch), Q_NOMINAL)
             if option == "potential":
                 com = self.com(state)
                 if triangle_margin(com, plan.support_xy) >= gait.margin and t >= gait.shift_hold:
@@ -299,11 +373,15 @@ class Walker:
         while True:
             t = k * dt
             fz = float(state.contact_force[i, 2])
-            if t >= path.lower_start:
-                if touch.update(self.t, fz):
+            if t > gait.lift_time:
+                # armed in the lowering; before it only on a top face (an early touchdown),
+                # else the contact is a stub on an edge and the path goes on
+                armed = t >= path.lower_start or self._on_top_face(state.contact_point[i])
+                if not armed and fz > gait.touchdown_force:
+                    self.stubs += 1  # the swing foot hit something while moving across
+                if touch.update(self.t, fz if armed else 0.0):
+                    early = t < path.lower_start
                     break
-            elif t > gait.lift_time and fz > gait.touchdown_force:
-                self.stubs += 1  # the swing foot hit something while moving across
             if t > path.give_up_time:
                 fail = "no touchdown"
                 break
@@ -321,17 +399,38 @@ class Walker:
         t_td = touch.first_time
         err = float(np.linalg.norm(state.contact_point[i, :2] - plan.foothold.ground[:2]))
 
-        # 3. settle on four feet, COM held
-        tick = self.ticks[LEGS]
-        self._latch(tick, state)
+        # 3. load transfer: the foot pressed on down (three feet controlled) until it carries
+        # gait.load_share of m g / 4, for at most gait.load_time
+        target = gait.load_share * TOTAL_MASS * self.world.config.gravity / 4
+        pressed = np.array(state.foot_world[i], dtype=float)
+        held = 0  # [periods] in a row at or above the target (the landing's spike passes)
+        for _ in range(round(gait.load_time / dt)):
+            held = held + 1 if float(state.contact_force[i, 2]) >= target else 0
+            if held >= _LOAD_HELD:
+                break
+            pressed = pressed - [0.0, 0.0, gait.search_speed * dt]
+            ref = np.concatenate([pressed, [0.0, 0.0, -gait.search_speed]])
+            if self._period(tick, state, hold, ref, _ALL_DOWN, "load", plan.index):
+                return result(False, None, margin_lift, t_td, err)
+            state = self.world.state()
+
+        # 4. settle, four feet down, COM held; the new foot is held where the load transfer
+        # left it (the three-feet tick), so that it keeps its load into the next COM shift
         com_hold = (
             hold.copy() if option == "plain" else np.concatenate([self.com(state), np.zeros(3)])
         )
+        foot_hold = np.concatenate([pressed, np.zeros(3)])
         for _ in range(round(gait.settle_time / dt)):
-            if self._period(tick, state, com_hold, _ZERO6, _ALL_DOWN, "settle", plan.index):
+            if self._period(tick, state, com_hold, foot_hold, _ALL_DOWN, "settle", plan.index):
                 return result(False, None, margin_lift, t_td, err)
             state = self.world.state()
         return result(True, None, margin_lift, t_td, err)
+
+    def _on_top_face(self, point: np.ndarray) -> bool:
+        """``True`` if the contact ``point`` (3,) [m] lies on a terrain top face (within
+        :data:`_TOP_FACE_TOLERANCE` of the terrain's height there), not on an edge or side."""
+        ground = self.world.ground_height(float(point[0]), float(point[1]))
+        return abs(float(point[2]) - ground) < _TOP_FACE_TOLERANCE
 
     # ------------------------------------------------------------------ a planned step
     def replay(self, plan: StepPlan, recorded: StepOutcome) -> StepOutcome:

@@ -24,7 +24,16 @@ import numpy as np
 
 from wbj.sim import Terrain, TerrainBox
 
-__all__ = ["BLOCK_SIZE", "BlockTerrain", "FlatTerrain", "Terrain", "make_terrain"]
+__all__ = [
+    "BLOCK_SIZE",
+    "STAIR_RISE",
+    "TERRAINS",
+    "BlockTerrain",
+    "FlatTerrain",
+    "StairTerrain",
+    "Terrain",
+    "make_terrain",
+]
 
 BLOCK_SIZE = 0.05  # [m] side of a square block; the nominal stance width 0.148 m spans 3 blocks
 MAX_BLOCK_HEIGHT = 0.025  # [m] highest block top above the plane: steps up to 2.5 cm
@@ -49,6 +58,10 @@ class FlatTerrain:
     def height_at(self, x: float, y: float) -> float:
         """[m] 0.0 for every ``(x, y)``."""
         return 0.0
+
+    def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """[m] zeros of the shape of ``x`` and ``y``."""
+        return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
 
 
 class Block(NamedTuple):
@@ -150,6 +163,17 @@ class BlockTerrain:
             return self._rows[ix][iy]
         return 0.0
 
+    def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """[m] :meth:`height_at` at every point of the arrays ``x``, ``y`` (one shape)."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        ix = np.floor((x - self.x_start) / self.block_size).astype(int)
+        iy = np.floor((y - self._y_start) / self.block_size).astype(int)
+        nx, ny = self.shape
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        out = np.zeros(np.broadcast(x, y).shape)
+        out[inside] = self.heights[ix[inside], iy[inside]]
+        return out
+
     # ------------------------------------------------------------------ the engine's bodies
     def boxes(self) -> tuple[TerrainBox, ...]:
         """One static box per block, for the world to build.
@@ -170,10 +194,64 @@ class BlockTerrain:
         return tuple(out)
 
 
-def make_terrain(kind: str, seed: int = 0) -> FlatTerrain | BlockTerrain:
-    """``"flat"`` -> :class:`FlatTerrain`; ``"rough"`` -> :class:`BlockTerrain` of ``seed``."""
+STAIR_RISE = 0.04  # [m] height of each stair
+STAIR_TREAD = 0.10  # [m] depth of each stair: longer than the stance's 0.133 m / 2, so that no
+# leg pair straddles two rises at once, and a whole number of 5 cm block columns
+STAIR_STEPS = 2  # [-] stairs up, then as many down
+STAIR_LANDING = 0.15  # [m] the flat top between the flights
+
+
+@dataclass(frozen=True)
+class StairTerrain(BlockTerrain):
+    """A flight of :data:`STAIR_STEPS` stairs up and as many down, each :data:`STAIR_RISE`
+    high and :data:`STAIR_TREAD` deep, with a :data:`STAIR_LANDING` between, starting at
+    ``x_start`` after the flat start pad; built from the block grid (the same boxes, footholds
+    and edge rules as the rough terrain), every row of a column at the same height."""
+
+    name = "stairs"
+
+    def __post_init__(self) -> None:
+        BlockTerrain.__post_init__(self)
+        for length in (STAIR_TREAD, STAIR_LANDING):
+            cols = length / self.block_size
+            if abs(cols - round(cols)) > 1e-9:
+                raise ValueError(f"{length} m must be a whole number of {self.block_size} m blocks")
+
+    @cached_property
+    def heights(self) -> np.ndarray:
+        """(nx, ny) [m] the stairs' tops, column by column (the seed is not used)."""
+        per_tread = round(STAIR_TREAD / self.block_size)
+        per_landing = round(STAIR_LANDING / self.block_size)
+        profile: list[float] = []
+        for k in range(1, STAIR_STEPS + 1):
+            profile += [k * STAIR_RISE] * per_tread
+        profile += [STAIR_STEPS * STAIR_RISE] * per_landing
+        for k in range(STAIR_STEPS - 1, -1, -1):
+            profile += [k * STAIR_RISE] * per_tread
+        nx, ny = self.shape
+        column = np.array((profile + [0.0] * nx)[:nx])
+        tops = np.repeat(column[:, None], ny, axis=1)
+        tops.setflags(write=False)
+        return tops
+
+
+TERRAINS: tuple[str, ...] = ("flat", "rough", "stairs")
+"""The terrain names :func:`make_terrain` knows."""
+
+
+def make_terrain(
+    kind: str, seed: int = 0, max_height: float | None = None
+) -> FlatTerrain | BlockTerrain:
+    """``"flat"`` -> :class:`FlatTerrain`; ``"rough"`` -> :class:`BlockTerrain` of ``seed`` with
+    block tops uniform in ``[0, max_height]`` [m] (default :data:`MAX_BLOCK_HEIGHT`);
+    ``"stairs"`` -> :class:`StairTerrain` (``max_height`` must be ``None``)."""
     if kind == "flat":
         return FlatTerrain()
     if kind == "rough":
-        return BlockTerrain(seed=int(seed))
-    raise ValueError(f"unknown terrain {kind!r}; choose 'flat' or 'rough'")
+        height = MAX_BLOCK_HEIGHT if max_height is None else float(max_height)
+        return BlockTerrain(seed=int(seed), max_height=height)
+    if kind == "stairs":
+        if max_height is not None:
+            raise ValueError("max_height applies to the rough terrain, not to the stairs")
+        return StairTerrain(max_height=STAIR_STEPS * STAIR_RISE)
+    raise ValueError(f"unknown terrain {kind!r}; choose one of {TERRAINS}")

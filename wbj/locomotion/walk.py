@@ -17,19 +17,28 @@ import numpy as np
 from wbj.controllers import DEFAULT_GAINS, ControllerGains
 from wbj.controllers.tick import controller_name
 from wbj.locomotion.footholds import FootholdPlanner
-from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams
+from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams, gait_for_speed
 from wbj.locomotion.log import WalkLog, WalkTrace
 from wbj.locomotion.measures import WalkMeasures, measure
 from wbj.locomotion.step import OPTIONS, StepOutcome, StepPlan, Walker, plan_step
 from wbj.locomotion.terrain import make_terrain
-from wbj.model import Q_NOMINAL
+from wbj.model import LEGS, Q_NOMINAL, TOTAL_MASS
 from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 
-__all__ = ["AFTER_FALL", "SETTLE_TIME", "WALK_CONTROLLERS", "WalkResult", "walk"]
+__all__ = [
+    "AFTER_FALL",
+    "SETTLE_TIME",
+    "TIME_BUDGET",
+    "WALK_CONTROLLERS",
+    "WalkResult",
+    "walk",
+]
 
 SETTLE_TIME = 0.5  # [s] standing on four feet before the first step
 AFTER_FALL = 0.2  # [s] simulated after a fall, command held
+TIME_BUDGET = 3.0  # [-] a walk stops ("timeout") after this many times its nominal duration
+TIME_SLACK = 2.0  # [s] plus this
 
 
 def _walk_controllers() -> tuple[str, ...]:
@@ -69,12 +78,32 @@ class WalkResult(NamedTuple):
         return not self.fell and self.measures.steps == self.steps_asked
 
     def last_line(self) -> str:
-        """``steps=<k> distance_m=<d> fell=<true|false> min_margin_m=<m>``."""
+        """``steps=<k> distance_m=<d> fell=<true|false> min_margin_m=<m> speed_m_s=<v>``."""
         m = self.measures
         return (
             f"steps={m.steps} distance_m={m.distance_m:.4f} "
-            f"fell={'true' if self.fell else 'false'} min_margin_m={m.min_margin_m:.4f}"
+            f"fell={'true' if self.fell else 'false'} min_margin_m={m.min_margin_m:.4f} "
+            f"speed_m_s={m.speed_m_s:.4f}"
         )
+
+    @property
+    def static_share_n(self) -> float:
+        """[N] one foot's static share of the weight, ``m g / 4``."""
+        return TOTAL_MASS * DEFAULT_CONFIG.gravity / 4
+
+    def shift_loads(self) -> np.ndarray:
+        """(n, 4) [N] each foot's normal force at the start of each step's COM shift."""
+        rows = [o.shift_loads for o in self.outcomes if o.shift_loads is not None]
+        return np.array(rows) if rows else np.zeros((0, 4))
+
+    def landed_loads(self) -> np.ndarray:
+        """(n,) [N] at the start of each COM shift after the first, the normal force of the foot
+        that touched down in the step before (the foot the review found unloaded)."""
+        loads = []
+        for prev, out in zip(self.plans, self.outcomes[1:], strict=False):
+            if out.shift_loads is not None:
+                loads.append(float(out.shift_loads[LEGS.index(prev.leg)]))
+        return np.array(loads)
 
 
 def walk(
@@ -88,28 +117,42 @@ def walk(
     gains: ControllerGains = DEFAULT_GAINS,
     sim_config: SimConfig = DEFAULT_CONFIG,
     on_sample=None,
+    speed: float | None = None,
+    max_height: float | None = None,
 ) -> WalkResult:
-    """Walk ``steps`` crawl steps on ``terrain`` (``"flat"`` or ``"rough"`` of ``seed``).
+    """Walk ``steps`` crawl steps on ``terrain`` (``"flat"``, ``"rough"`` of ``seed`` or
+    ``"stairs"``, :func:`~wbj.locomotion.terrain.make_terrain`).
 
     Args:
         controller: a controller of :mod:`wbj.controllers` (the table uses
             :data:`WALK_CONTROLLERS`).
         option: ``"plain"``, ``"feedforward"`` or ``"potential"`` (:data:`OPTIONS`).
         on_sample: optional ``callable(walker, state)`` after every logged sample (pictures).
+        speed: [m/s] if given, the gait is :func:`~wbj.locomotion.gait.gait_for_speed` of it
+            (and ``gait`` is its base).
+        max_height: [m] the rough terrain's highest block top (default 2.5 cm).
+
+    A walk stops with cause ``"timeout"`` once its robot time passes :data:`TIME_BUDGET` times
+    the gait's nominal duration plus :data:`TIME_SLACK` (every phase is bounded, so this is a
+    backstop, never expected to act).
 
     Raises:
-        ValueError: unknown terrain, controller or option, or ``steps < 1``.
+        ValueError: unknown terrain, controller or option, ``steps < 1``, a bad speed or height.
     """
     controller = controller_name(controller)  # any controller of wbj.controllers
     if option not in OPTIONS:
         raise ValueError(f"unknown option {option!r}; choose one of {OPTIONS}")
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a whole number >= 1, got {steps}")
-    ground = make_terrain(terrain, seed)
+    if speed is not None:
+        gait = gait_for_speed(speed, gait)
+    ground = make_terrain(terrain, seed, max_height)
+    budget = TIME_BUDGET * steps * gait.step_time + TIME_SLACK  # [s] of robot time
     log = WalkLog()
     plans: list[StepPlan] = []
     outcomes: list[StepOutcome] = []
     recorder = None
+    timeout: str | None = None
     with World(sim_config, terrain=ground) as world:
         world.reset(Q_NOMINAL)
         state = world.settle(SETTLE_TIME)
@@ -118,7 +161,12 @@ def walk(
         com0 = walker.com(state)
         com_height = float(com0[2] - np.mean(state.contact_point[:, 2]))
         planner = FootholdPlanner(
-            ground, state.contact_point[:, :2], gait.stride, foot_radius=sim_config.foot_radius
+            ground,
+            state.contact_point[:, :2],
+            gait.stride,
+            foot_radius=sim_config.foot_radius,
+            com_height=com_height,
+            com_margin=gait.margin,
         )
         if option == "feedforward":
             from wbj.locomotion.feedforward import StepRecorder
@@ -147,6 +195,9 @@ def walk(
                 outcomes.append(outcome)
                 if not outcome.completed:
                     break
+                if walker.t > budget and index + 1 < steps:
+                    timeout = f"timeout (robot time over {budget:.1f} s)"
+                    break
         finally:
             if recorder is not None:
                 recorder.close()
@@ -159,7 +210,7 @@ def walk(
     if fell:
         last = outcomes[-1] if outcomes else None
         fall_index = _first_fall_sample(trace, walker) if last is not None else None
-    cause = next((o.cause for o in outcomes if not o.completed), None)
+    cause = next((o.cause for o in outcomes if not o.completed), timeout)
     return WalkResult(
         terrain,
         int(seed),

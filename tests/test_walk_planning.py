@@ -1,0 +1,197 @@
+"""The crawl's planning beyond the foot point: leg IK, the legs' clearance above the terrain,
+footholds that fit the whole leg, the body pose per support polygon, the speed rule, the
+terrains (max height, stairs), the load transfer and the walk's time budget."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from wbj import kinematics, model
+from wbj.locomotion import walk
+from wbj.locomotion.body_pose import MAX_PITCH, body_pose, pitch_rotation
+from wbj.locomotion.footholds import LEG_CLEARANCE, FootholdPlanner
+from wbj.locomotion.gait import (
+    DEFAULT_GAIT,
+    MAX_STRIDE,
+    MIN_STRIDE,
+    SCALED_DURATIONS,
+    gait_for_speed,
+    stride_for_speed,
+)
+from wbj.locomotion.leg import leg_clearance, leg_ik, link_frames
+from wbj.locomotion.terrain import STAIR_RISE, BlockTerrain, FlatTerrain, make_terrain
+
+START = np.array([[0.067, 0.074], [0.067, -0.074], [-0.067, 0.074], [-0.067, -0.074]])
+
+
+# ---------------------------------------------------------------------------- leg geometry
+def test_leg_ik_inverts_the_kinematics_on_the_nominal_branch():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        q = model.Q_NOMINAL + rng.uniform(-0.4, 0.4, 12)
+        feet = kinematics.feet_body(q)
+        for i, leg in enumerate(model.LEGS):
+            pose = leg_ik(leg, feet[i])
+            assert pose is not None
+            np.testing.assert_allclose(pose.q, q[3 * i : 3 * i + 3], atol=1e-9)
+            origin, rot = link_frames(leg, pose.q)["lower_leg"]
+            foot = origin + rot @ np.array(model.FOOT_POINT_LOWER[leg])
+            np.testing.assert_allclose(foot, feet[i], atol=1e-12)
+    assert leg_ik("FL", np.array([0.101, 0.06, -0.3])) is None  # beyond the leg's length
+
+
+class _Step:
+    """Flat ground with one raised slab ``x >= x0`` of height ``h``."""
+
+    def __init__(self, x0: float, h: float) -> None:
+        self.x0, self.h = x0, h
+
+    def height_at(self, x: float, y: float) -> float:
+        return self.h if x >= self.x0 else 0.0
+
+
+def test_leg_clearance_sees_a_block_against_the_shin():
+    x_b, R_b = np.array([0.0, 0.0, 0.141]), np.eye(3)
+    q = model.Q_NOMINAL[0:3]  # FL standing, foot on the ground at x = 0.067
+    on_flat = leg_clearance(FlatTerrain(), "FL", q, x_b, R_b)
+    assert on_flat > 0.005  # the shin ends 2 cm above the foot
+    frames = link_frames("FL", q)
+    shin = model.LEG_CYLINDERS["FL"][1]
+    o, rot = frames["lower_leg"]
+    ends = [x_b + o + rot @ np.array(p) for p in (shin.start, shin.end)]
+    lowest = min(ends, key=lambda p: p[2])
+    # a slab whose edge is right under the shin's lowest end, as high as that end: inside
+    assert leg_clearance(_Step(lowest[0] - 0.001, lowest[2]), "FL", q, x_b, R_b) < 0
+    # the same slab 3 cm lower: clear by about 3 cm minus the radius
+    low = leg_clearance(_Step(lowest[0] - 0.001, lowest[2] - 0.03), "FL", q, x_b, R_b)
+    assert 0.0 < low < 0.03
+
+
+# ---------------------------------------------------------------------------- footholds
+@pytest.mark.parametrize("seed", [0, 3])
+def test_footholds_fit_the_whole_leg(seed):
+    terrain = BlockTerrain(seed=seed)
+    planner = FootholdPlanner(terrain, START, 0.08, foot_radius=0.001, com_height=0.13)
+    for leg in model.LEGS:
+        for k in range(1, 4):
+            f = planner.foothold(leg, k)
+            assert f.fits  # every foothold of these two 2.5 cm terrains has one that fits
+            assert f.clearance >= LEG_CLEARANCE
+            assert f.ground[2] == terrain.height_at(*f.ground[:2])
+            assert f.moved <= 0.05
+    # without the body model (com_height None) the shin is not checked
+    plain = FootholdPlanner(terrain, START, 0.08, foot_radius=0.001)
+    assert math.isinf(plain.foothold("FL", 1).clearance)
+
+
+def test_a_foothold_that_cannot_fit_says_so():
+    # 5 cm blocks, seed 1: some footholds have no candidate that clears the whole leg
+    planner = FootholdPlanner(
+        BlockTerrain(seed=1, max_height=0.05), START, 0.08, foot_radius=0.001, com_height=0.13
+    )
+    chosen = [planner.foothold(leg, k) for leg in model.LEGS for k in range(1, 4)]
+    misfits = [f for f in chosen if not f.fits]
+    assert misfits
+    assert all(f.clearance < math.inf for f in misfits)  # checked, and the best one taken
+
+
+def test_body_pose_follows_the_footholds():
+    feet = np.c_[START, np.zeros(4)]
+    flat = body_pose(feet, 0.13)
+    assert flat.com_z == pytest.approx(0.13) and flat.pitch == 0.0
+    up = feet.copy()
+    up[:2, 2] = 0.01  # front feet 1 cm up over 0.134 m: pitch nose-up atan(0.01/0.134)
+    pose = body_pose(up, 0.13)
+    assert pose.com_z == pytest.approx(0.135)
+    assert pose.pitch == pytest.approx(math.atan2(0.01, 0.134))
+    np.testing.assert_allclose(
+        pose.R_b @ [1, 0, 0], [math.cos(pose.pitch), 0, math.sin(pose.pitch)]
+    )
+    up[:2, 2] = 0.08
+    assert body_pose(up, 0.13).pitch == MAX_PITCH  # clipped
+    np.testing.assert_allclose(pitch_rotation(0.2).T @ pitch_rotation(0.2), np.eye(3), atol=1e-15)
+
+
+# ---------------------------------------------------------------------------- speed
+@pytest.mark.parametrize("speed", [0.01, 0.0125, 0.02, 0.03, 0.04, 0.08])
+def test_the_speed_rule(speed):
+    gait = gait_for_speed(speed)
+    assert gait.speed == pytest.approx(speed, rel=1e-12)
+    assert gait.stride == pytest.approx(stride_for_speed(speed))
+    k = gait.shift_time / DEFAULT_GAIT.shift_time
+    for name in SCALED_DURATIONS:
+        assert getattr(gait, name) == pytest.approx(k * getattr(DEFAULT_GAIT, name))
+    assert gait.touchdown_force == DEFAULT_GAIT.touchdown_force
+    assert gait.search_depth == DEFAULT_GAIT.search_depth
+
+
+def test_stride_grows_with_speed_then_holds():
+    assert stride_for_speed(0.01) == MIN_STRIDE == stride_for_speed(0.02)
+    assert stride_for_speed(0.03) == pytest.approx((MIN_STRIDE + MAX_STRIDE) / 2)
+    assert stride_for_speed(0.04) == MAX_STRIDE == stride_for_speed(0.08)
+    for bad in (0.0, -0.01, math.nan, 1.0):
+        with pytest.raises(ValueError, match="speed"):
+            stride_for_speed(bad)
+
+
+# ---------------------------------------------------------------------------- terrains
+def test_max_height_and_stairs():
+    tall = make_terrain("rough", 4, 0.05)
+    assert tall.heights.max() <= 0.05 and tall.heights.max() > 0.04
+    assert make_terrain("rough", 4).heights.max() <= 0.025  # the default stays 2.5 cm
+    stairs = make_terrain("stairs")
+    xs = np.arange(0.0, 0.7, 0.01) + 0.005
+    profile = [stairs.height_at(x, 0.07) for x in xs]
+    rises = np.diff(profile)
+    assert max(profile) == pytest.approx(2 * STAIR_RISE)
+    assert np.sum(np.isclose(rises, STAIR_RISE)) == 2  # a flight up
+    assert np.sum(np.isclose(rises, -STAIR_RISE)) == 2  # and a flight down
+    assert profile[-1] == 0.0 and profile[0] == 0.0
+    with pytest.raises(ValueError, match="max_height"):
+        make_terrain("stairs", 0, 0.05)
+    with pytest.raises(ValueError, match="terrain"):
+        make_terrain("moon")
+    x, y = np.meshgrid(xs, np.linspace(-0.2, 0.2, 9))
+    expected = [
+        [tall.height_at(a, b) for a, b in zip(r, s, strict=True)] for r, s in zip(x, y, strict=True)
+    ]
+    np.testing.assert_array_equal(tall.heights_at(x, y), expected)
+
+
+# ---------------------------------------------------------------------------- a fast walk
+@pytest.fixture(scope="module")
+def fast_walk():
+    return walk("flat", steps=3, controller="hybrid", speed=0.04)
+
+
+def test_a_commanded_speed_is_walked(fast_walk):
+    m = fast_walk.measures
+    assert fast_walk.success
+    assert m.speed_m_s == pytest.approx(0.04, rel=0.25)  # touchdown comes a little early or late
+    assert f"speed_m_s={m.speed_m_s:.4f}" in fast_walk.last_line()
+
+
+def test_the_landed_foot_is_loaded_before_the_next_shift(fast_walk):
+    share = fast_walk.static_share_n
+    loads = fast_walk.landed_loads()
+    assert len(loads) == 2
+    assert np.all(loads >= 0.45 * share)  # without the transfer: 0.9-3.7 N of 6.7 N
+    for outcome in fast_walk.outcomes:
+        assert outcome.shift_loads.shape == (4,)
+        assert outcome.shift_loads.sum() == pytest.approx(
+            model.TOTAL_MASS * 9.81, rel=0.15
+        )  # four feet carry the robot
+
+
+def test_a_walk_out_of_time_stops_with_timeout(monkeypatch):
+    import importlib
+
+    walk_module = importlib.import_module("wbj.locomotion.walk")  # the module, not the function
+    monkeypatch.setattr(walk_module, "TIME_BUDGET", 0.0)
+    monkeypatch.setattr(walk_module, "TIME_SLACK", 0.5)
+    result = walk_module.walk("flat", steps=3, controller="hybrid", speed=0.04)
+    assert result.cause.startswith("timeout") and not result.success and not result.fell
+    assert result.measures.steps < 3

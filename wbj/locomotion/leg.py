@@ -1,0 +1,162 @@
+"""One leg's geometry for planning: closed-form inverse kinematics and the clearance of the leg's
+collision cylinders (:data:`wbj.model.LEG_CYLINDERS`) above the terrain.
+
+The leg is body → ``hip_roll`` (axis x, at ``HIP_ROLL_ORIGIN_BODY``) → ``hip_pitch`` (axis y,
+offset ``HIP_PITCH_ORIGIN_HIP`` along y) → upper leg (knee at ``KNEE_ORIGIN_UPPER``) → lower leg
+(foot at ``FOOT_POINT_LOWER``). The foot's y offset in the hip frame is the constant hip offset,
+so the roll angle follows from the foot's (y, z) in the body frame, and pitch and knee from a
+planar two-link problem in the rolled leg plane (:func:`leg_ik`). The knee branch is the
+nominal posture's (front knees negative, back knees positive).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from wbj.model import (
+    FOOT_POINT_LOWER,
+    HIP_PITCH_ORIGIN_HIP,
+    HIP_ROLL_ORIGIN_BODY,
+    JOINT_LOWER,
+    JOINT_UPPER,
+    KNEE_ORIGIN_UPPER,
+    LEG_CYLINDERS,
+    LEGS,
+    leg_slice,
+)
+
+__all__ = ["LegPose", "leg_clearance", "leg_ik"]
+
+AXIS_SPACING = 0.004  # [m] the clearance is taken at points this far apart along each axis
+_AROUND = 8  # terrain heights taken on a circle of one radius around each such point
+
+
+class LegPose(NamedTuple):
+    """A leg's joint angles for a foot point, and where its links are (body frame, SI)."""
+
+    q: np.ndarray  # (3,) [rad] hip_roll, hip_pitch, knee
+    knee_body: np.ndarray  # (3,) [m] knee axis point in the body frame
+    within_limits: bool  # every angle inside the joint limits
+    limit_margin: float  # [rad] smallest distance of an angle to its limit (negative outside)
+    extension: float  # [-] foot's distance from the hip_pitch axis over the leg's full length
+
+
+_RING = np.array(
+    [[0.0, 0.0]]
+    + [
+        [math.cos(2 * math.pi * k / _AROUND), math.sin(2 * math.pi * k / _AROUND)]
+        for k in range(_AROUND)
+    ]
+)  # (1 + _AROUND, 2) the point and the circle around it, unit radius
+
+
+def _rot_x(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _rot_y(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def leg_ik(leg: str, foot_body: np.ndarray) -> LegPose | None:
+    """Joint angles (roll, pitch, knee) [rad] that put ``leg``'s foot point at ``foot_body``
+    (3,) [m, body frame], on the nominal knee branch; ``None`` if the point is out of reach."""
+    if leg not in LEGS:
+        raise ValueError(f"unknown leg {leg!r}; legs are {LEGS}")
+    d = np.asarray(foot_body, dtype=float) - np.array(HIP_ROLL_ORIGIN_BODY[leg])
+    h = HIP_PITCH_ORIGIN_HIP[leg][1]  # [m] signed hip offset along the hip frame's y
+    r2 = d[1] ** 2 + d[2] ** 2 - h * h
+    if r2 <= 0:
+        return None
+    w = -math.sqrt(r2)  # foot below the pitch axis in the rolled plane
+    roll = _wrap(math.atan2(d[2], d[1]) - math.atan2(w, h))
+    u = float(d[0])  # (u, w): foot from the pitch axis in the leg plane (x, z of the hip frame)
+    l1 = -KNEE_ORIGIN_UPPER[2]
+    fx, _, fz = FOOT_POINT_LOWER[leg]
+    l2 = math.hypot(fx, fz)
+    dist = math.hypot(u, w)
+    if not abs(l1 - l2) < dist < l1 + l2:
+        return None
+    # knee on the circle of radius l1 about the pitch axis at distance l2 from the foot
+    a = (l1 * l1 - l2 * l2 + dist * dist) / (2 * dist)
+    k = math.sqrt(max(l1 * l1 - a * a, 0.0))
+    ex, ez = u / dist, w / dist
+    front = leg[0] == "F"
+    best = None
+    for sign in (1.0, -1.0):
+        kx, kz = a * ex - sign * k * ez, a * ez + sign * k * ex
+        pitch = _wrap(math.atan2(kx, kz) - math.atan2(0.0, -l1))
+        psi = math.atan2(u - kx, w - kz) - math.atan2(fx, fz)
+        knee = _wrap(psi - pitch)
+        if (knee < 0) == front:
+            best = (pitch, knee, kx, kz)
+    if best is None:
+        return None
+    pitch, knee, kx, kz = best
+    q = np.array([roll, pitch, knee])
+    sl = leg_slice(leg)
+    margin = float(np.min(np.minimum(q - JOINT_LOWER[sl], JOINT_UPPER[sl] - q)))
+    knee_hip = np.array(HIP_PITCH_ORIGIN_HIP[leg]) + np.array([kx, 0.0, kz])
+    knee_body = np.array(HIP_ROLL_ORIGIN_BODY[leg]) + _rot_x(roll) @ knee_hip
+    return LegPose(q, knee_body, margin >= 0, margin, dist / (l1 + l2))
+
+
+def link_frames(leg: str, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``{"upper_leg": (origin, R), "lower_leg": (origin, R)}``: each link's frame in the body
+    frame for joint angles ``q`` (3,) [rad]."""
+    roll, pitch, knee = (float(v) for v in q)
+    r_hip = _rot_x(roll)
+    o_upper = np.array(HIP_ROLL_ORIGIN_BODY[leg]) + r_hip @ np.array(HIP_PITCH_ORIGIN_HIP[leg])
+    r_upper = r_hip @ _rot_y(pitch)
+    o_lower = o_upper + r_upper @ np.array(KNEE_ORIGIN_UPPER)
+    r_lower = r_upper @ _rot_y(knee)
+    return {"upper_leg": (o_upper, r_upper), "lower_leg": (o_lower, r_lower)}
+
+
+def _heights(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Terrain top [m] at the points ``x``, ``y`` (arrays of one shape): the terrain's vectorised
+    ``heights_at`` where it has one, else ``height_at`` point by point."""
+    many = getattr(terrain, "heights_at", None)
+    if many is not None:
+        return many(x, y)
+    flat = [
+        terrain.height_at(float(a), float(b)) for a, b in zip(x.ravel(), y.ravel(), strict=True)
+    ]
+    return np.array(flat).reshape(x.shape)
+
+
+def leg_clearance(terrain, leg: str, q: np.ndarray, x_b: np.ndarray, R_b: np.ndarray) -> float:
+    """[m] smallest height of ``leg``'s collision cylinders (surface, not axis) above the terrain
+    under them, for joint angles ``q`` (3,) [rad] and body pose ``x_b`` (3,) [m], ``R_b`` (3, 3).
+
+    At points every :data:`AXIS_SPACING` along each cylinder's axis: the point's height minus
+    the radius, less the highest terrain top within one radius of the point horizontally (the
+    terrain at the point and at :data:`_AROUND` points on that circle). Conservative: the
+    cylinder's cross-section reaches at most one radius below and beside its axis. Negative: the
+    cylinder would be inside the terrain.
+    """
+    x_b = np.asarray(x_b, dtype=float)
+    R_b = np.asarray(R_b, dtype=float)
+    frames = link_frames(leg, q)
+    best = math.inf
+    for shape in LEG_CYLINDERS[leg]:
+        origin, rot = frames[shape.link]
+        a, b = np.array(shape.start), np.array(shape.end)
+        n = max(2, math.ceil(float(np.linalg.norm(b - a)) / AXIS_SPACING) + 1)
+        s = np.linspace(0.0, 1.0, n)[:, None]
+        points = x_b + (origin + (a + s * (b - a)) @ rot.T) @ R_b.T  # (n, 3) world
+        ring = shape.radius * _RING  # (K, 2)
+        xs = points[:, :1] + ring[None, :, 0]
+        ys = points[:, 1:2] + ring[None, :, 1]
+        tops = _heights(terrain, xs, ys).max(axis=1)
+        best = min(best, float(np.min(points[:, 2] - shape.radius - tops)))
+    return best
