@@ -1,10 +1,15 @@
 """The runner's speed: ``python -m wbj.experiments.study.bench [--runs N] [--case C]``.
 
 Runs N distinct runs of one paper case (default: case 1, hybrid; distinct seeds, so distinct
-keys) on a fresh store with 1 worker, then with 2, and prints for each: runs per second, the
-mean run time in its worker, and the runner's own overhead per run
-(:meth:`StudyReport.overhead_per_run`, measured in the same invocation as the runs, so a loaded
-machine slows both alike) as a share of the mean run.
+keys) on a fresh store and a fresh LocalCluster of 1, then of 2 workers (127.0.0.1, one thread
+each, passed to :func:`run_study` as its scheduler: the code path of ``--scheduler``), and
+prints for each:
+
+* wall: runs per second over the loop (first task sent to last record written);
+* wall overhead per run (:meth:`StudyReport.overhead_per_run`), as a share of the mean run;
+* CPU, which a loaded machine does not inflate: the runs' own CPU time (in their forked
+  children) against every other CPU second the runner spends: the client and scheduler process,
+  the worker processes (their own threads and, beyond the runs, their children: fork, pickling).
 """
 
 from __future__ import annotations
@@ -12,11 +17,44 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
+import time
 
 from wbj.experiments.study.runner import run_study
 from wbj.experiments.study.spec import Run, Study
 
 __all__ = ["main"]
+
+
+def _worker_cpu() -> tuple[float, float]:
+    """(own, children) CPU seconds of this worker process (children: those reaped)."""
+    import psutil
+
+    t = psutil.Process().cpu_times()
+    return t.user + t.system, t.children_user + t.children_system
+
+
+def _measure(study: Study, workers: int) -> str:
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+        before = client.run(_worker_cpu)
+        cpu0, load = time.process_time(), os.getloadavg()[0]
+        with tempfile.TemporaryDirectory(prefix="wbj-bench-") as store:
+            r = run_study(study, store, scheduler=cluster.scheduler_address, progress=False)
+        client_cpu = time.process_time() - cpu0
+        after = client.run(_worker_cpu)
+    own = sum(after[w][0] - before[w][0] for w in after)
+    children = sum(after[w][1] - before[w][1] for w in after)
+    n = r.computed
+    mean, mean_cpu = r.run_seconds / n, r.run_cpu_seconds / n
+    overhead_cpu = (client_cpu + own + children - r.run_cpu_seconds) / n
+    return (f"workers={workers} runs={n} loop_s={r.loop_seconds:.1f} "
+            f"runs_per_s={n / r.loop_seconds:.3f} mean_run_wall_s={mean:.3f} "
+            f"wall_overhead_per_run={r.overhead_per_run() / mean:.2%} "
+            f"mean_run_cpu_s={mean_cpu:.3f} runner_cpu_per_run_s={overhead_cpu:.4f} "
+            f"runner_cpu_share={overhead_cpu / mean_cpu:.2%} "
+            f"load_1min_before={load:.1f}")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,17 +67,9 @@ def main(argv: list[str] | None = None) -> int:
                         for k in range(args.runs)), name="bench")  # fmt: skip
     rates = {}
     for n in args.workers:
-        with tempfile.TemporaryDirectory(prefix="wbj-bench-") as store:
-            load = os.getloadavg()[0]
-            r = run_study(study, store, workers=n, progress=False)
-        mean = r.run_seconds / r.computed
-        rates[n] = r.computed / r.loop_seconds
-        print(f"workers={n} runs={r.computed} wall_s={r.seconds:.1f} loop_s={r.loop_seconds:.1f} "
-              f"runs_per_s={rates[n]:.3f} mean_run_s={mean:.3f} "
-              f"overhead_per_run_s={r.overhead_per_run():.4f} "
-              f"overhead_share={r.overhead_per_run() / mean:.3%} "
-              f"in_worker_dispatch_s={(r.task_seconds - r.run_seconds) / r.computed:.4f} "
-              f"load_1min_before={load:.1f}")  # fmt: skip
+        line = _measure(study, n)
+        rates[n] = float(line.split("runs_per_s=")[1].split()[0])
+        print(line, flush=True)
     if len(rates) > 1:
         lo, hi = min(rates), max(rates)
         print(f"speed-up {lo}->{hi} workers: {rates[hi] / rates[lo]:.2f}x")

@@ -56,6 +56,7 @@ class StudyReport(NamedTuple):
     run_seconds: float  # [s] sum over computed runs of the run's own wall time, in its child
     task_seconds: float  # [s] sum over tasks of their wall time in the worker (fork, pickling)
     loop_seconds: float = 0.0  # [s] first task sent to last record written (no cluster start)
+    run_cpu_seconds: float = 0.0  # [s] sum over computed runs of the CPU time of the run itself
 
     def overhead_per_run(self) -> float:
         """[s] the runner's own wall time per computed run: the workers' time from the first
@@ -87,6 +88,7 @@ class Done(NamedTuple):
     error: str | None
     seconds: float  # [s] the run's own wall time
     result: Any  # kept SimResult or None
+    cpu: float = math.nan  # [s] the run's own CPU time (its child process)
 
 
 class TaskResult(NamedTuple):
@@ -102,11 +104,11 @@ def _error_text(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
 
 
-def _compute(kind_name: str, runs: Sequence[Run]) -> list[tuple[Outcome | str, float]]:
-    """Run ``runs`` here; each gives its outcome or its error text, and its wall time [s]."""
+def _compute(kind_name: str, runs: Sequence[Run]) -> list[tuple[Outcome | str, float, float]]:
+    """Run ``runs`` here; each gives its outcome or its error text, its wall and CPU time [s]."""
     kind = KINDS[kind_name]
     if len(runs) > 1 and kind.run_many is not None:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             outcomes = list(resolve(kind.run_many)(list(runs)))
             if len(outcomes) != len(runs):
@@ -114,11 +116,13 @@ def _compute(kind_name: str, runs: Sequence[Run]) -> list[tuple[Outcome | str, f
         except Exception as exc:
             outcomes = [_error_text(exc)] * len(runs)
         each = (time.perf_counter() - start) / len(runs)
-        return [(o if isinstance(o, Outcome | str) else _error_text(o), each) for o in outcomes]
+        each_cpu = (time.process_time() - cpu) / len(runs)
+        return [(o if isinstance(o, Outcome | str) else _error_text(o), each, each_cpu)
+                for o in outcomes]  # fmt: skip
     fn = resolve(kind.run)
-    out: list[tuple[Outcome | str, float]] = []
+    out: list[tuple[Outcome | str, float, float]] = []
     for run in runs:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             outcome: Outcome | str = fn(run)
             if not isinstance(outcome, Outcome):
@@ -127,7 +131,7 @@ def _compute(kind_name: str, runs: Sequence[Run]) -> list[tuple[Outcome | str, f
                 )
         except Exception as exc:
             outcome = _error_text(exc)
-        out.append((outcome, time.perf_counter() - start))
+        out.append((outcome, time.perf_counter() - start, time.process_time() - cpu))
     return out
 
 
@@ -182,7 +186,7 @@ def _isolated(compute: Callable[[], list], n: int, limit_s: float | None) -> lis
         how = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"status {status}"
         error = f"ChildProcessError: the run's process died ({how})"
     if error is not None:
-        return [(error, time.monotonic() - start)] * n
+        return [(error, time.monotonic() - start, math.nan)] * n
     return pickle.loads(b"".join(chunks))
 
 
@@ -199,11 +203,11 @@ def execute(task: Task) -> TaskResult:
     limit = None if task.time_limit_s is None else task.time_limit_s * len(task.runs)
     values = _isolated(lambda: _compute(name, task.runs), len(task.runs), limit)
     done = []
-    for key, (value, seconds) in zip(task.keys, values, strict=True):
+    for key, (value, seconds, cpu) in zip(task.keys, values, strict=True):
         if isinstance(value, Outcome):
-            done.append(Done(key, value.row, None, seconds, value.result))
+            done.append(Done(key, value.row, None, seconds, value.result, cpu))
         else:
-            done.append(Done(key, {}, value, seconds, None))
+            done.append(Done(key, {}, value, seconds, None, cpu))
     return TaskResult(tuple(done), time.perf_counter() - start, os.getpid())
 
 
@@ -316,7 +320,7 @@ def run_study(
         tasks = kept
     computed_keys: set[str] = set()
     failed_keys: set[str] = set()
-    run_seconds = task_seconds = loop_seconds = 0.0
+    run_seconds = task_seconds = loop_seconds = run_cpu = 0.0
     n_workers = 0
     bar = _progress(len(study.runs), cached, study.name, progress)
     multiplicity = defaultdict(int)
@@ -354,6 +358,8 @@ def run_study(
                             failed_keys.add(d.key)
                         if math.isfinite(d.seconds):
                             run_seconds += d.seconds
+                        if math.isfinite(d.cpu):
+                            run_cpu += d.cpu
                         bar.update(multiplicity[d.key])
                         bar.set_postfix_str(f"failed={len(failed_keys)}")
                     if time.monotonic() - last_table > TABLE_EVERY:
@@ -366,4 +372,5 @@ def run_study(
     computed = sum(multiplicity[k] for k in computed_keys)
     failed = sum(multiplicity[k] for k in failed_keys)
     return StudyReport(len(study.runs), computed, cached, failed, time.perf_counter() - start,
-                       frame, n_workers, run_seconds, task_seconds, loop_seconds)  # fmt: skip
+                       frame, n_workers, run_seconds, task_seconds, loop_seconds,
+                       run_cpu)  # fmt: skip
