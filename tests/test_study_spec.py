@@ -60,7 +60,9 @@ def test_sample_draws_n_robots_in_the_ranges_on_a_log_scale(method):
      ({"sample": {"n": 4, "ranges": {"K_com": {"low": 0.0, "high": 2.0, "log": True}}}}, "low > 0"),
      ({"vary": {"time_scale": [0.0]}}, "time_scale must be > 0"),
      ({"colour": "red"}, "colour"), ({"options": {"steps": 3}}, "steps"),
-     ({"vary": {"K_com": 2.0}}, "vary.K_com must be a non-empty list")],
+     ({"vary": {"K_com": 2.0}}, "vary.K_com must be a non-empty list"),
+     ({"sample": {"n": 2, "ranges": {"K_com": {"low": 1.0, "high": 3.0}}}},
+      "both varied and sampled")],
 )  # fmt: skip
 def test_a_bad_spec_is_refused_naming_what_is_wrong(change, message):
     with pytest.raises(ValueError, match=None) as info:

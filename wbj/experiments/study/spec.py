@@ -400,6 +400,9 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
         if not isinstance(values, list) or not values:
             raise ValueError(f"vary.{key} must be a non-empty list of values, got {values!r}")
     points = _sample_points(_table(data, "sample"), kinds) if "sample" in data else [{}]
+    both = sorted(set(vary) & set(points[0]))
+    if both:
+        raise ValueError(f"{both} both varied and sampled; give each field in one of them")
     combos = [dict(zip(vary, values, strict=True)) for values in itertools.product(*vary.values())]
     runs = []
     for kind, target in targets:
