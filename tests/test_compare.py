@@ -16,8 +16,11 @@ def test_quick_compare_writes_every_file(tmp_path, capsys):
     assert len(df) == 2 * len(ALL_CONTROLLERS)  # cases 2 and 4 x every controller
     assert set(df.controller) == set(ALL_CONTROLLERS) and set(df.case) == {"case2", "case4"}
     assert np.all(np.isfinite(df.rms_m)) and np.all(df.window_s > 0)
-    for c in ("task-priority", "hqp", "partial-ik"):  # contact-consistent ticks
-        assert df[df.controller == c].stance_residual_rms_mps.max() < 1e-9
+    # contact-consistent ticks: the residual is of the sent command's rate, which also carries
+    # the drive's re-anchoring of the stance legs (wbj.simulation.reanchored_command), a
+    # position-level correction measured at ~1.4e-5 m/s at the feet (5e-15 without it)
+    for c in ("task-priority", "hqp", "partial-ik"):
+        assert df[df.controller == c].stance_residual_rms_mps.max() < 5e-5
     md = (tmp_path / "results" / "compare.md").read_text()
     assert "| case" in md and "task-priority" in md and "## The crawl" in md
     walks = pd.read_csv(tmp_path / "results" / "compare_walk.csv")
