@@ -61,6 +61,14 @@ def test_success_rates_and_the_sustained_speed():
     assert sustained[("rough", "b")] == 0.0  # the slowest speed already below 90 %
 
 
+def test_a_walk_in_place_is_no_success():
+    # every step done, no fall, but a tenth of the commanded speed (centering on flat ground)
+    frame = _frame([("flat", "c", 0.02, True)])
+    frame["speed_m_s"] = 0.002
+    table = success_table(frame)
+    assert table.completed.iloc[0] == 1 and table.successes.iloc[0] == 0
+
+
 def test_figure_12_has_a_curve_per_controller_and_terrain():
     from wbj.figures.speed import build_speed_figure
 

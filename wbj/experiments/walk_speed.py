@@ -8,8 +8,10 @@ For every controller of :data:`~wbj.locomotion.walk.WALK_CONTROLLERS`, every spe
 terrains: flat ground (one walk: it has no seed, the walk is deterministic) and 5 cm blocks
 (:data:`ROUGH_SEEDS` seeds, block tops uniform in 0-5 cm). Each walk asks :data:`STEPS` steps
 (two gait cycles: on the blocks every foot has stepped onto them by then at >= 2 cm/s); success
-= every step, no fall. The *sustained speed* of a controller on a terrain is the fastest speed
-of the grid up to which every speed has at least :data:`SUSTAIN_RATE` success.
+= every step, no fall, and a measured speed of at least :data:`SPEED_SHARE` of the command (a
+walk that steps in place is no success). The *sustained speed* of a controller on a terrain
+is the fastest speed of the grid up to which every speed has at least :data:`SUSTAIN_RATE`
+success.
 
 The walks are runs of the kind ``"walk-speed"`` (registered here): a crawl with the options
 ``steps``, ``speed`` [m/s] and ``max_height`` [m]. ``--quick`` (the CI test) runs two speeds,
@@ -32,6 +34,7 @@ __all__ = [
     "ROUGH_HEIGHT",
     "ROUGH_SEEDS",
     "SPEEDS",
+    "SPEED_SHARE",
     "STEPS",
     "SUSTAIN_RATE",
     "check_speed_run",
@@ -41,11 +44,15 @@ __all__ = [
     "sustained_speeds",
 ]
 
-SPEEDS: tuple[float, ...] = (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08)  # [m/s]
+SPEEDS: tuple[float, ...] = (0.01, 0.02, 0.04, 0.06, 0.08)  # [m/s] 1-8 cm/s
+# five points, not eight: the machine's two cores were shared by five engineers (a study of
+# 8 speeds x 5 seeds would have taken hours there); the grid refines by adding speeds, the study
+# engine computing only the runs it does not have
 ROUGH_HEIGHT = 0.05  # [m] the blocks' highest top
-ROUGH_SEEDS = 5  # [-] block terrains per (controller, speed): a success rate in steps of 20 %
+ROUGH_SEEDS = 3  # [-] block terrains per (controller, speed): a success rate in steps of 33 %
 STEPS = 8  # [-] steps per walk
-SUSTAIN_RATE = 0.9  # [-] success rate a sustained speed needs (5 seeds: all 5)
+SUSTAIN_RATE = 0.9  # [-] success rate a sustained speed needs (3 seeds: all 3)
+SPEED_SHARE = 0.5  # [-] a successful walk makes at least this share of the commanded speed
 TERRAIN_LABELS = {"flat": "flat ground", "rough": "5 cm blocks"}
 
 
@@ -120,10 +127,12 @@ def success_table(frame):
 
     rows = []
     for (terrain, controller, speed), g in frame.groupby(["case", "controller", "speed"]):
-        ok = g["success"].astype(bool)
+        done = g["success"].astype(bool)
+        ok = done & (g["speed_m_s"] >= SPEED_SHARE * float(speed))
         rows.append({
             "terrain": terrain, "controller": controller, "speed_cmd_m_s": float(speed),
-            "walks": len(g), "successes": int(ok.sum()), "success_rate": float(ok.mean()),
+            "walks": len(g), "completed": int(done.sum()), "successes": int(ok.sum()),
+            "success_rate": float(ok.mean()),
             "falls": int(g["fell"].astype(bool).sum()),
             "median_speed_m_s": float(np.median(g["speed_m_s"])),
             "median_min_landed_load_n": float(np.nanmedian(g["min_landed_load_n"]))
@@ -156,7 +165,9 @@ def _markdown(table, sustained, wall_s: float, workers: int, seeds: int, steps: 
         " stride 8 cm up to 2 cm/s, 10 cm from 4 cm/s, every duration of the default gait scaled"
         " so that a step takes stride / (4 V)); one set of gains.",
         "",
-        f"- Walks of {steps} steps; success = every step, no fall. Flat ground: one walk per "
+        f"- Walks of {steps} steps; success = every step, no fall, and a measured speed of at "
+        f"least {SPEED_SHARE:.0%} of the command (`completed`: the first two alone). Flat ground: "
+        f"one walk per "
         f"point (the flat walk has no seed: it is deterministic, its rate is 0 or 1). 5 cm blocks"
         f": {seeds} seeds per point (a rate in steps of {100 / seeds:.0f} %).",
         f"- Sustained speed: the fastest speed up to which every speed has >= "
@@ -170,14 +181,15 @@ def _markdown(table, sustained, wall_s: float, workers: int, seeds: int, steps: 
         lines.append(f"| {TERRAIN_LABELS.get(terrain, terrain)} | {controller} | {v:.2f} |")
     lines += [
         "",
-        "| terrain | controller | speed cmd [m/s] | success | falls | median speed [m/s] "
-        "| median min load of the landed foot [N] | causes |",
-        "|---|---|---|---|---|---|---|---|",
+        "| terrain | controller | speed cmd [m/s] | success | completed | falls | median speed "
+        "[m/s] | median min load of the landed foot [N] | causes |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in table.sort_values(["terrain", "controller", "speed_cmd_m_s"]).iterrows():
         lines.append(
             f"| {TERRAIN_LABELS.get(r.terrain, r.terrain)} | {r.controller} | "
-            f"{r.speed_cmd_m_s:.2f} | {r.successes}/{r.walks} | {r.falls} | "
+            f"{r.speed_cmd_m_s:.2f} | {r.successes}/{r.walks} | {r.completed}/{r.walks} | "
+            f"{r.falls} | "
             f"{r.median_speed_m_s:.4f} | {r.median_min_landed_load_n:.2f} | {r.causes or '-'} |"
         )
     return "\n".join(lines) + "\n"

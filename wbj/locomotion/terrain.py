@@ -199,14 +199,17 @@ STAIR_TREAD = 0.10  # [m] depth of each stair: longer than the stance's 0.133 m 
 # leg pair straddles two rises at once, and a whole number of 5 cm block columns
 STAIR_STEPS = 2  # [-] stairs up, then as many down
 STAIR_LANDING = 0.15  # [m] the flat top between the flights
+STAIR_START_X = 0.15  # [m] the first rise: 8 cm ahead of the front feet (a 4 cm rise 3 cm ahead
+# of a standing front foot meets its shin as the body shifts forward before the first swing)
 
 
 @dataclass(frozen=True)
 class StairTerrain(BlockTerrain):
     """A flight of :data:`STAIR_STEPS` stairs up and as many down, each :data:`STAIR_RISE`
     high and :data:`STAIR_TREAD` deep, with a :data:`STAIR_LANDING` between, starting at
-    ``x_start`` after the flat start pad; built from the block grid (the same boxes, footholds
-    and edge rules as the rough terrain), every row of a column at the same height."""
+    ``x_start`` (:data:`STAIR_START_X` from :func:`make_terrain`) after the flat start pad;
+    built from the block grid (the same boxes, footholds and edge rules as the rough terrain),
+    every row of a column at the same height."""
 
     name = "stairs"
 
@@ -253,5 +256,5 @@ def make_terrain(
     if kind == "stairs":
         if max_height is not None:
             raise ValueError("max_height applies to the rough terrain, not to the stairs")
-        return StairTerrain(max_height=STAIR_STEPS * STAIR_RISE)
+        return StairTerrain(max_height=STAIR_STEPS * STAIR_RISE, x_start=STAIR_START_X)
     raise ValueError(f"unknown terrain {kind!r}; choose one of {TERRAINS}")
