@@ -41,6 +41,15 @@ from wbj.experiments.study.store import Record, Store
 __all__ = ["StudyReport", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
+QUIET_DASK = {
+    "distributed.worker.profile.enabled": False,  # the 100 Hz stack sampler of every worker
+    "distributed.admin.system-monitor.interval": "2s",  # 500 ms by default
+    "distributed.worker.memory.monitor-interval": "1s",  # 100 ms by default
+    "distributed.admin.tick.interval": "500ms",  # the event loop's watchdog, 20 ms by default
+}
+"""Dask settings of the runner's LocalCluster and client: each run is seconds long, and these
+background loops otherwise cost ~0.13 s of CPU per case-1 run (measured by
+:mod:`~wbj.experiments.study.bench`), more than the runner itself."""
 
 
 class StudyReport(NamedTuple):
@@ -254,16 +263,18 @@ def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task,
 @contextmanager
 def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     """A Dask client: of ``scheduler``, or of a LocalCluster of ``workers`` processes."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
-    if scheduler is not None:
-        with Client(scheduler) as client:
-            yield client
-        return
-    n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:  # fmt: skip
-        with Client(cluster) as client:
+    with dask.config.set(QUIET_DASK):
+        if scheduler is not None:
+            with Client(scheduler) as client:
+                yield client
+            return
+        n = workers or os.cpu_count() or 1
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address=None, silence_logs=logging.ERROR) as cluster,\
+                Client(cluster) as client:  # fmt: skip
             yield client
 
 
