@@ -62,12 +62,19 @@ def test_claims_table_has_the_report_ids_and_fractions(short_study: Path) -> Non
                                         "deciding_parameters"]  # fmt: skip
     assert list(claims["claim_id"]) == list(CLAIM_IDS)
     assert claims["holds_fraction"].between(0, 1).all()
-    n = claims.set_index("claim_id")["n_robots"]
+    n = claims.set_index("claim_id")["n_robots_all"]
     assert n["c1-hybrid-lowest-rms"] == 22 and n["c4-joint-limits"] == 11
     verdicts = pd.read_csv(short_study / "verdicts.csv").set_index("robot")
-    for row in claims.itertuples():  # the fraction is the verdicts' own
-        v = verdicts[row.claim_id].dropna()
-        assert math.isclose(row.holds_fraction, (v == "reproduced").mean())
+    robots = pd.read_parquet(short_study / "robots.parquet")
+    case1 = robots[robots["case"] == 1].groupby("robot")["fell"].any()
+    assert (verdicts["plausible"] == ~case1.reindex(verdicts.index)).all()
+    for row in claims.itertuples():  # the fractions are the verdicts' own
+        every = verdicts[row.claim_id].dropna()
+        assert math.isclose(row.holds_fraction_all, (every == "reproduced").mean())
+        v = every[verdicts.loc[every.index, "plausible"]]
+        assert row.n_robots == len(v)
+        if len(v):
+            assert math.isclose(row.holds_fraction, (v == "reproduced").mean())
 
 
 def test_best_fit_of_short_study_has_both_readings(short_study: Path) -> None:
@@ -89,7 +96,6 @@ def _simulate_record(record: dict) -> dict[str, float]:
             for k in PAPER_CONTROLLERS}  # fmt: skip
 
 
-@pytest.mark.skipif(not BEST_FIT.exists(), reason="results/study/best_fit.json not committed")
 def test_committed_best_fit_gives_back_its_rms() -> None:
     best = json.loads(BEST_FIT.read_text())
     for name, record in best["readings"].items():

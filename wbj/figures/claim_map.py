@@ -41,10 +41,10 @@ def _half_difference(verdicts: pd.Series, u: pd.Series) -> float:
 
 
 def claim_map_figure(claims: pd.DataFrame, verdicts: pd.DataFrame, units: pd.DataFrame,
-                     n_robots: int) -> Figure:  # fmt: skip
-    """Fig. 10 (module docstring). ``claims``: ``claims.csv``; ``verdicts``: one row per robot,
-    one column per claim id; ``units``: each robot's unit coordinates, one column per
-    parameter."""
+                     n_robots: int, n_sampled: int) -> Figure:  # fmt: skip
+    """Fig. 10 (module docstring). ``claims``: ``claims.csv``; ``verdicts``: one row per
+    plausible robot (``n_robots`` of the ``n_sampled``), one column per claim id; ``units``:
+    each robot's unit coordinates, one column per parameter."""
     params = list(units.columns)
     ids = list(claims["claim_id"])
     with figure_style():
@@ -86,10 +86,15 @@ def claim_map_figure(claims: pd.DataFrame, verdicts: pd.DataFrame, units: pd.Dat
         heat.set_yticks([])
         bar = fig.colorbar(image, ax=heat, fraction=0.03, pad=0.01)
         bar.set_label("holds: upper minus lower half of the range [% points]", fontsize=7)
-        fig.suptitle(f"Which LittleDog makes the paper true? {n_robots} robots of the space "
-                     "(framed: the parameters that decide each claim, Morris μ*)",
-                     fontsize=9.5)  # fmt: skip
+        fig.suptitle(f"Which LittleDog makes the paper true? The {n_robots} plausible robots "
+                     f"(all three complete case 1) of {n_robots_label(n_sampled)}; framed: the "
+                     "parameters that decide each claim (Morris μ*)", fontsize=9.5)  # fmt: skip
     return fig
+
+
+def n_robots_label(n: int) -> str:
+    """``"N sampled"``."""
+    return f"{n} sampled"
 
 
 def _robot_text(record: Mapping[str, Any]) -> str:

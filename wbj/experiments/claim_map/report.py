@@ -10,8 +10,11 @@ After ``python -m wbj study SPEC --store DIR`` has run the robots, :func:`write`
   (``servo_static_stiffness``, ``ground_damping_ratio``, ``task_gain`` and ``u_<name>`` in the
   unit cube), ``model``, ``case``, ``controller``, ``rms_m``, ``fell`` and the other metrics;
 * ``DIR/claims.csv``: ``claim_id, claim, holds_fraction, n_robots, deciding_parameters,
-  partly_fraction, where`` (the ids of ``results/claims.csv``);
-* ``DIR/verdicts.csv``: every robot's verdict on every claim;
+  partly_fraction, holds_fraction_all, n_robots_all, where`` (the ids of
+  ``results/claims.csv``): fractions over the *plausible* robots, those on which the paper's
+  three controllers complete case 1 as in its Fig. 1 (:func:`plausible_robots`), and over
+  every sampled robot (``_all``);
+* ``DIR/verdicts.csv``: every robot's verdict on every claim, and whether it is plausible;
 * ``DIR/sensitivity.csv``: Morris indices of every measure (:mod:`~.sensitivity`);
 * ``DIR/identification.csv`` and ``DIR/best_fit.json`` (:mod:`~.identify`): every evaluation of
   the search, and the best robot of each reading of Fig. 1 with ``model``, ``sim``, ``gains``,
@@ -49,7 +52,8 @@ from wbj.experiments.claim_map.space import PARAMETER_NAMES, SPACE, robot_inputs
 from wbj.io import write_bytes, write_text
 from wbj.report import CLAIM_IDS
 
-__all__ = ["best_fit_record", "claims_frame", "design_levels", "main", "robots_frame", "write"]
+__all__ = ["best_fit_record", "claims_frame", "design_levels", "main", "plausible_robots",
+           "robots_frame", "write"]  # fmt: skip
 
 _TUPLES = ("torque_limit", "servo_stiffness", "servo_damping")  # every joint alike: one number
 
@@ -76,15 +80,33 @@ def _units(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.Series]:
     return units, first["trajectory"]
 
 
-def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame,
-                 units: pd.DataFrame) -> pd.DataFrame:  # fmt: skip
-    """``claims.csv``: per claim, the fraction of robots on which it holds, how many robots
-    decided it, the parameters that decide it (Morris ``mu_star`` of its 0/1 verdict) and the
-    fraction in the lower / upper half of each."""
+def plausible_robots(frame: pd.DataFrame) -> pd.Series:
+    """Per robot (index ``robot``): the paper's three controllers all complete case 1 (no fall,
+    no failed run), as they do in the paper's Fig. 1. The claims are counted on these robots;
+    a robot on which even case 1 falls is not one the paper can have simulated."""
+    case1 = frame[frame["case"] == 1]
+    ok = case1.groupby("robot").apply(
+        lambda rows: len(rows) == len(PAPER_CONTROLLERS) and bool(rows["error"].isna().all())
+        and not bool(rows["fell"].astype(bool).any()), include_groups=False)  # fmt: skip
+    return ok.reindex(sorted(frame["robot"].unique()), fill_value=False).astype(bool)
+
+
+def _fraction(v: pd.Series, verdict: str) -> float:
+    return float((v == verdict).mean()) if len(v) else math.nan
+
+
+def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFrame,
+                 plausible: pd.Series) -> pd.DataFrame:  # fmt: skip
+    """``claims.csv``: per claim, the fraction of the plausible robots (:func:`plausible_robots`)
+    on which it holds and how many decided it, the parameters that decide it over the whole
+    space (Morris ``mu_star`` of its 0/1 verdict), the fraction of plausible robots in the lower
+    / upper half of each, and the fraction over every sampled robot."""
     texts = claim_texts()
     rows = []
+    keep = plausible[plausible].index
     for claim_id in CLAIM_IDS:
-        v = verdicts[claim_id].dropna()
+        every = verdicts[claim_id].dropna()
+        v = every[every.index.isin(keep)]
         top = deciding(indices, f"holds:{claim_id}")
         where = []
         for name, _ in top:
@@ -92,11 +114,11 @@ def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame,
             where.append(f"{name}: {100 * low:.0f} % low / {100 * high:.0f} % high")
         rows.append({
             "claim_id": claim_id, "claim": texts[claim_id],
-            "holds_fraction": float((v == HOLDS).mean()) if len(v) else math.nan,
-            "n_robots": len(v),
+            "holds_fraction": _fraction(v, HOLDS), "n_robots": len(v),
             "deciding_parameters": "; ".join(f"{n} (mu* {m:.2f})" for n, m in top)
             or "none (the verdict is the same on every robot)",
-            "partly_fraction": float((v == "partly").mean()) if len(v) else math.nan,
+            "partly_fraction": _fraction(v, "partly"),
+            "holds_fraction_all": _fraction(every, HOLDS), "n_robots_all": len(every),
             "where": "; ".join(where),
         })  # fmt: skip
     return pd.DataFrame(rows)
@@ -179,12 +201,15 @@ def write(study, report, store: str | Path, *, scheduler: str | None = None,
     frame = robots_frame(report.frame)
     verdicts = verdict_table(frame)
     units, trajectories = _units(frame)
+    plausible = plausible_robots(frame)
     measures = robot_measures(frame, verdicts)
+    measures["plausible"] = plausible.astype(float).reindex(measures.index)
     indices = morris_table(units, trajectories, measures, design_levels(units))
-    claims = claims_frame(verdicts, indices, units)
+    claims = claims_frame(verdicts, indices, units, plausible)
     paths = [_parquet(store / "robots.parquet", frame)]
     paths.append(write_text(store / "claims.csv", claims.to_csv(index=False, lineterminator="\n")))
-    paths.append(write_text(store / "verdicts.csv", verdicts.reset_index().to_csv(
+    table = verdicts.assign(plausible=plausible.reindex(verdicts.index))
+    paths.append(write_text(store / "verdicts.csv", table.reset_index().to_csv(
         index=False, lineterminator="\n")))  # fmt: skip
     paths.append(write_text(store / "sensitivity.csv", indices.to_csv(
         index=False, lineterminator="\n")))  # fmt: skip
@@ -215,7 +240,9 @@ def write(study, report, store: str | Path, *, scheduler: str | None = None,
         best_fit, indent=2, sort_keys=False, allow_nan=True) + "\n"))  # fmt: skip
     out_dir = store if figures == "" else Path(figures)
     n = int(frame["robot"].nunique())
-    paths += save_figure(claim_map_figure(claims, verdicts, units, n), out_dir / "fig10_claim_map")
+    shown = verdicts[verdicts.index.isin(plausible[plausible].index)]
+    paths += save_figure(claim_map_figure(claims, shown, units, int(plausible.sum()), n),
+                         out_dir / "fig10_claim_map")  # fmt: skip
     paths += save_figure(best_fit_figure(records), out_dir / "fig11_best_fit")
     return paths
 
