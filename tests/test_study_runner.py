@@ -172,3 +172,37 @@ def test_a_run_on_the_engine_is_the_run_in_process(cluster, tmp_path):
     assert frame.distance_m[1] == w.measures.distance_m
     assert frame.steps_completed[1] == 1 and bool(frame.success[1])
     assert report.overhead_per_run() == report.overhead_per_run()  # finite: runs were timed
+
+
+def test_a_study_stopped_by_ctrl_c_resumes_from_the_command_line(tmp_path):
+    """``python -m wbj study`` interrupted (SIGINT) after its first record keeps every finished
+    run; the second invocation computes only the rest and ends with the stated line."""
+    import re
+    import subprocess
+    import sys
+
+    spec = tmp_path / "s.toml"
+    protocol = "\n".join(f"{k} = {v}" for k, v in SHORT.items())
+    spec.write_text('cases = [3]\ncontrollers = ["partial-ik", "hybrid"]\n'
+                    f"[protocol]\n{protocol}\n[vary]\nK_com = [1.0, 2.0, 3.0, 4.0]\n")  # fmt: skip
+    store = tmp_path / "store"
+    command = [sys.executable, "-m", "wbj", "study", str(spec), "--store", str(store),
+               "--workers", "1", "--no-progress"]  # fmt: skip
+    first = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    records = store / "records"
+    while not (records.exists() and any(records.iterdir())) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    first.send_signal(signal.SIGINT)
+    first.communicate(timeout=120)
+    done = {p.stem for p in records.iterdir()}
+    assert 1 <= len(done) <= 8
+    again = subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
+    last = again.stdout.strip().splitlines()[-1]
+    match = re.fullmatch(r"runs=8 computed=(\d+) cached=(\d+) failed=0 seconds=\d+\.\d", last)
+    assert match, last
+    computed, cached = int(match[1]), int(match[2])
+    table = Store(store).table()
+    assert len(table) == 8 and table.key.is_unique and computed + cached == 8
+    if done <= set(table.key):  # the code unchanged in between (a shared tree may change it)
+        assert cached == len(done)
