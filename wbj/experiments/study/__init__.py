@@ -37,6 +37,13 @@ whose last line is ``runs=N computed=M cached=K failed=F seconds=S``. From Pytho
 Built-in kinds: ``"case"`` (:mod:`~wbj.experiments.study.case_kind`: the metrics of
 ``results/summary.csv`` and joint-limit activity) and ``"walk"``
 (:mod:`~wbj.experiments.study.walk_kind`: the columns of ``results/walk.csv``).
+
+A driver (``sweep``, ``sensitivity``, ``compare``, ``walk --batch``) builds its study in Python
+and reduces the frame to its tables: :func:`~wbj.experiments.study.driver.run_complete` (a
+temporary store unless ``--store DIR``; an incomplete table is an error naming the failed runs).
+The runner's speed: ``python -m wbj.experiments.study.bench``. On a cluster beyond this machine
+the workers must run the same wbj checkout as the client (the client computes the keys from its
+own code), and only the client writes the store.
 """
 
 from wbj.experiments.study.kinds import Kind, Outcome, register_case, register_kind
