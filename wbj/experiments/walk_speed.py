@@ -156,7 +156,9 @@ def sustained_speeds(table) -> dict[tuple[str, str], float]:
     return out
 
 
-def _markdown(table, sustained, wall_s: float, workers: int, seeds: int, steps: int) -> str:
+def _markdown(
+    table, sustained, wall_s: float, workers: int, seeds: int, steps: int, notes: str = ""
+) -> str:
     lines = [
         "# Crawl success against commanded speed",
         "",
@@ -173,6 +175,7 @@ def _markdown(table, sustained, wall_s: float, workers: int, seeds: int, steps: 
         f"- Sustained speed: the fastest speed up to which every speed has >= "
         f"{SUSTAIN_RATE:.0%} success.",
         f"- Wall time: {wall_s:.0f} s on {workers} worker processes (2 cores, shared).",
+        *([f"- {notes}"] if notes else []),
         "",
         "| terrain | controller | sustained speed [m/s] |",
         "|---|---|---|",

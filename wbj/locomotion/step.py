@@ -23,6 +23,7 @@ from wbj.locomotion.gait import (
     SwingPath,
     TouchdownDetector,
     com_target,
+    incircle,
     triangle_margin,
 )
 from wbj.locomotion.log import WalkLog
@@ -117,7 +118,11 @@ def plan_step(
     foothold = planner.foothold(leg, index // 4 + 1)
     ground = np.array(state.contact_point, dtype=float)
     support = ground[[LEGS.index(x) for x in stance], :2]
-    goal_xy = com_target(support, ground[:, :2], gait.margin)
+    # a triangle too small for the margin fails the step in Walker.step; plan for half its radius
+    radius = incircle(support)[1]
+    goal_xy = com_target(
+        support, ground[:, :2], gait.margin if gait.margin < radius else radius / 2
+    )
     after = ground.copy()
     after[i] = foothold.ground
     pose = planner.pose_for(after, goal_xy) if planner.com_height else body_pose(after, com_height)
@@ -330,9 +335,18 @@ class Walker:
         self._latch(tick, state)
         k, limit = 0, gait.shift_timeout if option == "potential" else gait.shift_time
         n_plain = round((gait.shift_time + gait.shift_hold) / dt)
-        # the potential's flat regions: the next triangle shrunk for the shift, then by `margin`
-        shift_potential = FlatRegionPotential(plan.support_xy, gait.margin + POTENTIAL_MARGIN_EXTRA)
-        swing_potential = FlatRegionPotential(plan.support_xy, gait.margin)
+        radius = incircle(plan.support_xy)[1]
+        deepest = gait.margin + (POTENTIAL_MARGIN_EXTRA if option == "potential" else 0.0)
+        if radius <= deepest:  # no point of the next triangle has the margin: a gait failure
+            return result(
+                False,
+                f"support triangle too small (inradius {radius * 100:.1f} cm) for the "
+                f"{deepest * 100:.1f} cm margin",
+            )
+        if option == "potential":  # the flat regions: the next triangle shrunk for the shift,
+            # then by `margin` for the swing
+            shift_potential = FlatRegionPotential(plan.support_xy, deepest)
+            swing_potential = FlatRegionPotential(plan.support_xy, gait.margin)
         loads = np.array(state.contact_force[:, 2], dtype=float)  # [N] at the shift's start
         pitch_start = self.pitch
         while True:
