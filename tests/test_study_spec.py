@@ -62,7 +62,8 @@ def test_sample_draws_n_robots_in_the_ranges_on_a_log_scale(method):
      ({"colour": "red"}, "colour"), ({"options": {"steps": 3}}, "steps"),
      ({"vary": {"K_com": 2.0}}, "vary.K_com must be a non-empty list"),
      ({"sample": {"n": 2, "ranges": {"K_com": {"low": 1.0, "high": 3.0}}}},
-      "both varied and sampled")],
+      "both varied and sampled"),
+     ({"engine": "bullet"}, "unknown engine 'bullet'"), ({"vary": {"engine": [3]}}, "engine must")],
 )  # fmt: skip
 def test_a_bad_spec_is_refused_naming_what_is_wrong(change, message):
     with pytest.raises(ValueError, match=None) as info:
@@ -105,7 +106,7 @@ def test_a_key_changes_when_an_input_changes_and_only_then():
                Run(target=2, gains={"K_com": 2.5}), Run(target=2, sim={"ground_friction": 0.9}),
                Run(target=2, protocol={"max_case_time": 1.0}), Run(target=2, time_scale=2.0),
                Run(target=2, options={"scale": 0.5}), Run(target=2, model="soft"),
-               Run(target=2, seed=1)]  # fmt: skip
+               Run(target=2, seed=1), Run(target=2, engine="mujoco")]  # fmt: skip
     keys = {run_key(r, CODE) for r in changed}
     assert key not in keys and len(keys) == len(changed)
     assert run_key(base, CODE + "'") != key  # the code that computes it
@@ -113,6 +114,14 @@ def test_a_key_changes_when_an_input_changes_and_only_then():
     assert run_key(Run(target=2, model="stiff-ball"), CODE) == run_key(
         Run(target=2, sim={"foot": "ball"}), CODE
     )
+
+
+def test_engines_cross_every_run_and_name_their_column():
+    study = study_from_mapping({**TINY, "engines": ["pybullet", "mujoco"]})
+    assert len(study.runs) == 2 * 16
+    assert {r.engine for r in study.runs} == {"pybullet", "mujoco"}
+    assert {r.columns()["engine"] for r in study.runs} == {"pybullet", "mujoco"}
+    assert all(r.engine == "pybullet" for r in study_from_mapping(TINY).runs)  # the default
 
 
 def test_the_code_digest_covers_the_kind_module():

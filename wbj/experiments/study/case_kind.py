@@ -88,7 +88,7 @@ def run_case(run: Run) -> Outcome:
     case = build_case(run)
     gains = run.controller_gains()
     result = simulate_run(case, run.controller, gains=gains, sim_config=run.sim_config(),
-                          protocol=run.run_protocol()).result  # fmt: skip
+                          protocol=run.run_protocol(), engine=run.engine).result  # fmt: skip
     row = result.summary_row()
     row["case_name"] = row.pop("case")
     row.pop("controller")
@@ -108,7 +108,7 @@ def run_case(run: Run) -> Outcome:
 def preparation(run: Run) -> tuple:
     """What the preparation of ``run`` depends on (robot, gains, protocol, case): runs with equal
     values start their case from the same prepared state (the ``share`` hook of a kind)."""
-    return (run.model, run.sim, run.gains, run.protocol, run.target, run.time_scale,
+    return (run.model, run.engine, run.sim, run.gains, run.protocol, run.target, run.time_scale,
             run.option("scale"))  # fmt: skip
 
 

@@ -1,4 +1,5 @@
-"""``python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]``.
+"""``python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]
+[--engine NAME]``.
 
 Reads and checks the TOML spec (a bad one exits with status 2 and a message naming what was
 wrong, before any run, writing nothing), runs it (:func:`~wbj.experiments.study.run_study`) and
@@ -9,6 +10,7 @@ table then calls its function, which writes the study's tables and figures (each
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -34,6 +36,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--store", type=Path, required=True, help="DIR: records and runs.parquet")
     add_cluster_options(p)
     p.add_argument("--limit", type=int, default=None, help="compute at most K runs, then stop")
+    p.add_argument("--engine", default=None, metavar="NAME",
+                   help="run every run on this engine (pybullet or mujoco), whatever the spec "
+                        "says")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -48,6 +53,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.workers is not None and args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
         study = load_study(args.spec)
+        if args.engine is not None:
+            runs = tuple(dataclasses.replace(r, engine=args.engine) for r in study.runs)
+            study = dataclasses.replace(study, runs=runs)
     except ValueError as exc:
         print(f"python -m wbj study: {args.spec}: {exc}", file=sys.stderr)
         return 2

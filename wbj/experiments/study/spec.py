@@ -8,6 +8,7 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
     walks = ["flat", "rough"]        # crawls on these terrains (kind "walk")
     controllers = ["partial-ik", "hybrid"]
     model = "stiff"                  # or models = [...]: names in wbj.sim.config.CONFIGS
+    engine = "pybullet"              # or engines = [...]: "pybullet" (default) or "mujoco"
     seeds = [0]                      # or seed = 0 (a walk's rough terrain)
     time_scale = 1.0                 # the case run this many times faster
     time_limit_s = 600               # [s] per run; a run past it becomes a row with its error
@@ -16,7 +17,8 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
     [protocol]   # Protocol fields replaced (max_case_time = 0.3 cuts every case short)
     [options]    # options of the kinds (case: scale, keep, residual; walk: steps, option)
     [labels]     # free columns copied to every row (not inputs: they do not enter the key)
-    [vary]       # lists of values, every combination: any field above, time_scale or seed
+    [vary]       # lists of values, every combination: any field above, time_scale, seed,
+                 # model or engine
     [sample]     # n points drawn in ranges (scipy.stats.qmc): n, method, seed, ranges
     sample.ranges = { servo_bandwidth = { low = 5.0, high = 400.0, log = true } }
     [design]     # instead of cases/walks/vary/sample: runs built by a function of this table,
@@ -46,6 +48,7 @@ from wbj.controllers.tick import controller_name
 from wbj.experiments.study.kinds import CASES, KINDS, resolve
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.sim.config import CONFIGS, SimConfig
+from wbj.sim.engines import DEFAULT_ENGINE, check_engine
 
 __all__ = ["Run", "Study", "load_study", "study_from_mapping"]
 
@@ -58,7 +61,8 @@ _FIELD_GROUP: dict[str, str] = {
     f.name: group for group, cls in _GROUPS.items() for f in dataclasses.fields(cls)
 }
 """Which dataclass a field name belongs to (SimConfig, ControllerGains and Protocol share none)."""
-_TOP_KEYS = {"name", "cases", "walks", "controllers", "model", "models", "seed", "seeds",
+_TOP_KEYS = {"name", "cases", "walks", "controllers", "model", "models", "engine", "engines",
+             "seed", "seeds",
              "time_scale", "time_limit_s", "sim", "gains", "protocol", "options", "labels",
              "vary", "sample", "design", "report"}  # fmt: skip
 SAMPLE_METHODS = ("sobol", "lhs")
@@ -122,6 +126,7 @@ class Run:
         time_scale: [-] the case run this many times faster (:func:`wbj.cases.time_scaled`).
         options: options of the kind (:attr:`Kind.options`), the others at their defaults.
         labels: free columns for the tables; not inputs (they never enter the key).
+        engine: the physics engine, a name of :data:`wbj.sim.engines.ENGINES`.
     """
 
     kind: str = "case"
@@ -135,6 +140,7 @@ class Run:
     time_scale: float = 1.0
     options: Pairs = ()
     labels: Pairs = field(default=(), compare=False)
+    engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
         for name in ("sim", "gains", "protocol", "options", "labels"):
@@ -153,6 +159,9 @@ class Run:
         object.__setattr__(self, "controller", controller_name(self.controller))
         if self.model not in CONFIGS:
             raise ValueError(f"unknown model {self.model!r}; choose one of {sorted(CONFIGS)}")
+        if not isinstance(self.engine, str):
+            raise ValueError(f"engine must be a string, got {self.engine!r}")
+        check_engine(self.engine)
         for group in ("sim", "gains", "protocol"):
             cls, base = _GROUPS[group], self._base(group)
             names = {f.name for f in dataclasses.fields(cls)}
@@ -208,7 +217,7 @@ class Run:
         option with its default."""
         return {
             "kind": self.kind, "target": self.target, "controller": self.controller,
-            "sim": dataclasses.asdict(self.sim_config()),
+            "engine": self.engine, "sim": dataclasses.asdict(self.sim_config()),
             "gains": dataclasses.asdict(self.controller_gains()),
             "protocol": dataclasses.asdict(self.run_protocol()),
             "seed": self.seed, "time_scale": self.time_scale,
@@ -219,8 +228,8 @@ class Run:
         """The run's columns in ``runs.parquet``: what it names, and every field it sets."""
         out: dict[str, Any] = {
             "kind": self.kind, "case": _case_label(self.kind, self.target),
-            "controller": self.controller, "model": self.model, "seed": self.seed,
-            "time_scale": self.time_scale,
+            "controller": self.controller, "model": self.model, "engine": self.engine,
+            "seed": self.seed, "time_scale": self.time_scale,
         }  # fmt: skip
         for group in ("sim", "gains", "protocol", "options"):
             out.update({k: list(v) if isinstance(v, tuple) else v for k, v in getattr(self, group)})
@@ -304,7 +313,7 @@ def _check_case(target: Any) -> int | str:
 
 def _place(name: str, kinds: Iterable[str]) -> str:
     """Where a varied or sampled name goes: a field group, an option, or the run itself."""
-    if name in ("time_scale", "seed", "model"):
+    if name in ("time_scale", "seed", "model", "engine"):
         return name
     if name in _FIELD_GROUP:
         return _FIELD_GROUP[name]
@@ -312,7 +321,7 @@ def _place(name: str, kinds: Iterable[str]) -> str:
         return "options"
     raise ValueError(
         f"unknown field {name!r}: not a SimConfig, ControllerGains or Protocol field, an option "
-        f"of {sorted(set(kinds))}, time_scale, seed or model"
+        f"of {sorted(set(kinds))}, time_scale, seed, model or engine"
     )
 
 
@@ -388,6 +397,7 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
     kinds = {k for k, _ in targets}
     controllers = _list(data, "controller", "controllers", ["hybrid"])
     models = _list(data, "model", "models", ["stiff"])
+    engines = _list(data, "engine", "engines", [DEFAULT_ENGINE])
     seeds = _list(data, "seed", "seeds", [0])
     base = {group: _table(data, group) for group in ("sim", "gains", "protocol", "options")}
     for key in base["options"]:
@@ -406,10 +416,11 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
     combos = [dict(zip(vary, values, strict=True)) for values in itertools.product(*vary.values())]
     runs = []
     for kind, target in targets:
-        for combo, point, model, seed, controller in itertools.product(
-            combos, points, models, seeds, controllers
+        for combo, point, model, engine, seed, controller in itertools.product(
+            combos, points, models, engines, seeds, controllers
         ):
-            fields = {"time_scale": data.get("time_scale", 1.0), "seed": seed, "model": model}
+            fields = {"time_scale": data.get("time_scale", 1.0), "seed": seed, "model": model,
+                      "engine": engine}  # fmt: skip
             groups = {g: dict(v) for g, v in base.items()}
             for key, value in {**combo, **point}.items():
                 place = _place(key, kinds)
