@@ -12,13 +12,17 @@ One step of the crawl (:class:`GaitParams` holds every number):
    across to above the foothold, and down to ``overshoot`` below it, each segment minimum-jerk.
 3. **Touchdown** is detected from the contact force (:class:`TouchdownDetector`): the swing foot's
    normal force above ``touchdown_force`` [N] for ``touchdown_samples`` control periods, armed
-   in the lower segment only. If the lowering ends without touchdown, the foot keeps descending at
-   ``search_speed`` for at most ``search_depth``; then the step fails ("no touchdown").
+   in the lower segment (before it only on a terrain top face: an early touchdown; a contact on
+   an edge is a stub and the path goes on). If the lowering ends without touchdown, the foot
+   keeps descending at ``search_speed`` for at most ``search_depth``; then the step fails
+   ("no touchdown").
 4. **Load transfer, three feet still controlled**: after touchdown the foot keeps being pressed
    down at ``search_speed`` until it carries ``load_share`` of the robot's static share per
    foot (``m g / 4``), for at most ``load_time``: a foot that has just touched down carries
    almost nothing, and the next COM shift would make it slide.
-5. **Settle, four feet down** for ``settle_time``: the COM is held.
+5. **Settle, four feet down** for ``settle_time``: the COM is held, and the new foot where the
+   load transfer left it (the three-feet tick still holds it), so it keeps its load into the
+   next COM shift.
 
 **Speed** (:func:`gait_for_speed`): for a forward speed ``V`` [m/s] the stride is
 :func:`stride_for_speed` and every duration of the default gait is scaled by one factor, so
