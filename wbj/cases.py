@@ -43,6 +43,7 @@ __all__ = [
     "PAPER_FIG1_RMS",
     "Case",
     "Lemniscate",
+    "constant_rate",
     "lemniscate",
     "nominal_feet_body",
     "nominal_support_centroid",
@@ -535,9 +536,15 @@ def paper_case_constant_rate(n: int) -> Case:
     scaling). The same path and duration; the command starts and stops with a velocity step
     (case 1: 0.11 m/s along x) instead of at rest, and its peak acceleration is ``a (2π/T)²``
     (case 1: 0.35 m/s² along x and 0.69 m/s² along y, against the quintic's 1.0 and 2.3 m/s²)."""
-    case = paper_case(n)
+    return constant_rate(paper_case(n))
+
+
+def constant_rate(case: Case) -> Case:
+    """``case``'s figure-8 run at a constant phase rate (:func:`paper_case_constant_rate`); the
+    same path and duration. ``ValueError`` if its trajectory is not a figure-8."""
     f = case.trajectory
-    assert isinstance(f, Lemniscate)  # every paper case is a figure-8
+    if not isinstance(f, Lemniscate):
+        raise ValueError(f"case {case.name!r} is not a figure-8: no phase rate to change")
     g = replace(f, rate="constant")
     return replace(case, name=f"{case.name}_const", trajectory=g, trajectory_velocity=g.velocity,
                    description=case.description + "; constant phase rate")  # fmt: skip

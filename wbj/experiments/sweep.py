@@ -34,6 +34,9 @@ SCALES = (0.2, 0.4, 0.6, 0.8, 1.0)
 # the size at which its joints reach their limits (the paper's explanation for partial IK there).
 EXTRA_SCALES = {3: (2.0, 3.0, 4.0)}
 CASES = (1, 2, 3, 4)
+# Case 1's quintic time scaling is a choice (the paper gives none): its peak acceleration is 3.3x a
+# constant-rate figure-8's. The sweep also runs case 1 at a constant phase rate, every scale.
+CONSTANT_RATE_CASES = (1,)
 COLOURS = {"partial-ik": "tab:green", "centering": "tab:orange", "hybrid": "tab:blue"}
 
 
@@ -42,6 +45,7 @@ class SweepPoint(NamedTuple):
 
     case: int
     scale: float  # [-] fraction of the paper-sized figure-8
+    rate: str  # the figure-8's phase rate: "quintic" (the paper cases) or "constant"
     controller: str
     rms: float  # [m] over the window before any fall
     fell: bool
@@ -51,12 +55,25 @@ class SweepPoint(NamedTuple):
 
 
 def study(cases=CASES, scales=SCALES, controllers=PAPER_CONTROLLERS, protocol=None,
-          extra=EXTRA_SCALES) -> Study:  # fmt: skip
-    """Every (case, scale, controller) as a study; ``protocol``: Protocol fields replaced."""
+          extra=EXTRA_SCALES, constant_rate=CONSTANT_RATE_CASES) -> Study:  # fmt: skip
+    """Every (case, scale, controller) as a study, and the cases of ``constant_rate`` also at a
+    constant phase rate (the base scales); ``protocol``: Protocol fields replaced."""
     runs = [
         Run(target=n, controller=c, options={"scale": s}, protocol=protocol or {})
         for n in cases
         for s in (*scales, *extra.get(n, ()))
+        for c in controllers
+    ]
+    runs += [
+        Run(
+            target=n,
+            controller=c,
+            options={"scale": s, "rate": "constant"},
+            protocol=protocol or {},
+        )
+        for n in cases
+        if n in constant_rate
+        for s in scales
         for c in controllers
     ]
     return Study(tuple(runs), name="sweep")
@@ -71,18 +88,22 @@ def sweep(
     extra=EXTRA_SCALES,
     scheduler=None,
     store=None,
+    constant_rate=CONSTANT_RATE_CASES,
 ) -> list[SweepPoint]:
-    """Run every (case, scale, controller) and return the points in (case, scale, controller)
-    order."""
-    frame, _, _ = run_complete(study(cases, scales, controllers, protocol, extra),
+    """Run every (case, scale, controller) and return the points in (case, rate, scale,
+    controller) order."""
+    frame, _, _ = run_complete(study(cases, scales, controllers, protocol, extra, constant_rate),
                                store=store, scheduler=scheduler, workers=workers)  # fmt: skip
+    rates = frame["rate"] if "rate" in frame else pd.Series("quintic", index=frame.index)
     points = [
-        SweepPoint(int(r.case.removeprefix("case")), float(r.scale), r.controller, float(r.rms_m),
+        SweepPoint(int(r.case.removeprefix("case")), float(r.scale),
+                   "quintic" if pd.isna(rate) else str(rate), r.controller, float(r.rms_m),
                    bool(r.fell), None if pd.isna(r.fall_time_s) else float(r.fall_time_s),
                    float(r.duration_s), float(r.near_joint_limits))
-        for r in frame.itertuples()
+        for r, rate in zip(frame.itertuples(), rates, strict=True)
     ]  # fmt: skip
-    return sorted(points, key=lambda p: (p.case, p.scale, PAPER_CONTROLLERS.index(p.controller)))
+    return sorted(points, key=lambda p: (p.case, p.rate != "quintic", p.scale,
+                                         PAPER_CONTROLLERS.index(p.controller)))  # fmt: skip
 
 
 def table(points: list[SweepPoint]) -> pd.DataFrame:
@@ -90,6 +111,7 @@ def table(points: list[SweepPoint]) -> pd.DataFrame:
     return pd.DataFrame(
         {
             "case": [p.case for p in points],
+            "rate": [p.rate for p in points],
             "scale": [p.scale for p in points],
             "controller": [p.controller for p in points],
             "rms_m": [p.rms for p in points],
@@ -107,11 +129,13 @@ def figure(points: list[SweepPoint]):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cases = sorted({p.case for p in points})
-    fig, axes = plt.subplots(2, len(cases), figsize=(4 * len(cases), 6), squeeze=False)
-    for col, n in enumerate(cases):
+    panels = sorted({(p.case, p.rate) for p in points}, key=lambda k: (k[0], k[1] != "quintic"))
+    fig, axes = plt.subplots(2, len(panels), figsize=(4 * len(panels), 6), squeeze=False)
+    for col, (n, rate) in enumerate(panels):
         for controller in PAPER_CONTROLLERS:
-            pts = [p for p in points if p.case == n and p.controller == controller]
+            pts = [
+                p for p in points if (p.case, p.rate) == (n, rate) and p.controller == controller
+            ]
             s = np.array([p.scale for p in pts])
             rms = np.array([p.rms for p in pts]) * 1000
             fell = np.array([p.fell for p in pts])
@@ -125,7 +149,7 @@ def figure(points: list[SweepPoint]):
             ax.plot(s, frac, "-", color=colour, label=controller)
             ax.plot(s[~fell], frac[~fell], "o", color=colour)
             ax.plot(s[fell], frac[fell], "x", color=colour, markersize=8)
-        axes[0, col].set_title(f"case {n}")
+        axes[0, col].set_title(f"case {n}" + ("" if rate == "quintic" else f", {rate} rate"))
         axes[0, col].set_yscale("log")  # centering is 10-100x the others: log shows all three
         axes[0, col].set_ylabel("RMS error [mm]")
         axes[1, col].set_ylabel("fraction run before a fall")

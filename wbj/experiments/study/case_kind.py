@@ -1,6 +1,8 @@
 """The ``"case"`` kind: a paper case or a custom case, simulated by :func:`wbj.simulation.run`.
 
-Options: ``scale`` (the paper case's figure-8 scaled, :func:`wbj.cases.scaled_case`), ``keep``
+Options: ``scale`` (the paper case's figure-8 scaled, :func:`wbj.cases.scaled_case`), ``rate``
+(``"quintic"``, the paper cases' time scaling, or ``"constant"``, :func:`wbj.cases.constant_rate`),
+``keep``
 (keep the :class:`~wbj.results.SimResult` in the store), ``residual`` (also the stance-foot
 velocity residual of the sent command, ``stance_residual_rms_mps``, costlier). The row is
 :meth:`SimResult.summary_row` (as ``results/summary.csv``) and, from :mod:`wbj.metrics`:
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wbj.cases import Case, paper_case, scaled_case, time_scaled
+from wbj.cases import Case, constant_rate, paper_case, scaled_case, time_scaled
 from wbj.experiments.study.kinds import CASES, Outcome, resolve
 from wbj.experiments.study.spec import Run
 from wbj.metrics.limits import joint_limit_activity
@@ -26,11 +28,16 @@ _PAPER_DURATIONS = {1: 2.0, 2: 3.0, 3: 1.0, 4: 15.0}  # [s] only for the cost es
 
 
 def build_case(run: Run) -> Case:
-    """The case of ``run``: its target, scaled (``scale``), then run ``time_scale`` faster."""
+    """The case of ``run``: its target, scaled (``scale``), at its phase rate (``rate``), then
+    run ``time_scale`` faster."""
     scale = run.option("scale")
     if isinstance(run.target, int):
         case = paper_case(run.target) if scale == 1.0 else scaled_case(run.target, scale)
+        if run.option("rate") == "constant":
+            case = constant_rate(case)
     else:
+        if run.option("rate") != "quintic":
+            raise ValueError(f"option rate applies to paper cases only, not {run.target!r}")
         if scale != 1.0:
             raise ValueError(f"option scale applies to paper cases only, not {run.target!r}")
         case = resolve(CASES[run.target])()
@@ -50,6 +57,8 @@ def check(run: Run) -> None:
         raise ValueError(f"unknown case {target!r}; custom cases are {sorted(CASES)}")
     if not run.option("scale") > 0:
         raise ValueError(f"scale must be > 0, got {run.option('scale')}")
+    if run.option("rate") not in ("quintic", "constant"):
+        raise ValueError(f"rate must be 'quintic' or 'constant', got {run.option('rate')!r}")
 
 
 def cost(run: Run) -> float:
@@ -109,7 +118,7 @@ def preparation(run: Run) -> tuple:
     """What the preparation of ``run`` depends on (robot, gains, protocol, case): runs with equal
     values start their case from the same prepared state (the ``share`` hook of a kind)."""
     return (run.model, run.engine, run.sim, run.gains, run.protocol, run.target, run.time_scale,
-            run.option("scale"))  # fmt: skip
+            run.option("scale"), run.option("rate"))  # fmt: skip
 
 
 def run_cases(runs: list[Run]) -> list[Outcome]:

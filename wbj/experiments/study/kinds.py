@@ -87,7 +87,7 @@ KINDS: dict[str, Kind] = {
     "case": Kind(
         "case",
         run="wbj.experiments.study.case_kind:run_case",
-        options={"scale": 1.0, "keep": False, "residual": False},
+        options={"scale": 1.0, "rate": "quintic", "keep": False, "residual": False},
         check="wbj.experiments.study.case_kind:check",
         warm="wbj.experiments.study.case_kind:warm",
         cost="wbj.experiments.study.case_kind:cost",
