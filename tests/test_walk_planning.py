@@ -195,3 +195,20 @@ def test_a_walk_out_of_time_stops_with_timeout(monkeypatch):
     result = walk_module.walk("flat", steps=3, controller="hybrid", speed=0.04)
     assert result.cause.startswith("timeout") and not result.success and not result.fell
     assert result.measures.steps < 3
+
+
+def test_an_early_contact_counts_as_touchdown_only_on_a_top_face():
+    from types import SimpleNamespace
+
+    from wbj.locomotion.step import Walker
+
+    blocks = BlockTerrain(seed=2)
+    block = blocks.block_at(0.22, 0.07)
+    fake = SimpleNamespace(world=SimpleNamespace(ground_height=blocks.height_at))
+    on_top = np.array([0.22, 0.07, block.top + 0.0005])
+    below = blocks.height_at(block.x_min - 1e-4, 0.07)  # the lower neighbour's top
+    assert block.top - below > 0.007  # halfway is then > 3 mm from both tops
+    # against the block's side, halfway between the neighbour's top and its own
+    on_side = np.array([block.x_min - 1e-4, 0.07, (block.top + below) / 2])
+    assert Walker._on_top_face(fake, on_top)
+    assert not Walker._on_top_face(fake, on_side)
