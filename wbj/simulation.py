@@ -21,13 +21,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wbj import kinematics
+from wbj import kinematics, validation
 from wbj.cases import Case, time_scaled
+from wbj.codegen_runtime import FastFunction
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
 from wbj.metrics.falls import MAX_TILT, MIN_BODY_HEIGHT
-from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL
+from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, N_JOINTS, Q_NOMINAL
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol, minimum_jerk
 from wbj.results import SimResult
 from wbj.sim import World, make_world
@@ -56,14 +57,171 @@ def world_tick(world: World, controller: str, stance: Sequence[str],
     return make_tick(controller, stance, gains, dt=cfg.dt, servo_bandwidth=omega, **refs)
 
 
-def _rigid_fit(source: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """(k, 3) ``source`` moved by the rigid motion that best fits it onto ``target`` (k, 3), in
-    least squares (Kabsch: rotation from the SVD of the cross-covariance, no reflection)."""
-    cs, ct = source.mean(axis=0), target.mean(axis=0)
-    u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
+_KABSCH_MAX_STEPS = 8
+_KABSCH_STEP_TOL = 1e-5  # [rad] a Newton step this small leaves an error ~ its cube (< 1e-14)
+_SMALL_ANGLE = 1e-4  # [rad] below it exp([w]) takes its series (error < angle^4 / 120)
+
+
+def _kabsch_rotation(h: list[float], start: list[float] | None = None) -> list[float] | None:
+    """The rotation ``R`` (row-major 9 floats) maximising ``tr(R H)`` over SO(3), ``H`` the
+    row-major cross-covariance ``Σ s_i t_iᵀ`` of the centred source and target points: their
+    Kabsch rotation ``V diag(1, 1, det(V Uᵀ)) Uᵀ`` (``H = U S Vᵀ``) when unique, in plain floats.
+
+    Newton's method on SO(3) from ``R = start`` (default ``I``; the drive starts from the last
+    period's rotation): with ``B = R H``, the gradient of ``tr(exp([ω]) B)``
+    at ``ω = 0`` is ``g = (B₂₃ − B₃₂, B₃₁ − B₁₃, B₁₂ − B₂₁)`` and its Hessian ``−K``,
+    ``K = tr(B) I − (B + Bᵀ)/2``; the step is ``ω = K⁻¹ g``, ``R ← exp([ω]) R``. The third
+    derivative ``tr([ω]³ B)/6 = −|ω|² g·ω/6`` vanishes at the maximum (``B`` symmetric there), so
+    the iteration converges cubically: it stops after a step below :data:`_KABSCH_STEP_TOL`, the
+    error left of the order of its cube (a period's drive, started from the last period's
+    rotation, ~2e-6 rad away: one step). ``R`` is the global
+    maximum when ``g = 0`` and ``K`` is positive definite (``tr(R H)`` has no other local maxima
+    on SO(3)), the rotation of the SVD form. Returns ``None`` when that is not certified within
+    :data:`_KABSCH_MAX_STEPS` steps (far rotations, degenerate ``H``): use the SVD form.
+    """
+    h00, h01, h02, h10, h11, h12, h20, h21, h22 = h
+    if start is None:
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        b00, b01, b02, b10, b11, b12, b20, b21, b22 = h
+    else:
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = start
+        b00, b01, b02 = (r00 * h00 + r01 * h10 + r02 * h20, r00 * h01 + r01 * h11 + r02 * h21,
+                         r00 * h02 + r01 * h12 + r02 * h22)  # fmt: skip
+        b10, b11, b12 = (r10 * h00 + r11 * h10 + r12 * h20, r10 * h01 + r11 * h11 + r12 * h21,
+                         r10 * h02 + r11 * h12 + r12 * h22)  # fmt: skip
+        b20, b21, b22 = (r20 * h00 + r21 * h10 + r22 * h20, r20 * h01 + r21 * h11 + r22 * h21,
+                         r20 * h02 + r21 * h12 + r22 * h22)  # fmt: skip
+    for _ in range(_KABSCH_MAX_STEPS):
+        g0, g1, g2 = b12 - b21, b20 - b02, b01 - b10
+        tr = b00 + b11 + b22
+        k00, k11, k22 = tr - b00, tr - b11, tr - b22
+        k01, k02, k12 = -0.5 * (b01 + b10), -0.5 * (b02 + b20), -0.5 * (b12 + b21)
+        c00 = k11 * k22 - k12 * k12  # cofactors of the symmetric K
+        c01 = k02 * k12 - k01 * k22
+        c02 = k01 * k12 - k02 * k11
+        det = k00 * c00 + k01 * c01 + k02 * c02
+        if not (k00 > 0.0 and k00 * k11 - k01 * k01 > 0.0 and det > 0.0):
+            return None  # K not positive definite: not near the maximum
+        c11 = k00 * k22 - k02 * k02
+        c12 = k01 * k02 - k00 * k12
+        c22 = k00 * k11 - k01 * k01
+        w0 = (c00 * g0 + c01 * g1 + c02 * g2) / det
+        w1 = (c01 * g0 + c11 * g1 + c12 * g2) / det
+        w2 = (c02 * g0 + c12 * g1 + c22 * g2) / det
+        theta2 = w0 * w0 + w1 * w1 + w2 * w2
+        if theta2 < _SMALL_ANGLE * _SMALL_ANGLE:
+            a, b = 1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0
+        else:
+            theta = math.sqrt(theta2)
+            a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / theta2
+        # exp([w]) = I + a [w] + b [w]^2, [w]^2 = w w^T - |w|^2 I
+        e00, e11, e22 = 1.0 + b * (w0 * w0 - theta2), 1.0 + b * (w1 * w1 - theta2), \
+            1.0 + b * (w2 * w2 - theta2)  # fmt: skip
+        bw01, bw02, bw12 = b * w0 * w1, b * w0 * w2, b * w1 * w2
+        e01, e10 = bw01 - a * w2, bw01 + a * w2
+        e02, e20 = bw02 + a * w1, bw02 - a * w1
+        e12, e21 = bw12 - a * w0, bw12 + a * w0
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
+            e00 * r00 + e01 * r10 + e02 * r20, e00 * r01 + e01 * r11 + e02 * r21,
+            e00 * r02 + e01 * r12 + e02 * r22, e10 * r00 + e11 * r10 + e12 * r20,
+            e10 * r01 + e11 * r11 + e12 * r21, e10 * r02 + e11 * r12 + e12 * r22,
+            e20 * r00 + e21 * r10 + e22 * r20, e20 * r01 + e21 * r11 + e22 * r21,
+            e20 * r02 + e21 * r12 + e22 * r22,
+        )  # fmt: skip
+        if theta2 < _KABSCH_STEP_TOL * _KABSCH_STEP_TOL:
+            return [r00, r01, r02, r10, r11, r12, r20, r21, r22]
+        b00, b01, b02 = (r00 * h00 + r01 * h10 + r02 * h20, r00 * h01 + r01 * h11 + r02 * h21,
+                         r00 * h02 + r01 * h12 + r02 * h22)  # fmt: skip
+        b10, b11, b12 = (r10 * h00 + r11 * h10 + r12 * h20, r10 * h01 + r11 * h11 + r12 * h21,
+                         r10 * h02 + r11 * h12 + r12 * h22)  # fmt: skip
+        b20, b21, b22 = (r20 * h00 + r21 * h10 + r22 * h20, r20 * h01 + r21 * h11 + r22 * h21,
+                         r20 * h02 + r21 * h12 + r22 * h22)  # fmt: skip
+    return None
+
+
+def _svd_rotation(h: list[float]) -> list[float]:
+    """The Kabsch rotation of the row-major cross-covariance ``h`` by the SVD (the fallback of
+    :func:`_kabsch_rotation`): ``V diag(1, 1, det(V Uᵀ)) Uᵀ``, row-major 9 floats."""
+    u, _, vt = np.linalg.svd(np.reshape(h, (3, 3)))
     d = np.sign(np.linalg.det(vt.T @ u.T))
-    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return (source - cs) @ rot.T + ct
+    return (vt.T @ np.diag([1.0, 1.0, d]) @ u.T).ravel().tolist()
+
+
+_kinematics: FastFunction | None = None
+
+
+class _Reanchored(NamedTuple):
+    """What :func:`_reanchored` computed, in floats."""
+
+    q_cmd: list[float]  # (12) [rad] the re-anchored command
+    residual: list[list[float]]  # (4, 3) [m] per leg, body axes (Anchoring.residual)
+    rotation: list[float]  # the fit's rotation, row-major 9 floats
+
+
+def _reanchored(
+    q_cmd: np.ndarray, x_b: list[float], R_b: list[float], stance_idx: Sequence[int],
+    anchors: list[list[float]], start: list[float] | None = None,
+) -> _Reanchored:  # fmt: skip
+    """:func:`reanchored_command` in plain floats. ``R_b`` row-major 9 floats, ``anchors``
+    four rows, ``q_cmd`` finite; ``start``: where the fit's rotation search starts
+    (:func:`_kabsch_rotation`)."""
+    global _kinematics
+    if _kinematics is None:
+        _kinematics = FastFunction("kinematics")
+    _kinematics.inputs[0][:] = q_cmd
+    _kinematics()
+    feet = _kinematics.outputs[0].tolist()  # FP_L, rows of (4, 3)
+    jac = _kinematics.outputs[2].tolist()  # J_leg,i column-major, leg after leg (eq. 3)
+    R00, R01, R02, R10, R11, R12, R20, R21, R22 = R_b
+    x0, x1, x2 = x_b
+    k = len(stance_idx)
+    src, tgt = [], []  # the anchors in the measured body frame R_bᵀ (p − x_b); the feet of q_cmd
+    cs0 = cs1 = cs2 = ct0 = ct1 = ct2 = 0.0
+    for i in stance_idx:
+        p0, p1, p2 = anchors[i]
+        p0, p1, p2 = p0 - x0, p1 - x1, p2 - x2
+        a0 = R00 * p0 + R10 * p1 + R20 * p2
+        a1 = R01 * p0 + R11 * p1 + R21 * p2
+        a2 = R02 * p0 + R12 * p1 + R22 * p2
+        f0, f1, f2 = feet[3 * i : 3 * i + 3]
+        src.append((a0, a1, a2))
+        tgt.append((f0, f1, f2))
+        cs0, cs1, cs2, ct0, ct1, ct2 = cs0 + a0, cs1 + a1, cs2 + a2, ct0 + f0, ct1 + f1, ct2 + f2
+    cs0, cs1, cs2, ct0, ct1, ct2 = cs0 / k, cs1 / k, cs2 / k, ct0 / k, ct1 / k, ct2 / k
+    s = []  # the centred anchors
+    h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0  # Σ s tᵀ, both centred
+    for (a0, a1, a2), (f0, f1, f2) in zip(src, tgt, strict=True):
+        a0, a1, a2, f0, f1, f2 = a0 - cs0, a1 - cs1, a2 - cs2, f0 - ct0, f1 - ct1, f2 - ct2
+        s.append((a0, a1, a2))
+        h00, h01, h02 = h00 + a0 * f0, h01 + a0 * f1, h02 + a0 * f2
+        h10, h11, h12 = h10 + a1 * f0, h11 + a1 * f1, h12 + a1 * f2
+        h20, h21, h22 = h20 + a2 * f0, h21 + a2 * f1, h22 + a2 * f2
+    h = [h00, h01, h02, h10, h11, h12, h20, h21, h22]
+    rot = _kabsch_rotation(h, start) or _svd_rotation(h)
+    q0, q1, q2, q3, q4, q5, q6, q7, q8 = rot
+    out = q_cmd.tolist()
+    residual = [[0.0, 0.0, 0.0] for _ in range(4)]
+    for i, (a0, a1, a2), (f0, f1, f2) in zip(stance_idx, s, tgt, strict=True):
+        # the command's foot minus the fitted anchor, body axes; its world-horizontal part
+        d0 = f0 - (q0 * a0 + q1 * a1 + q2 * a2 + ct0)
+        d1 = f1 - (q3 * a0 + q4 * a1 + q5 * a2 + ct1)
+        d2 = f2 - (q6 * a0 + q7 * a1 + q8 * a2 + ct2)
+        w0 = R00 * d0 + R01 * d1 + R02 * d2
+        w1 = R10 * d0 + R11 * d1 + R12 * d2
+        r0, r1, r2 = R00 * w0 + R10 * w1, R01 * w0 + R11 * w1, R02 * w0 + R12 * w1
+        residual[i] = [r0, r1, r2]
+        # delta = J_leg,i^-1 r (adjugate over determinant); J[a][b] = jac[9 i + 3 b + a]
+        j00, j10, j20, j01, j11, j21, j02, j12, j22 = jac[9 * i : 9 * i + 9]
+        c00, c01, c02 = j11 * j22 - j12 * j21, j02 * j21 - j01 * j22, j01 * j12 - j02 * j11
+        c10, c11, c12 = j12 * j20 - j10 * j22, j00 * j22 - j02 * j20, j02 * j10 - j00 * j12
+        c20, c21, c22 = j10 * j21 - j11 * j20, j01 * j20 - j00 * j21, j00 * j11 - j01 * j10
+        det = j00 * c00 + j01 * c10 + j02 * c20
+        if det == 0.0:
+            raise ValueError(f"leg {LEGS[i]}'s Jacobian at the servo command is singular")
+        out[3 * i] -= (c00 * r0 + c01 * r1 + c02 * r2) / det
+        out[3 * i + 1] -= (c10 * r0 + c11 * r1 + c12 * r2) / det
+        out[3 * i + 2] -= (c20 * r0 + c21 * r1 + c22 * r2) / det
+    return _Reanchored(out, residual, rot)
 
 
 ANCHOR_FORCE = 2.0  # [N]
@@ -90,28 +248,25 @@ def reanchored_command(
     loaded (:data:`ANCHOR_FORCE`), held while it is not (:class:`Drive`). The stance feet
     implied by ``q_cmd`` (body frame, :func:`wbj.kinematics.feet_body`) are compared with the
     anchors in the measured body frame (``R_bᵀ (anchor − x_b)``) after the rigid motion that
-    fits the anchors onto the commanded feet best (:func:`_rigid_fit`): what the fit leaves is a
+    fits the anchors onto the commanded feet best in least squares (Kabsch: the rotation from the
+    SVD of the cross-covariance, no reflection; :func:`_kabsch_rotation`): what the fit leaves is a
     change of the feet's shape, which anchored feet cannot follow and rigid servos turn into an
     internal squeeze. Its horizontal part (world axes; vertical differences are the ground
     springs' own compression) is removed leg by leg, ``δq_i = −J_leg,i⁻¹ r_i`` (eq. 3's Jacobian
     at ``q_cmd``). A rigid offset of the command (the body's motion still to come) is kept.
+
+    Computed in plain floats (a few µs; numpy's per-call overhead on 3×3 arrays was ~10× that):
+    tests/test_reanchor.py holds the numpy form and checks the two agree to 1e-12.
+
+    Raises:
+        ValueError: ``q_cmd`` (12,) or ``anchors`` (4, 3) of the wrong shape or not finite, or a
+            stance leg's Jacobian singular at ``q_cmd``.
     """
-    idx = list(stance_idx)
-    f = kinematics._evaluate(q_cmd)
-    feet_cmd = f.outputs[0].reshape(4, 3)[idx]
-    jac = f.outputs[2].reshape(4, 3, 3).transpose(0, 2, 1)
-    anchored = (anchors[idx] - state.x_b) @ state.R_b  # rows R_bᵀ (p − x_b)
-    r = feet_cmd - _rigid_fit(anchored, feet_cmd)  # (k, 3) body axes
-    r_world = r @ state.R_b.T
-    r_world[:, 2] = 0.0
-    r = r_world @ state.R_b
-    out = np.array(q_cmd, dtype=float)
-    delta = np.linalg.solve(jac[idx], r[:, :, None])[:, :, 0]  # (k, 3) one batched solve
-    rows = (3 * np.asarray(idx)[:, None] + np.arange(3)).ravel()
-    out[rows] -= delta.ravel()
-    residual = np.zeros((4, 3))
-    residual[idx] = r
-    return Anchoring(out, residual)
+    q = validation.as_array(q_cmd, (N_JOINTS,), "q_cmd")
+    p = validation.as_array(anchors, (4, 3), "anchors")
+    out = _reanchored(q, state.x_b.tolist(), state.R_b.ravel().tolist(), tuple(stance_idx),
+                      p.tolist())  # fmt: skip
+    return Anchoring(np.array(out.q_cmd), np.array(out.residual))
 
 
 class Drive:
@@ -130,7 +285,9 @@ class Drive:
         self.max_error = world.config.command_window()
         self.anti_windup = anti_windup
         self.reanchor = reanchor
-        self._anchors: tuple[tuple[int, ...], np.ndarray] | None = None  # stance, (4, 3) [m]
+        # the stance and its feet's anchors, four [x, y, z] rows [m], world
+        self._anchors: tuple[tuple[int, ...], list[list[float]]] | None = None
+        self._rotation: list[float] | None = None  # the last period's fit rotation, row-major
 
     def step(self, tick: Tick, state: MeasuredState, com_ref, swing_ref):
         if isinstance(tick, HqpTick):
@@ -141,11 +298,18 @@ class Drive:
             q_next = np.clip(q_next, state.q_a - self.max_error, state.q_a + self.max_error)
         if self.reanchor:
             stance = tick.stance_indices
+            feet = state.foot_world.tolist()
             if self._anchors is None or self._anchors[0] != stance:  # a new stance: latch
-                self._anchors = (stance, state.foot_world.copy())
-            firm = state.contact_force[:, 2] >= ANCHOR_FORCE  # (4,) loaded feet: follow them
-            self._anchors[1][firm] = state.foot_world[firm]
-            q_next = reanchored_command(q_next, state, stance, self._anchors[1]).q_cmd
+                self._anchors = (stance, feet)
+                self._rotation = None
+            anchors = self._anchors[1]
+            for i, force in enumerate(state.contact_force.tolist()):
+                if force[2] >= ANCHOR_FORCE:  # a loaded foot: its anchor follows it
+                    anchors[i] = feet[i]
+            done = _reanchored(q_next, state.x_b.tolist(), state.R_b.ravel().tolist(), stance,
+                               anchors, self._rotation)  # fmt: skip
+            q_next[:] = done.q_cmd
+            self._rotation = done.rotation  # the next period's fit starts from it
         np.clip(q_next, JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
         self.world.step(self.q_cmd, out.qd_a)
         return out
