@@ -188,27 +188,30 @@ def _reanchored(
         tgt.append((f0, f1, f2))
         cs0, cs1, cs2, ct0, ct1, ct2 = cs0 + a0, cs1 + a1, cs2 + a2, ct0 + f0, ct1 + f1, ct2 + f2
     cs0, cs1, cs2, ct0, ct1, ct2 = cs0 / k, cs1 / k, cs2 / k, ct0 / k, ct1 / k, ct2 / k
-    s = []  # the centred anchors
-    h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0  # Σ s tᵀ, both centred
+    centred = []  # both point sets about their centroids
+    h00 = h01 = h02 = h10 = h11 = h12 = h20 = h21 = h22 = 0.0  # Σ s tᵀ
     for (a0, a1, a2), (f0, f1, f2) in zip(src, tgt, strict=True):
         a0, a1, a2, f0, f1, f2 = a0 - cs0, a1 - cs1, a2 - cs2, f0 - ct0, f1 - ct1, f2 - ct2
-        s.append((a0, a1, a2))
+        centred.append((a0, a1, a2, f0, f1, f2))
         h00, h01, h02 = h00 + a0 * f0, h01 + a0 * f1, h02 + a0 * f2
         h10, h11, h12 = h10 + a1 * f0, h11 + a1 * f1, h12 + a1 * f2
         h20, h21, h22 = h20 + a2 * f0, h21 + a2 * f1, h22 + a2 * f2
     h = [h00, h01, h02, h10, h11, h12, h20, h21, h22]
     rot = _kabsch_rotation(h, start) or _svd_rotation(h)
     q0, q1, q2, q3, q4, q5, q6, q7, q8 = rot
+    # the world-horizontal part of a body-axes vector: R_bᵀ diag(1, 1, 0) R_b, symmetric
+    P00, P11, P22 = R00 * R00 + R10 * R10, R01 * R01 + R11 * R11, R02 * R02 + R12 * R12
+    P01, P02, P12 = R00 * R01 + R10 * R11, R00 * R02 + R10 * R12, R01 * R02 + R11 * R12
     out = q_cmd.tolist()
     residual = [[0.0, 0.0, 0.0] for _ in range(4)]
-    for i, (a0, a1, a2), (f0, f1, f2) in zip(stance_idx, s, tgt, strict=True):
-        # the command's foot minus the fitted anchor, body axes; its world-horizontal part
-        d0 = f0 - (q0 * a0 + q1 * a1 + q2 * a2 + ct0)
-        d1 = f1 - (q3 * a0 + q4 * a1 + q5 * a2 + ct1)
-        d2 = f2 - (q6 * a0 + q7 * a1 + q8 * a2 + ct2)
-        w0 = R00 * d0 + R01 * d1 + R02 * d2
-        w1 = R10 * d0 + R11 * d1 + R12 * d2
-        r0, r1, r2 = R00 * w0 + R10 * w1, R01 * w0 + R11 * w1, R02 * w0 + R12 * w1
+    for i, (a0, a1, a2, f0, f1, f2) in zip(stance_idx, centred, strict=True):
+        # the command's foot minus the fitted anchor (body axes), its world-horizontal part r
+        d0 = f0 - (q0 * a0 + q1 * a1 + q2 * a2)
+        d1 = f1 - (q3 * a0 + q4 * a1 + q5 * a2)
+        d2 = f2 - (q6 * a0 + q7 * a1 + q8 * a2)
+        r0 = P00 * d0 + P01 * d1 + P02 * d2
+        r1 = P01 * d0 + P11 * d1 + P12 * d2
+        r2 = P02 * d0 + P12 * d1 + P22 * d2
         residual[i] = [r0, r1, r2]
         # delta = J_leg,i^-1 r (adjugate over determinant); J[a][b] = jac[9 i + 3 b + a]
         j00, j10, j20, j01, j11, j21, j02, j12, j22 = jac[9 * i : 9 * i + 9]
