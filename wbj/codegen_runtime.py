@@ -2,7 +2,8 @@
 present, the serialised CasADi functions (pure, slower) where it is not.
 
 The compiled library is built once per machine and source file into a cache directory
-(``$WBJ_CACHE_DIR``, else ``~/.cache/wbj``), keyed by the SHA-256 of the C source, and written
+(``$WBJ_CACHE_DIR``, else ``~/.cache/wbj``), keyed by the SHA-256 of the C source and the compiler
+flags (:data:`COMPILE_FLAGS`: a library built with other flags is never reused), and written
 atomically so concurrent processes never load a partial file. Set ``WBJ_BACKEND=casadi`` to force
 the pure fallback.
 
@@ -27,7 +28,9 @@ import casadi as ca
 import numpy as np
 
 BASENAME = "wbj_generated"
-COMPILE_FLAGS = ("-O2", "-shared", "-fPIC")
+COMPILE_FLAGS = ("-O1", "-shared", "-fPIC")
+"""``-O1``: the 2.8 MB source compiles in ~2/3 of ``-O2``'s CPU time, and the ticks run as fast
+with bitwise the same outputs (BENCHMARKS.md, the ``reproduce`` paragraph of issue 16's section)."""
 
 
 def generated_dir() -> Path:
@@ -46,11 +49,19 @@ def _cache_dir() -> Path:
     return Path(root)
 
 
+def library_path() -> Path:
+    """Where the compiled library of the generated C source and :data:`COMPILE_FLAGS` is cached:
+    its name holds the SHA-256 of the source and the flags, so no other build is reused."""
+    source = generated_dir() / f"{BASENAME}.c"
+    key = hashlib.sha256(source.read_bytes())
+    key.update(" ".join(COMPILE_FLAGS).encode())
+    return _cache_dir() / f"{BASENAME}_{key.hexdigest()[:16]}.so"
+
+
 def _compile() -> Path | None:
     """Path of the compiled library, building it if needed; ``None`` without a C compiler."""
     source = generated_dir() / f"{BASENAME}.c"
-    digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
-    library = _cache_dir() / f"{BASENAME}_{digest}.so"
+    library = library_path()
     if library.exists():
         return library
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
