@@ -144,6 +144,17 @@ def test_the_command_ends_with_the_stated_line(capsys):
     assert lines[-1].startswith("steps=1 ") and "fell=false" in lines[-1]
 
 
+@pytest.mark.parametrize("option", ["plain", "feedforward"])
+def test_the_crawl_walks_on_the_second_engine_too(option, flat_walk):
+    """The same crawl on MuJoCo (the feedforward option plans in a MuJoCo world too): it walks,
+    and its COM goes as far as on PyBullet to within 5 mm over two steps."""
+    on_mujoco = walk("flat", steps=2, controller="hybrid", option=option, engine="mujoco")
+    assert on_mujoco.success and not on_mujoco.fell
+    assert on_mujoco.measures.steps == 2 and on_mujoco.measures.min_margin_m > 0.01
+    on_bullet = walk("flat", steps=2, controller="hybrid", option=option)
+    assert abs(on_mujoco.measures.distance_m - on_bullet.measures.distance_m) < 0.005
+
+
 def test_bad_walk_requests_raise_value_error():
     with pytest.raises(ValueError, match="controller"):
         walk("flat", steps=1, controller="nope")
@@ -151,6 +162,8 @@ def test_bad_walk_requests_raise_value_error():
         walk("flat", steps=1, option="nope")
     with pytest.raises(ValueError, match="steps"):
         walk("flat", steps=0)
+    with pytest.raises(ValueError, match="unknown engine"):
+        walk("flat", steps=1, engine="ode")
 
 
 def test_the_walk_gif_is_real_time_at_20_fps_and_480_by_360(tmp_path):

@@ -28,6 +28,7 @@ __all__ = ["main"]
 
 from wbj.experiments import REPO_ROOT
 from wbj.experiments.walk_batch import FLAT_STEPS, ROUGH_SEEDS, ROUGH_STEPS
+from wbj.sim.engines import ENGINES
 
 
 # ---------------------------------------------------------------------------- command line
@@ -41,6 +42,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
     p.add_argument("--steps", type=int, default=FLAT_STEPS, help="crawl steps to walk")
     p.add_argument("--controller", default="hybrid")
+    p.add_argument("--engine", choices=ENGINES, default=ENGINES[0], help="the physics engine")
     p.add_argument("--option", choices=("plain", "feedforward", "potential"), default="plain")
     p.add_argument("--out", default=str(REPO_ROOT), help="writes OUT/results/ and OUT/figures/")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the walk")
@@ -88,6 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from wbj.locomotion.walk import walk
 
     recorder = None
+    if args.gif and args.engine != "pybullet":
+        print("python -m wbj walk: --gif renders PyBullet worlds only", file=sys.stderr)
+        return 2
     if args.gif:
         from wbj.figures.gif import WalkGifRecorder
 
@@ -95,13 +100,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = walk(
             args.terrain, args.seed, args.steps, args.controller, args.option,
-            on_sample=recorder, speed=args.speed, max_height=args.max_height,
+            on_sample=recorder, speed=args.speed, max_height=args.max_height, engine=args.engine,
         )  # fmt: skip
     except ValueError as exc:
         print(f"python -m wbj walk: {exc}", file=sys.stderr)
         return 2  # fmt: skip
     m = result.measures
-    print(f"walk: {args.terrain} terrain (seed {args.seed}), {args.controller}, {args.option}")
+    print(f"walk: {args.terrain} terrain (seed {args.seed}), {args.controller}, {args.option}, "
+          f"{args.engine}")  # fmt: skip
     print(f"time_s={m.duration_s:.2f} speed_m_s={m.speed_m_s:.4f} "
           f"max_stance_slip_m={m.max_stance_slip_m:.4f}")  # fmt: skip
     landed = result.landed_loads()

@@ -63,11 +63,8 @@ class SnapshotTaker:
 
 
 def _terrain_patches(ax, terrain, x_lim) -> None:
-    blocks = getattr(terrain, "blocks", None)
-    if blocks is None:
-        return
-    top = max(getattr(terrain, "max_height", 0.025), 1e-6)
-    for b in blocks():
+    top = max(terrain.max_height, 1e-6)
+    for b in terrain.blocks():
         if b.x_max < x_lim[0] or b.x_min > x_lim[1]:
             continue
         shade = 0.93 - 0.45 * b.top / top

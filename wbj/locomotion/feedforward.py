@@ -24,8 +24,9 @@ import numpy as np
 from wbj.controllers import DEFAULT_GAINS, ControllerGains
 from wbj.locomotion.gait import GaitParams
 from wbj.locomotion.step import StepOutcome, StepPlan, Walker
-from wbj.sim import World
+from wbj.sim import World, make_world
 from wbj.sim.config import SimConfig
+from wbj.sim.engines import DEFAULT_ENGINE
 
 __all__ = ["StepRecorder", "transfer_state"]
 
@@ -43,7 +44,7 @@ class StepRecorder:
         sim_config: the robot's model (the planner assumes the same).
         terrain: the known terrain map (the same object the robot walks on).
         controller: the controller that plans each step.
-        gait, gains: as the robot's.
+        gait, gains, engine: as the robot's.
     """
 
     def __init__(
@@ -53,8 +54,9 @@ class StepRecorder:
         controller: str,
         gait: GaitParams,
         gains: ControllerGains = DEFAULT_GAINS,
+        engine: str = DEFAULT_ENGINE,
     ) -> None:
-        self.world = World(sim_config, terrain=terrain)
+        self.world = make_world(sim_config, engine, terrain=terrain)
         self.walker = Walker(self.world, controller, gait, np.zeros(12), gains, log=None)
 
     def record(self, robot: World, q_cmd: np.ndarray, plan: StepPlan) -> StepOutcome:

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj import kinematics
-from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
+from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick
 from wbj.locomotion.body_pose import body_pose, pitch_rotation
 from wbj.locomotion.footholds import Foothold, FootholdPlanner, highest_ground
 from wbj.locomotion.gait import (
@@ -34,7 +34,7 @@ from wbj.model import LEGS, Q_NOMINAL, STANCE_SETS, TOTAL_MASS
 from wbj.protocol import minimum_jerk
 from wbj.sim import World
 from wbj.sim.state import MeasuredState
-from wbj.simulation import Drive, is_fallen
+from wbj.simulation import Drive, is_fallen, world_tick
 
 __all__ = [
     "MAX_EXTRA_CLEARANCE",
@@ -226,7 +226,8 @@ class Walker:
         self.dt = world.config.dt
         self.drive = Drive(world, q_cmd)
         self.ticks = {
-            s: make_tick(controller, s, gains, R_ref=_LEVEL, q_0=Q_NOMINAL) for s in STANCE_SETS
+            s: world_tick(world, controller, s, gains, R_ref=_LEVEL, q_0=Q_NOMINAL)
+            for s in STANCE_SETS
         }
         self.log = log
         self.t = 0.0  # [s] walk time
@@ -247,11 +248,7 @@ class Walker:
     def _latch(self, tick: Tick, state: MeasuredState) -> None:
         """The rotation reference (pitch :attr:`pitch`) and, at each phase, partial IK's COB
         reference on the COB (``cob_offset``)."""
-        R_ref = pitch_rotation(self.pitch)
-        try:
-            tick.set_reference(R_ref, Q_NOMINAL, state.x_b - self.com(state))
-        except TypeError:  # a Tick without a COB offset
-            tick.set_reference(R_ref, Q_NOMINAL)
+        tick.set_reference(pitch_rotation(self.pitch), Q_NOMINAL, state.x_b - self.com(state))
 
     def _period(
         self,

@@ -16,9 +16,10 @@ to ``max_height`` (2.5 cm by default). Every block reaches below the plane, so t
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -32,6 +33,7 @@ __all__ = [
     "FlatTerrain",
     "StairTerrain",
     "Terrain",
+    "WalkTerrain",
     "make_terrain",
 ]
 
@@ -46,10 +48,25 @@ _RGBA_LOW = np.array([0.55, 0.50, 0.42, 1.0])  # colour of a block at the plane'
 _RGBA_HIGH = np.array([0.86, 0.80, 0.62, 1.0])  # colour of a block at max_height
 
 
+class WalkTerrain(Terrain, Protocol):
+    """What the crawl needs of a terrain beyond the engine's :class:`~wbj.sim.Terrain`: the map
+    of its blocks, for footholds on block tops, shin clearance and the figures."""
+
+    name: str
+    max_height: float  # [m] the highest block top above the plane
+
+    def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+
+    def block_at(self, x: float, y: float) -> Block | None: ...
+
+    def blocks(self) -> Sequence[Block]: ...
+
+
 class FlatTerrain:
     """Flat ground: no bodies beyond the world's own plane; height 0 everywhere."""
 
     name = "flat"
+    max_height = 0.0  # [m] no blocks
 
     def boxes(self) -> tuple[TerrainBox, ...]:
         """Nothing to add: the world's plane is the terrain. Returns ``()``."""
@@ -62,6 +79,14 @@ class FlatTerrain:
     def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """[m] zeros of the shape of ``x`` and ``y``."""
         return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
+
+    def block_at(self, x: float, y: float) -> None:
+        """No block anywhere: ``None``."""
+        return None
+
+    def blocks(self) -> list:
+        """No blocks: ``[]``."""
+        return []
 
 
 class Block(NamedTuple):

@@ -23,8 +23,9 @@ from wbj.locomotion.measures import WalkMeasures, measure
 from wbj.locomotion.step import OPTIONS, StepOutcome, StepPlan, Walker, plan_step
 from wbj.locomotion.terrain import make_terrain
 from wbj.model import LEGS, Q_NOMINAL, TOTAL_MASS
-from wbj.sim import World
+from wbj.sim import make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
+from wbj.sim.engines import DEFAULT_ENGINE
 
 __all__ = [
     "AFTER_FALL",
@@ -41,18 +42,10 @@ TIME_BUDGET = 3.0  # [-] a walk stops ("timeout") after this many times its nomi
 TIME_SLACK = 2.0  # [s] plus this
 
 
-def _walk_controllers() -> tuple[str, ...]:
-    from wbj.controllers import tick
-
-    names = getattr(tick, "ALL_CONTROLLERS", tick.CONTROLLERS)
-    wanted = ("partial-ik", "centering", "hybrid", "task-priority", "hqp")
-    return tuple(c for c in wanted if c in names)
-
-
-WALK_CONTROLLERS: tuple[str, ...] = _walk_controllers()
-"""The controllers of the walking table: the paper's three and, where present, the strict
-task-priority and hierarchical-QP controllers (``walk`` takes any controller of
-:mod:`wbj.controllers`, ``partial-ik-com`` too)."""
+WALK_CONTROLLERS: tuple[str, ...] = ("partial-ik", "centering", "hybrid", "task-priority", "hqp")
+"""The controllers of the walking table: the paper's three, the strict task-priority and the
+hierarchical-QP controllers (``walk`` takes any controller of :mod:`wbj.controllers`,
+``partial-ik-com`` too)."""
 
 
 class WalkResult(NamedTuple):
@@ -119,6 +112,7 @@ def walk(
     on_sample=None,
     speed: float | None = None,
     max_height: float | None = None,
+    engine: str = DEFAULT_ENGINE,
 ) -> WalkResult:
     """Walk ``steps`` crawl steps on ``terrain`` (``"flat"``, ``"rough"`` of ``seed`` or
     ``"stairs"``, :func:`~wbj.locomotion.terrain.make_terrain`).
@@ -131,6 +125,8 @@ def walk(
         speed: [m/s] if given, the gait is :func:`~wbj.locomotion.gait.gait_for_speed` of it
             (and ``gait`` is its base).
         max_height: [m] the rough terrain's highest block top (default 2.5 cm).
+        engine: the physics engine (:data:`wbj.sim.engines.ENGINES`); the feedforward option's
+            planning world is of the same engine.
 
     A walk stops with cause ``"timeout"`` once its robot time passes :data:`TIME_BUDGET` times
     the gait's nominal duration plus :data:`TIME_SLACK` (every phase is bounded, so this is a
@@ -153,7 +149,7 @@ def walk(
     outcomes: list[StepOutcome] = []
     recorder = None
     timeout: str | None = None
-    with World(sim_config, terrain=ground) as world:
+    with make_world(sim_config, engine, terrain=ground) as world:
         world.reset(Q_NOMINAL)
         state = world.settle(SETTLE_TIME)
         walker = Walker(world, controller, gait, Q_NOMINAL, gains, log)
@@ -171,7 +167,7 @@ def walk(
         if option == "feedforward":
             from wbj.locomotion.feedforward import StepRecorder
 
-            recorder = StepRecorder(sim_config, ground, controller, gait, gains)
+            recorder = StepRecorder(sim_config, ground, controller, gait, gains, engine)
         try:
             for index in range(int(steps)):
                 state = world.state()
