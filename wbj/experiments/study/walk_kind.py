@@ -56,5 +56,6 @@ def walk_row(result) -> dict:
 def run_walk(run: Run) -> Outcome:
     """Walk ``run``; its row."""
     result = walk(run.target, run.seed, run.option("steps"), run.controller, run.option("option"),
-                  gains=run.controller_gains(), sim_config=run.sim_config())  # fmt: skip
+                  gains=run.controller_gains(), sim_config=run.sim_config(),
+                  engine=run.engine)  # fmt: skip
     return Outcome(walk_row(result))
