@@ -129,7 +129,8 @@ def test_fall_thresholds_are_strict():
     assert fall.index == 6 and fall.reason == "body height 0.050 m < 0.07 m"
     nfc[8] = True
     fall = detect_fall(t, level, nfc, np.full(11, 0.14))
-    assert fall.index == 8 and fall.reason == "non-foot contact with the ground"
+    assert fall.index == 8
+    assert fall.reason == "non-foot contact (with the ground or the robot itself)"
     assert fall.time == pytest.approx(0.8)
 
 

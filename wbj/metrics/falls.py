@@ -64,7 +64,8 @@ def detect_fall(
 
     1. tilt: ``body_tilt(R_b) > max_tilt`` (see :data:`MAX_TILT`);
     2. non-foot contact: any sample with ``non_foot_contact`` true (body, hip or leg link
-       touching the ground);
+       touching the ground, or one link of the robot touching another; the engines' state does
+       not tell the two apart);
     3. collapse: ``body_height < min_body_height`` (see :data:`MIN_BODY_HEIGHT`).
 
     Args:
@@ -99,7 +100,7 @@ def detect_fall(
         )
     touch = np.flatnonzero(nfc)
     if touch.size:
-        candidates.append((int(touch[0]), "non-foot contact with the ground"))
+        candidates.append((int(touch[0]), "non-foot contact (with the ground or the robot itself)"))
     low = np.flatnonzero(height < min_body_height)
     if low.size:
         i = int(low[0])

@@ -27,7 +27,7 @@ class MeasuredState:
     contact_force: np.ndarray  # (4, 3) [N] total ground force on each foot (normal + friction)
     contact_point: np.ndarray  # (4, 3) [m] ground contact point; airborne: foot centre projected
     in_contact: np.ndarray  # (4,) bool, foot pressed on the ground (normal force > 0)
-    non_foot_contact: bool  # any link other than a lower leg touches the ground
+    non_foot_contact: bool  # a link other than a foot touches the ground, or the robot itself
     body_height: float  # [m] body origin above the ground directly below it
 
     def __post_init__(self) -> None:
