@@ -29,6 +29,7 @@ from wbj import model
 from wbj.controllers.tick import CONTROLLERS
 from wbj.metrics.support import polygon_centroid, support_polygon
 from wbj.model import LEGS
+from wbj.rotations import rot_x, rot_y
 
 __all__ = [
     "CASE1_COM_MARGIN",
@@ -69,16 +70,6 @@ _START_TOL = 1e-9  # [m] |f(0)| allowed: a trajectory is a displacement from the
 
 
 # --------------------------------------------------------------------------- nominal geometry
-def _rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_y(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def nominal_feet_body() -> np.ndarray:
     """Foot points in the body frame at :data:`wbj.model.Q_NOMINAL`, shape (4, 3) [m], LEGS order.
 
@@ -89,9 +80,9 @@ def nominal_feet_body() -> np.ndarray:
     rows = []
     for i, leg in enumerate(LEGS):
         roll, pitch, knee = model.Q_NOMINAL[3 * i : 3 * i + 3]
-        lower = _rot_y(knee) @ np.asarray(model.FOOT_POINT_LOWER[leg])
-        upper = _rot_y(pitch) @ (np.asarray(model.KNEE_ORIGIN_UPPER) + lower)
-        hip = _rot_x(roll) @ (np.asarray(model.HIP_PITCH_ORIGIN_HIP[leg]) + upper)
+        lower = rot_y(knee) @ np.asarray(model.FOOT_POINT_LOWER[leg])
+        upper = rot_y(pitch) @ (np.asarray(model.KNEE_ORIGIN_UPPER) + lower)
+        hip = rot_x(roll) @ (np.asarray(model.HIP_PITCH_ORIGIN_HIP[leg]) + upper)
         rows.append(np.asarray(model.HIP_ROLL_ORIGIN_BODY[leg]) + hip)
     return np.array(rows)
 

@@ -27,6 +27,7 @@ from wbj.model import (
     LEGS,
     leg_slice,
 )
+from wbj.rotations import rot_x, rot_y
 
 __all__ = ["LegPose", "leg_clearance", "leg_ik"]
 
@@ -51,16 +52,6 @@ _RING = np.array(
         for k in range(_AROUND)
     ]
 )  # (1 + _AROUND, 2) the point and the circle around it, unit radius
-
-
-def _rot_x(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_y(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def _wrap(a: float) -> float:
@@ -106,7 +97,7 @@ def leg_ik(leg: str, foot_body: np.ndarray) -> LegPose | None:
     sl = leg_slice(leg)
     margin = float(np.min(np.minimum(q - JOINT_LOWER[sl], JOINT_UPPER[sl] - q)))
     knee_hip = np.array(HIP_PITCH_ORIGIN_HIP[leg]) + np.array([kx, 0.0, kz])
-    knee_body = np.array(HIP_ROLL_ORIGIN_BODY[leg]) + _rot_x(roll) @ knee_hip
+    knee_body = np.array(HIP_ROLL_ORIGIN_BODY[leg]) + rot_x(roll) @ knee_hip
     return LegPose(q, knee_body, margin >= 0, margin, dist / (l1 + l2))
 
 
@@ -114,11 +105,11 @@ def link_frames(leg: str, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarr
     """``{"upper_leg": (origin, R), "lower_leg": (origin, R)}``: each link's frame in the body
     frame for joint angles ``q`` (3,) [rad]."""
     roll, pitch, knee = (float(v) for v in q)
-    r_hip = _rot_x(roll)
+    r_hip = rot_x(roll)
     o_upper = np.array(HIP_ROLL_ORIGIN_BODY[leg]) + r_hip @ np.array(HIP_PITCH_ORIGIN_HIP[leg])
-    r_upper = r_hip @ _rot_y(pitch)
+    r_upper = r_hip @ rot_y(pitch)
     o_lower = o_upper + r_upper @ np.array(KNEE_ORIGIN_UPPER)
-    r_lower = r_upper @ _rot_y(knee)
+    r_lower = r_upper @ rot_y(knee)
     return {"upper_leg": (o_upper, r_upper), "lower_leg": (o_lower, r_lower)}
 
 
