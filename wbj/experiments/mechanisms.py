@@ -191,16 +191,20 @@ def _table(frame: pd.DataFrame, index: str, columns: str, value: str, fmt: str) 
     return lines
 
 
+MEASUREMENTS = ("gain", "body", "case4", "rate")
+"""The measurements of this driver, in the order they run without arguments."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mechanisms",
                                      description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("which", nargs="*", default=["gain", "body", "case4", "rate"],
-                        choices=["gain", "body", "case4", "rate"])  # fmt: skip
+    parser.add_argument("which", nargs="*", choices=MEASUREMENTS,
+                        help=f"which measurements (default: all of {', '.join(MEASUREMENTS)})")  # fmt: skip
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--processes", type=int, default=2)
     args = parser.parse_args(argv)
     results = Path(args.out) / "results"
-    for which in args.which:
+    for which in args.which or MEASUREMENTS:
         t0 = time.perf_counter()
         if which == "gain":
             frame = gain_sweep(args.processes)
