@@ -198,11 +198,14 @@ MEASUREMENTS = ("gain", "body", "case4", "rate")
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mechanisms",
                                      description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("which", nargs="*", choices=MEASUREMENTS,
-                        help="which measurements (default: all)")  # fmt: skip
+    parser.add_argument("which", nargs="*",
+                        help=f"which measurements: {', '.join(MEASUREMENTS)} (default: all)")  # fmt: skip
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--processes", type=int, default=2)
     args = parser.parse_args(argv)
+    unknown = [w for w in args.which if w not in MEASUREMENTS]
+    if unknown:  # argparse's choices refuse an empty nargs="*" list, so checked here
+        parser.error(f"unknown measurement(s) {unknown}; choose from {MEASUREMENTS}")
     results = Path(args.out) / "results"
     for which in args.which or MEASUREMENTS:
         t0 = time.perf_counter()
