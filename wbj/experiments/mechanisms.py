@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mechanisms",
                                      description=__doc__.split("\n")[0])  # fmt: skip
     parser.add_argument("which", nargs="*",
-                        help=f"which measurements: {', '.join(MEASUREMENTS)} (default: all)")  # fmt: skip
+                        help="gain, body, case4 or rate (default: all)")  # fmt: skip
     parser.add_argument("--out", type=Path, default=REPO_ROOT)
     parser.add_argument("--processes", type=int, default=2)
     args = parser.parse_args(argv)
