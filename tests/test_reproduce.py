@@ -148,3 +148,14 @@ def test_command_line_dispatch(capsys):
     assert main(["--help"]) == 0
     assert "reproduce" in capsys.readouterr().out
     assert main(["no-such-command"]) == 2
+
+
+def test_the_ensemble_is_read_from_out_or_else_from_the_checkout(tmp_path):
+    """``reproduce --out DIR`` of the default robot takes its spreads from ``DIR/results`` when an
+    ensemble is there, and from the committed ``results/ensemble.csv`` otherwise."""
+    from wbj.experiments import REPO_ROOT
+
+    assert rep._ensemble_dir(tmp_path) == REPO_ROOT / "results"
+    (tmp_path / "ensemble.csv").write_text("key,default,spread\n")
+    assert rep._ensemble_dir(tmp_path) == tmp_path
+    assert (REPO_ROOT / "results" / "ensemble.csv").exists()

@@ -428,17 +428,26 @@ def _write_summary(
     runs = {(_case_number(r), r.controller): r for r in [*results, *earlier]}
     if all((n, c) in runs for n in (1, 2, 3, 4) for c in CONTROLLERS):
         own = model == "stiff" and engine == "pybullet" and not quick  # the ensemble's robot
-        spreads = load_spreads(results_dir) if own else None
+        ensemble_dir = _ensemble_dir(results_dir)
+        spreads = load_spreads(ensemble_dir) if own else None
         checks = claim_checks(runs, spreads)
         write_frame(results_dir / "claims.csv", claims_table(checks))
         header = (
             "# The paper's claims against this run\n\n"
             + mode
             + "\n\n"
-            + _spread_note(spreads, checks, results_dir)
+            + _spread_note(spreads, checks, ensemble_dir)
         )
         write_text(results_dir / "claims.md", header + claims_markdown(checks))
     return table
+
+
+def _ensemble_dir(results_dir: Path) -> Path:
+    """Where the ensemble's spreads are read: ``results_dir`` if it holds an ``ensemble.csv``,
+    else the checkout's committed ``results/`` (the ensemble is of the default robot, whatever
+    ``--out`` a run writes to)."""
+    own = Path(results_dir)
+    return own if (own / "ensemble.csv").exists() else REPO_ROOT / "results"
 
 
 def _spread_note(spreads, checks, results_dir: Path) -> str:
