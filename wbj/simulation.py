@@ -474,30 +474,50 @@ def run(
         raise ValueError(f"case must be a wbj.Case, got {type(case).__name__}")
     with make_world(sim_config, engine) as world:
         drive = prepare(world, case, protocol, gains)
-        dt = world.config.dt
-        refs = case_references(world, case, protocol)
-        tick = world_tick(world, controller, case.stance, gains, R_ref=refs.start.R_b,
-                          q_0=refs.start.q_a)  # fmt: skip
-        n = len(refs.t)
-        log = RunLog(n, world.config.torque_limit)
-        snapshots: dict[float, np.ndarray] = {}
-        pending = sorted(float(s) for s in snapshot_times)
-        stop_at = n
-        for k in range(n):
-            state = world.state()
-            com_ref, swing_ref = refs.at(case, k)
-            out = drive.step(tick, state, com_ref, swing_ref)
-            actual = out.com_world if case.tracked == "com" else out.swing_world
-            log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
-            while pending and pending[0] <= refs.t[k] + 0.5 * dt:
-                snapshots[pending.pop(0)] = world.render(*snapshot_size,
-                                                         highlight_leg=case.swing_leg)  # fmt: skip
-            if is_fallen(state) and stop_at == n:
-                stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
-            if k + 1 >= stop_at:
-                break
-        result = log.result(case, controller, refs, min(stop_at, n))
+        result, snapshots, refs = case_phase(world, drive, case, controller, gains, protocol,
+                                             snapshot_times, snapshot_size)  # fmt: skip
     return Run(result, snapshots, refs.start)
+
+
+class CasePhase(NamedTuple):
+    """What :func:`case_phase` ran: the result, the snapshots, the references it followed."""
+
+    result: SimResult
+    snapshots: dict[float, np.ndarray]  # case time [s] -> (H, W, 3) uint8 image
+    refs: CaseReferences
+
+
+def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: ControllerGains,
+               protocol: Protocol, snapshot_times: Sequence[float] = (),
+               snapshot_size: tuple[int, int] = (480, 360)) -> CasePhase:  # fmt: skip
+    """The case after its preparation, from the state ``world`` and ``drive`` are in: the
+    references from that state, the controller's tick (:func:`world_tick`), the 1 kHz loop, a
+    snapshot at each of ``snapshot_times`` [s of case time], and the stop
+    ``protocol.stop_after_fall`` after a fall. :func:`run` is :func:`prepare` and this; a study
+    that shares one preparation among controllers restores it and calls this for each."""
+    dt = world.config.dt
+    refs = case_references(world, case, protocol)
+    tick = world_tick(world, controller, case.stance, gains, R_ref=refs.start.R_b,
+                      q_0=refs.start.q_a)  # fmt: skip
+    n = len(refs.t)
+    log = RunLog(n, world.config.torque_limit)
+    snapshots: dict[float, np.ndarray] = {}
+    pending = sorted(float(s) for s in snapshot_times)
+    stop_at = n
+    for k in range(n):
+        state = world.state()
+        com_ref, swing_ref = refs.at(case, k)
+        out = drive.step(tick, state, com_ref, swing_ref)
+        actual = out.com_world if case.tracked == "com" else out.swing_world
+        log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
+        while pending and pending[0] <= refs.t[k] + 0.5 * dt:
+            snapshots[pending.pop(0)] = world.render(*snapshot_size,
+                                                     highlight_leg=case.swing_leg)  # fmt: skip
+        if is_fallen(state) and stop_at == n:
+            stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
+        if k + 1 >= stop_at:
+            break
+    return CasePhase(log.result(case, controller, refs, min(stop_at, n)), snapshots, refs)
 
 
 def simulate(

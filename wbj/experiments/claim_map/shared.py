@@ -26,14 +26,7 @@ from wbj.protocol import Protocol
 from wbj.results import SimResult
 from wbj.sim import World
 from wbj.sim.config import SimConfig
-from wbj.simulation import (
-    Drive,
-    RunLog,
-    case_references,
-    is_fallen,
-    prepare,
-    world_tick,
-)
+from wbj.simulation import Drive, case_phase, prepare
 
 __all__ = ["SharedRun", "build_case", "preparation_group", "robot_rows", "run_case_phase",
            "run_robot", "run_shared"]  # fmt: skip
@@ -60,26 +53,8 @@ def preparation_group(case: Case) -> tuple:
 def run_case_phase(world: World, drive: Drive, case: Case, controller: str,
                    gains: ControllerGains, protocol: Protocol) -> SimResult:  # fmt: skip
     """The case phase of :func:`wbj.simulation.run` from the state ``world`` and ``drive`` are
-    in (a finished preparation): references from that state, the controller's tick, the 1 kHz
-    loop, stop ``protocol.stop_after_fall`` after a fall."""
-    dt = world.config.dt
-    refs = case_references(world, case, protocol)
-    tick = world_tick(world, controller, case.stance, gains, R_ref=refs.start.R_b,
-                      q_0=refs.start.q_a)  # fmt: skip
-    n = len(refs.t)
-    log = RunLog(n, world.config.torque_limit)
-    stop_at = n
-    for k in range(n):
-        state = world.state()
-        com_ref, swing_ref = refs.at(case, k)
-        out = drive.step(tick, state, com_ref, swing_ref)
-        actual = out.com_world if case.tracked == "com" else out.swing_world
-        log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
-        if is_fallen(state) and stop_at == n:
-            stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
-        if k + 1 >= stop_at:
-            break
-    return log.result(case, controller, refs, min(stop_at, n))
+    in (a finished preparation): :func:`wbj.simulation.case_phase`'s result."""
+    return case_phase(world, drive, case, controller, gains, protocol).result
 
 
 def run_shared(runs: Sequence[SharedRun], sim_config: SimConfig, gains: ControllerGains,
