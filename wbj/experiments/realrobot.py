@@ -76,7 +76,6 @@ __all__ = [
     "RowResult",
     "experiment",
     "feedback_run",
-    "find",
     "finite_difference_velocity",
     "main",
     "oscillation",
@@ -518,17 +517,6 @@ def csv_text(rows: Sequence[RowResult]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def find(rows: Sequence[RowResult], case: str, mode: str, robot: str = "nominal",
-         latency_ms: float = 0.0, servo_delay_ms: float = 0.0) -> RowResult | None:  # fmt: skip
-    """The row of that run, or ``None``."""
-    for r in rows:
-        if (r.case, r.mode, r.robot, r.latency_ms, r.servo_delay_ms) == (
-            case, mode, robot, latency_ms, servo_delay_ms,
-        ):  # fmt: skip
-            return r
-    return None
-
-
 def _cell(r: RowResult | None) -> str:
     if r is None:
         return "– | – | – | –"
@@ -539,6 +527,8 @@ def _cell(r: RowResult | None) -> str:
 
 def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
     """The Markdown report: one table per sweep, feedback and feedforward side by side."""
+    from wbj.figures.fig6_feedforward import find_row  # the figure's lookup (matplotlib)
+
     cases = sorted({r.case for r in rows})
     head = (
         "| case | {x} | FB rms [mm] | FB fell | FB slip [mm] | FB osc [mrad] | FF rms [mm] | "
@@ -564,7 +554,7 @@ def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
     ]
     for case in cases:
         for robot in grid.robots:
-            fb, ff = find(rows, case, FEEDBACK, robot), find(rows, case, FEEDFORWARD, robot)
+            fb, ff = find_row(rows, case, FEEDBACK, robot), find_row(rows, case, FEEDFORWARD, robot)
             out.append(f"| {case} | {robot} | {_cell(fb)} | {_cell(ff)} |")
     out += [
         "",
@@ -578,9 +568,9 @@ def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
     for case in cases:
         for d in (0.0, *grid.latencies):
             ms = round(d * 1e3, 6)
-            fb = find(rows, case, FEEDBACK, latency_ms=ms)
+            fb = find_row(rows, case, FEEDBACK, latency_ms=ms)
             out.append(
-                f"| {case} | {ms:g} | {_cell(fb)} | {_cell(find(rows, case, FEEDFORWARD))} |"
+                f"| {case} | {ms:g} | {_cell(fb)} | {_cell(find_row(rows, case, FEEDFORWARD))} |"
             )
     out += [
         "",
@@ -599,7 +589,7 @@ def markdown_text(rows: Sequence[RowResult], grid: Grid) -> str:
             ms = round(d * 1e3, 6)
             cells = []
             for mode in (FEEDBACK, FEEDFORWARD):
-                r = find(rows, case, mode, servo_delay_ms=ms)
+                r = find_row(rows, case, mode, servo_delay_ms=ms)
                 if r is None:
                     cells.append("– | – | – | –")
                     continue

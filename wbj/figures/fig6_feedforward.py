@@ -23,8 +23,10 @@ _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
 _STYLE = {"feedback": "-", "feedforward": "--"}
 
 
-def _pick(rows: Sequence[Any], case: str, mode: str, robot: str = "nominal",
-          latency_ms: float = 0.0, servo_delay_ms: float = 0.0) -> Any:  # fmt: skip
+def find_row(rows: Sequence[Any], case: str, mode: str, robot: str = "nominal",
+             latency_ms: float = 0.0, servo_delay_ms: float = 0.0) -> Any:  # fmt: skip
+    """The row of ``rows`` (:class:`wbj.experiments.realrobot.RowResult`) of that run, or
+    ``None``."""
     for r in rows:
         if (r.case, r.mode, r.robot, r.latency_ms, r.servo_delay_ms) == (
             case, mode, robot, latency_ms, servo_delay_ms,
@@ -73,15 +75,15 @@ def render(rows: Sequence[Any], robots: Sequence[str], latencies_ms: Sequence[fl
         for i, case in enumerate(cases):
             colour = _COLOURS[i % len(_COLOURS)]
             for mode, style in _STYLE.items():
-                by_robot = [_pick(rows, case, mode, robot) for robot in robots]
+                by_robot = [find_row(rows, case, mode, robot) for robot in robots]
                 _plot(ax_robot, range(len(robots)), by_robot, _rms, colour, style)
                 if mode == "feedback":
-                    by_lat = [_pick(rows, case, mode, latency_ms=d) for d in lat]
+                    by_lat = [find_row(rows, case, mode, latency_ms=d) for d in lat]
                 else:  # an open-loop replay has no feedback: the same run at every latency
-                    by_lat = [_pick(rows, case, mode)] * len(lat)
+                    by_lat = [find_row(rows, case, mode)] * len(lat)
                 _plot(ax_lat, lat, by_lat, _rms, colour, style)
                 _plot(ax_lat_osc, lat, by_lat, _osc, colour, style)
-                by_dly = [_pick(rows, case, mode, servo_delay_ms=d) for d in dly]
+                by_dly = [find_row(rows, case, mode, servo_delay_ms=d) for d in dly]
                 _plot(ax_dly, dly, by_dly, _rms, colour, style)
                 _plot(ax_osc, dly, by_dly, _osc, colour, style)
         for ax in (ax_robot, ax_lat, ax_dly, ax_osc, ax_lat_osc):

@@ -32,7 +32,15 @@ from wbj.cases import PAPER_CONTROLLERS, PAPER_FIG1_RMS
 from wbj.experiments.claim_map.design import robot_runs
 from wbj.experiments.claim_map.space import PARAMETER_NAMES
 
-__all__ = ["FALL_COST", "READINGS", "Identification", "identify", "objective", "study_scores"]
+__all__ = [
+    "FALL_COST",
+    "READINGS",
+    "Identification",
+    "best_of",
+    "identify",
+    "objective",
+    "study_scores",
+]
 
 FALL_COST = 25.0  # [-] added per fallen controller: more than any completing robot's misfit here
 _P, _C, _H = PAPER_CONTROLLERS
@@ -151,11 +159,16 @@ def identify(starts: Mapping[str, np.ndarray], store: str | Path, *, generations
             for name, es in searches.items():
                 values = [r["objective"] for r in evaluated if r["reading"] == name]
                 es.tell(asked[name], [v if math.isfinite(v) else 1e6 for v in values])
-    table = pd.DataFrame(rows)
+    return best_of(pd.DataFrame(rows))
+
+
+def best_of(evaluations: pd.DataFrame) -> Identification:
+    """The :class:`Identification` of a table of evaluations: for each reading of Fig. 1, the
+    point (unit coordinates ``u_<name>``) of the smallest objective, and that objective."""
     best, best_value = {}, {}
     for name in READINGS:
-        mine = table[table["reading"] == name]
+        mine = evaluations[evaluations["reading"] == name]
         top = mine.loc[mine["objective"].idxmin()]
         best[name] = np.array([top[f"u_{n}"] for n in PARAMETER_NAMES], float)
         best_value[name] = float(top["objective"])
-    return Identification(table, best, best_value)
+    return Identification(evaluations, best, best_value)

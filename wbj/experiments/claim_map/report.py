@@ -41,7 +41,13 @@ import pandas as pd
 from wbj.cases import PAPER_CONTROLLERS, paper_case
 from wbj.experiments.claim_map.claims import HOLDS, claim_texts, verdict_table
 from wbj.experiments.claim_map.design import robot_runs
-from wbj.experiments.claim_map.identify import READINGS, Identification, identify, study_scores
+from wbj.experiments.claim_map.identify import (
+    READINGS,
+    Identification,
+    best_of,
+    identify,
+    study_scores,
+)
 from wbj.experiments.claim_map.sensitivity import (
     conditional_holds,
     deciding,
@@ -268,14 +274,7 @@ def search(frame: pd.DataFrame, store: Path, **options) -> Identification:
 def read_search(path: Path) -> Identification:
     """A search written by :func:`search` (``identification.csv``), read back."""
     table = pd.read_csv(path)
-    evaluations = table[table["generation"] >= 0].reset_index(drop=True)
-    best, value = {}, {}
-    for name in READINGS:
-        mine = evaluations[evaluations["reading"] == name]
-        top = mine.loc[mine["objective"].idxmin()]
-        best[name] = np.array([top[f"u_{n}"] for n in PARAMETER_NAMES], float)
-        value[name] = float(top["objective"])
-    return Identification(evaluations, best, value)
+    return best_of(table[table["generation"] >= 0].reset_index(drop=True))
 
 
 def _parquet(path: Path, frame: pd.DataFrame) -> Path:
