@@ -191,11 +191,13 @@ def test_a_study_stopped_by_ctrl_c_resumes_from_the_command_line(tmp_path):
     first = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     records = store / "records"
-    while not (records.exists() and any(records.iterdir())) and time.monotonic() < deadline:
+    # a finished record: <key>.json (a record being written is a hidden temporary file, which the
+    # interrupted write removes; waiting on any file raced with it)
+    while not (records.exists() and any(records.glob("*.json"))) and time.monotonic() < deadline:
         time.sleep(0.05)
     first.send_signal(signal.SIGINT)
     first.communicate(timeout=120)
-    done = {p.stem for p in records.iterdir()}
+    done = {p.stem for p in records.glob("*.json")}
     assert 1 <= len(done) <= 8
     again = subprocess.run(command, capture_output=True, text=True, timeout=300, check=True)
     last = again.stdout.strip().splitlines()[-1]
