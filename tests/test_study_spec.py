@@ -12,6 +12,7 @@ import pytest
 
 from wbj.cases import paper_case, time_scaled
 from wbj.experiments.study import Run, Study, study_from_mapping
+from wbj.experiments.study import keys as keys_module
 from wbj.experiments.study.keys import code_digest, run_key
 from wbj.experiments.study.spec import load_study
 
@@ -127,6 +128,48 @@ def test_engines_cross_every_run_and_name_their_column():
 def test_the_code_digest_covers_the_kind_module():
     assert code_digest() == code_digest()
     assert code_digest(["wbj.experiments.compare:com8_fast"]) != code_digest()
+
+
+def _relative(files) -> set[str]:
+    return {
+        f.relative_to(keys_module.PACKAGE).as_posix()
+        for f in files
+        if f.is_relative_to(keys_module.PACKAGE)
+    }
+
+
+def test_the_code_closure_is_what_a_run_can_execute():
+    case = _relative(keys_module.code_closure(["wbj.experiments.study.case_kind:run"]))
+    walk = _relative(keys_module.code_closure(["wbj.experiments.study.walk_kind:run"]))
+    # a case run executes the simulation, the engines, the controllers and the generated code's
+    # loader, and the packages above each module; never the walk's planner, a figure, a driver
+    for needed in (
+        "simulation.py",
+        "sim/world.py",
+        "sim/mujoco_world.py",
+        "controllers/hqp.py",
+        "codegen_runtime.py",
+        "experiments/study/case_kind.py",
+        "__init__.py",
+        "controllers/__init__.py",
+        "experiments/__init__.py",
+    ):
+        assert needed in case, needed
+    assert not {f for f in case if f.startswith(("locomotion/", "figures/"))}
+    assert "experiments/reproduce.py" not in case
+    assert {f for f in walk if f.startswith("locomotion/")}  # a walk runs the planner
+    assert case < walk | case
+
+
+def test_the_code_closure_follows_imports_inside_functions(tmp_path, monkeypatch):
+    (tmp_path / "late_kind.py").write_text(
+        "def run(run):\n    from wbj.locomotion import walk\n    return walk\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    files = keys_module.code_closure(["late_kind:run"])
+    assert tmp_path / "late_kind.py" in files
+    assert "locomotion/walk.py" in _relative(files)
+    assert code_digest(["late_kind:run"]) != code_digest()
 
 
 def test_a_study_needs_runs_and_a_sane_time_limit():

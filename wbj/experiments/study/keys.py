@@ -3,14 +3,19 @@
 ``run_key(run, code)`` = SHA-256 (hex, first 32 digits) of the canonical JSON of
 :meth:`Run.inputs` (resolved SimConfig, gains, protocol, options with defaults, kind, target,
 controller, seed, time scale) and of :func:`code_digest`: the package version, every file of
-``wbj/generated/`` and ``wbj/assets/`` (generated code, robot files), the library source a run
-executes (every ``wbj`` module but the drivers, figures and reference/peer code) and the
-modules of the kinds and custom cases it names. A change to any of those gives new keys, so the
-runner computes again; labels and the run's position in the study do not enter.
+``wbj/generated/`` and ``wbj/assets/`` (generated code, robot files), and the source of every
+module the run can execute: the modules of its kind and custom case and, transitively, every
+``wbj`` module they import (:func:`code_closure`, read with :mod:`ast`: every ``import``
+statement, at module level and inside functions alike, each module's enclosing packages, and the
+lazy submodules of ``wbj``'s facade). A change to any of those gives new keys, so the runner
+computes again; a change elsewhere (a walk's planner for a case run, a figure, another driver)
+keeps them, so a long study survives work on unrelated code. Labels and the run's position in
+the study do not enter.
 """
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import importlib.util
@@ -21,11 +26,11 @@ from pathlib import Path
 
 from wbj.experiments.study.spec import Run
 
-__all__ = ["code_digest", "run_key"]
+__all__ = ["code_closure", "code_digest", "run_key"]
 
 PACKAGE = Path(__file__).resolve().parents[2]
-_NOT_RUN = ("experiments", "figures", "reference", "peers", "bench.py", "__main__.py")
-"""Parts of ``wbj`` that compute no run (drivers, drawing, the Pinocchio reference, peers)."""
+_LAZY = "_LAZY_MODULES"
+"""A package's tuple of submodule names that its ``__getattr__`` imports by name on first use."""
 
 
 def _version() -> str:
@@ -35,15 +40,68 @@ def _version() -> str:
         return "unknown"
 
 
-def _files() -> list[Path]:
-    files = [
-        p for sub in ("generated", "assets") for p in (PACKAGE / sub).rglob("*") if p.is_file()
-    ]
-    for p in PACKAGE.rglob("*.py"):
-        rel = p.relative_to(PACKAGE)
-        if rel.parts[0] not in _NOT_RUN and "__pycache__" not in rel.parts:
-            files.append(p)
-    return sorted(set(files))
+def _data_files() -> list[Path]:
+    return [p for sub in ("generated", "assets") for p in (PACKAGE / sub).rglob("*") if p.is_file()]
+
+
+def _wbj_file(module: str) -> Path | None:
+    """The source file of the ``wbj`` module ``module`` (``None``: not a module of wbj)."""
+    pieces = module.split(".")
+    if pieces[0] != "wbj":
+        return None
+    base = PACKAGE.joinpath(*pieces[1:])
+    for path in (base / "__init__.py", base.with_suffix(".py")):
+        if path.is_file():
+            return path
+    return None
+
+
+def _module_name(path: Path) -> str:
+    parts = ("wbj", *path.relative_to(PACKAGE).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported(path: Path, package: str) -> set[str]:
+    """The modules named by the imports of ``path`` (``from a import b`` names ``a`` and, where
+    it is a module, ``a.b``); ``package``: the module's package, for relative imports."""
+    found: set[str] = set()
+    tree = ast.parse(path.read_text(), str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*anchor, base] if base else anchor)
+            found.add(base)
+            found |= {f"{base}.{a.name}" for a in node.names}
+        elif isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == _LAZY for t in node.targets
+        ):
+            names = ast.literal_eval(node.value)
+            found |= {f"{package}.{name}" for name in names}
+    return found
+
+
+def _closure_files(start: Iterable[Path]) -> set[Path]:
+    """``start`` and every ``wbj`` source file reachable from it by imports."""
+    todo = list(start)
+    seen: set[Path] = set()
+    while todo:
+        path = todo.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        inside = path.is_relative_to(PACKAGE)
+        name = _module_name(path) if inside else ""
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        modules = _imported(path, package)
+        if inside:  # importing a module runs its enclosing packages' __init__ first
+            pieces = name.split(".")
+            modules |= {".".join(pieces[:i]) for i in range(1, len(pieces))}
+        todo += [f for f in (_wbj_file(m) for m in modules) if f is not None and f not in seen]
+    return seen
 
 
 def _module_file(target: str) -> Path | None:
@@ -53,11 +111,18 @@ def _module_file(target: str) -> Path | None:
     return Path(spec.origin)
 
 
+def code_closure(targets: Iterable[str] = ()) -> list[Path]:
+    """Every source file a run of the kinds and cases ``targets`` (``"module:function"``) can
+    execute: their modules and the ``wbj`` modules they import, transitively; sorted."""
+    starts = [f for f in (_module_file(t) for t in targets) if f is not None]
+    starts.append(PACKAGE / "__init__.py")  # a worker imports wbj before any kind
+    return sorted(_closure_files(starts))
+
+
 @functools.lru_cache(maxsize=32)
 def _digest(extra: tuple[str, ...]) -> str:
     h = hashlib.sha256(f"wbj {_version()}\n".encode())
-    files = _files() + [f for f in (_module_file(t) for t in extra) if f is not None]
-    for path in sorted(set(files)):
+    for path in sorted(set(_data_files()) | set(code_closure(extra))):
         rel = path.relative_to(PACKAGE.parent) if path.is_relative_to(PACKAGE.parent) else path
         h.update(f"{rel}\n".encode())
         h.update(hashlib.sha256(path.read_bytes()).digest())
