@@ -1,31 +1,35 @@
 """``python -m wbj reproduce``: every paper case with every controller, then tables and figures.
 
-For each (case, controller) pair, in a process pool (longest runs first):
+The (case, controller) pairs are a study on the engine (:mod:`wbj.experiments.study`, kind
+``"paper"``, :mod:`~wbj.experiments.study.paper_kind`), longest runs first, on a Dask
+``LocalCluster`` (``--workers N``, default one per core) or an existing cluster
+(``--scheduler ADDRESS``). Each run:
 
-1. simulate the case (:func:`wbj.simulation.run`) with a snapshot at mid-trajectory;
-2. if the run fell before mid-trajectory, run it again up to its fall time only, with the
-   snapshot at the fall (the simulation is deterministic: the re-run's samples are checked to be
-   bitwise those of the first run);
-3. write ``results/case{N}_{controller}.csv`` and its JSON sidecar (:meth:`SimResult.to_csv`) and
-   the snapshot (``results/snapshots/``).
+1. simulates the case (:func:`wbj.simulation.run`) with a snapshot at mid-trajectory;
+2. if it fell before mid-trajectory, runs again up to its fall time only, with the snapshot at
+   the fall (the simulation is deterministic: the re-run's samples are checked to be bitwise
+   those of the first run);
+3. keeps its result and snapshot in the study's store (``results/<key>/`` there).
 
-Then ``results/summary.csv`` and ``results/summary.md`` (every metric of every run, the fall time
-and reason, the paper's claim) and the five paper figures (``figures/*.png`` and ``.pdf``, their
-plotted data as ``results/fig*.csv``). Every file is written whole (temporary name in the same
-folder, then ``os.replace``): an interrupted run leaves the previous files as they were.
+Then, from the store: ``results/case{N}_{controller}.csv`` and its JSON sidecar
+(:meth:`SimResult.to_csv`) and the snapshot (``results/snapshots/``), copied byte for byte;
+``results/summary.csv`` and ``results/summary.md`` (every metric of every run, the fall time
+and reason, the paper's claim), ``results/claims.*``, and the five paper figures
+(``figures/*.png`` and ``.pdf``, their plotted data as ``results/fig*.csv``). Every file is
+written whole (temporary name in the same folder, then ``os.replace``): an interrupted run
+leaves the previous files as they were.
+
+The store is a temporary directory unless ``--store DIR``: then a second invocation computes
+only the runs missing there, and still rewrites every output whole from the store.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
-import multiprocessing
 import os
-import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -35,28 +39,24 @@ from wbj.cases import PAPER_CLAIMS, PAPER_FIG1_RMS, paper_case
 from wbj.controllers import ALL_CONTROLLERS, CONTROLLERS
 from wbj.controllers.tick import controller_name
 from wbj.experiments.ensemble import ensemble_defaults, load_spreads
-from wbj.figures.io import write_frame, write_text
-from wbj.figures.paper import (
-    commanded_path,
-    load_view,
-    paper_figures,
-    result_path,
-    save_snapshot,
-)
+from wbj.experiments.study import paper_kind
+from wbj.experiments.study.driver import add_driver_options, run_complete
+from wbj.experiments.study.spec import Run, Study
+from wbj.figures.io import write_bytes, write_frame, write_text
+from wbj.figures.paper import load_view, paper_figures, result_path, snapshot_path
 from wbj.figures.style import RunView
-from wbj.figures.tracking import FigureInfo
-from wbj.protocol import DEFAULT_PROTOCOL, Protocol
+from wbj.protocol import Protocol
 from wbj.report import claim_checks, claims_markdown, claims_table
 from wbj.results import SimResult
 from wbj.sim.config import CONFIGS
 from wbj.sim.engines import ENGINES, check_engine
 
-__all__ = ["QUICK_CASE_TIME", "RunOutput", "RunSpec", "main", "reproduce", "summary_table"]
+__all__ = ["QUICK_CASE_TIME", "main", "reproduce", "study", "summary_table"]
 
 from wbj.experiments import REPO_ROOT
 
 QUICK_CASE_TIME = 0.3  # [s] case time of the short test mode (--quick)
-SNAPSHOT_SIZE = (480, 360)  # [px] width, height of the rendered snapshots
+SNAPSHOT_SIZE = paper_kind.SNAPSHOT_SIZE  # [px] width, height of the rendered snapshots
 CASES = (1, 2, 3, 4)
 REPRODUCED: tuple[str, ...] = CONTROLLERS
 """The controllers ``reproduce`` runs by default: the paper's three (``partial-ik`` feeds back
@@ -66,97 +66,23 @@ QUICK_PROTOCOL = Protocol(
     settle_time=0.2, shift_time=0.4, shift_hold=0.05, lift_time=0.25, lift_hold=0.05
 )
 """Preparation of the short test mode [s]: a quarter of the default's, same phases."""
+_QUICK_FIELDS = ("settle_time", "shift_time", "shift_hold", "lift_time", "lift_hold")
 
 
-@dataclass(frozen=True)
-class RunSpec:
-    """One job of the pool (picklable): a paper case, a controller, where to write."""
-
-    case: int
-    controller: str
-    results_dir: str
-    figures_dir: str
-    case_time: float | None = None  # [s] stop the case early (quick mode); None: whole case
-    gif: bool = False
-    quick: bool = False  # shortened preparation (QUICK_PROTOCOL)
-    model: str = "stiff"  # a name in wbj.sim.config.CONFIGS
-    engine: str = "pybullet"  # a name in wbj.sim.ENGINES
-
-
-@dataclass(frozen=True)
-class RunOutput:
-    """What a job sends back: the result, its snapshot, and how it went."""
-
-    spec: RunSpec
-    result: SimResult
-    snapshot: np.ndarray | None  # (H, W, 3) uint8
-    snapshot_time: float | None  # [s] case time of the snapshot
-    rerun_identical: bool | None  # fall re-run bitwise equal to the first run (None: no re-run)
-    wall_time: float  # [s] spent on this job in its worker
-
-
-def _protocol(case_time: float | None, quick: bool = False) -> Protocol:
-    """The experiment protocol; quick mode shortens the preparation (test mode only)."""
-    base = QUICK_PROTOCOL if quick else DEFAULT_PROTOCOL
-    return dataclasses.replace(base, max_case_time=case_time)
-
-
-def _case_time(spec: RunSpec) -> float:
-    T = paper_case(spec.case).duration
-    return T if spec.case_time is None else min(T, spec.case_time)
-
-
-def _same_prefix(short: SimResult, full: SimResult) -> bool:
-    n = len(short.t)
-    return n <= len(full.t) and all(
-        np.array_equal(getattr(short, k), getattr(full, k)[:n]) for k in ("actual", "q_a", "com")
-    )
-
-
-def run_one(spec: RunSpec) -> RunOutput:
-    """Simulate one (case, controller) pair, write its result files, return its output.
-
-    A top-level function of picklable arguments, so it runs under any start method (spawn too).
-    """
-    from wbj.simulation import run  # imported in the worker: PyBullet lives there only
-
-    start = time.perf_counter()
-    case = paper_case(spec.case)
-    protocol = _protocol(spec.case_time, spec.quick)
-    mid = 0.5 * _case_time(spec)
-    sim_config = CONFIGS[spec.model]
-    first = run(case, spec.controller, protocol=protocol, sim_config=sim_config,
-                snapshot_times=(mid,), snapshot_size=SNAPSHOT_SIZE,
-                engine=spec.engine)  # fmt: skip
-    result = first.result
-    snapshot, when, identical = first.snapshots.get(mid), mid, None
-    if result.fell and result.fall_time is not None and result.fall_time < mid:
-        when = float(result.fall_time)
-        again = run(case, spec.controller, protocol=_protocol(max(when, 1e-3), spec.quick),
-                    sim_config=sim_config, snapshot_times=(when,),
-                    snapshot_size=SNAPSHOT_SIZE, engine=spec.engine)  # fmt: skip
-        snapshot = again.snapshots.get(when)
-        identical = _same_prefix(again.result, result)
-    if snapshot is None:  # the run stopped before the snapshot time
-        when = None
-    result.to_csv(result_path(spec.results_dir, spec.case, spec.controller))
-    save_snapshot(spec.results_dir, spec.case, spec.controller, snapshot, when, spec.case_time)
-    if spec.gif:
-        from wbj.figures.gif import GIF_SIZE, case_overlay, gif_times, write_gif
-
-        frames = run(
-            case,
-            spec.controller,
-            protocol=protocol,
-            sim_config=sim_config,
-            snapshot_times=gif_times(float(result.t[-1])),
-            snapshot_size=GIF_SIZE,
-            engine=spec.engine,
-        )
-        overlay = case_overlay(frames.result, highlight_leg=case.swing_leg)
-        write_gif(Path(spec.figures_dir) / f"case{spec.case}_{spec.controller}.gif",
-                  frames.snapshots, overlay=overlay)  # fmt: skip
-    return RunOutput(spec, result, snapshot, when, identical, time.perf_counter() - start)
+def study(cases: Sequence[int] = CASES, controllers: Sequence[str] = REPRODUCED, *,
+          quick: bool = False, gif: bool = False, model: str = "stiff",
+          engine: str = "pybullet") -> Study:  # fmt: skip
+    """The paper runs of ``cases`` x ``controllers`` as a study (kind ``"paper"``, in (case,
+    controller) order); ``quick``: the shortened preparation :data:`QUICK_PROTOCOL` and each
+    case stopped after :data:`QUICK_CASE_TIME` [s]."""
+    protocol: dict[str, float] = {}
+    if quick:
+        protocol = {name: getattr(QUICK_PROTOCOL, name) for name in _QUICK_FIELDS}
+        protocol["max_case_time"] = QUICK_CASE_TIME
+    runs = [Run(kind="paper", target=n, controller=c, model=model, engine=engine,
+                protocol=protocol, options={"gif": gif})
+            for n in cases for c in controllers]  # fmt: skip
+    return Study(tuple(runs), name="reproduce")
 
 
 # ----------------------------------------------------------------------------- tables
@@ -251,11 +177,6 @@ def _print_table(table: pd.DataFrame) -> None:
 
 
 # ----------------------------------------------------------------------------- driver
-def _cost(spec: RunSpec) -> float:
-    """Rough wall time of a job [s]: case time, plus a fixed preparation; case 4 first."""
-    return _case_time(spec) + 2.0
-
-
 def reproduce(
     cases: Sequence[int] = CASES,
     controllers: Sequence[str] = REPRODUCED,
@@ -266,22 +187,27 @@ def reproduce(
     progress: bool = True,
     model: str = "stiff",
     engine: str = "pybullet",
+    scheduler: str | None = None,
+    store: str | os.PathLike[str] | None = None,
 ) -> list[SimResult]:
-    """Run every (case, controller) pair, write results/ and figures/ under ``out``.
+    """Run every (case, controller) pair as a study, write results/ and figures/ under ``out``.
 
     Args:
         cases: paper case numbers (1..4).
         controllers: controller names (default :data:`REPRODUCED`).
         out: output folder; writes ``out/results/`` and ``out/figures/``.
-        workers: processes (default ``os.cpu_count()``); 1 runs everything in this process.
+        workers: LocalCluster worker processes (default: one per core, at most one per run).
         quick: short test mode: shortened preparation, each case stopped after
             :data:`QUICK_CASE_TIME` [s]. Not the paper's results.
         gif: also write an animated GIF per run (``figures/case{N}_{controller}.gif``).
-        progress: show a tqdm progress bar (on stderr).
+        progress: show the study's tqdm progress bar (on stderr).
         model: the simulated robot, a name in :data:`wbj.sim.config.CONFIGS` (``"stiff"``, the
             default; ``"stiff-ball"``; ``"soft"``, the earlier compliant servo).
         engine: the physics engine, a name in :data:`wbj.sim.ENGINES` (``"pybullet"``, the
             default, or ``"mujoco"``).
+        scheduler: address of an existing Dask scheduler (``workers`` is then ignored).
+        store: the study's store (default: a temporary one); with a store kept from an earlier
+            invocation, only the missing runs are computed.
 
     Returns:
         The results of the runs made, in (case, controller) order.
@@ -289,7 +215,9 @@ def reproduce(
     Pairs not run this time whose results are already in ``out/results/`` (from an earlier run)
     are read back and kept in the summary and the figures, so that ``--case 2`` updates case 2
     without dropping the others; the summary says which rows were read back.
-    Figures are drawn in the pool too, each case's as soon as its runs are done.
+
+    Raises:
+        RuntimeError: a run failed (the message names it and its error); nothing is written.
     """
     t0 = time.perf_counter()
     cases = tuple(dict.fromkeys(int(n) for n in cases))
@@ -304,101 +232,81 @@ def reproduce(
     for d in (results_dir, results_dir / "snapshots", figures_dir):
         d.mkdir(parents=True, exist_ok=True)
     case_time = QUICK_CASE_TIME if quick else None
-    specs = [RunSpec(n, c, str(results_dir), str(figures_dir), case_time, gif, quick, model,
-                     engine) for n in cases for c in controllers]  # fmt: skip
-    order = sorted(specs, key=_cost, reverse=True)  # longest first (case 4)
-    workers = max(1, min(workers or os.cpu_count() or 1, len(specs)))
+    plan = study(cases, controllers, quick=quick, gif=gif, model=model, engine=engine)
+    pairs = [(r.target, r.controller) for r in plan.runs]
+    if scheduler is None:
+        workers = max(1, min(workers or os.cpu_count() or 1, len(pairs)))
 
     # pairs not run this time but on disk from an earlier run: kept in tables and figures
     views: dict[tuple[int, str], RunView] = {}
     earlier: list[SimResult] = []
     for n in CASES:
         for c in REPRODUCED:
-            if (n, c) not in {(s.case, s.controller) for s in specs}:
+            if (n, c) not in pairs:
                 view = load_view(results_dir, n, c)
                 if view is not None:
                     views[(n, c)] = view
                     earlier.append(view.result)
 
-    from tqdm import tqdm
-
-    outputs: dict[tuple[int, str], RunOutput] = {}
-    waiting = {n: set(controllers) for n in cases}
-    figures: list[FigureInfo] = []
-    bar = tqdm(total=len(specs) + len(cases), desc="runs, then figures", unit="job",
-               disable=not progress, file=sys.stderr)  # fmt: skip
-
-    def done(o: RunOutput) -> int | None:
-        """Record a finished run; returns its case number when all of the case's runs are in."""
-        key = (o.spec.case, o.spec.controller)
-        outputs[key] = o
-        views[key] = RunView(o.result, commanded_path(o.spec.case, o.result, case_time),
-                             o.snapshot, o.snapshot_time)  # fmt: skip
-        bar.set_postfix_str(f"case{key[0]} {key[1]}")
-        bar.update()
-        waiting[key[0]].discard(key[1])
-        return key[0] if not waiting[key[0]] else None
-
-    def case_views(n: int) -> dict[tuple[int, str], RunView]:
-        return {k: v for k, v in views.items() if k[0] == n}
-
-    try:
-        if workers == 1:
-            for spec in order:
-                n = done(run_one(spec))
-                if n is not None:
-                    figures += draw_case(n, case_views(n), str(figures_dir), str(results_dir))
-                    bar.update()
-            t_sim = time.perf_counter() - t0
-        else:
-            ctx = multiprocessing.get_context("spawn")
-            with ctx.Pool(workers) as pool:
-                jobs = []
-                for o in pool.imap_unordered(run_one, order, chunksize=1):
-                    n = done(o)
-                    if n is not None:
-                        args = (n, case_views(n), str(figures_dir), str(results_dir))
-                        jobs.append(pool.apply_async(draw_case, args))
-                t_sim = time.perf_counter() - t0
-                table = _write_summary(specs, outputs, earlier, results_dir, quick, model,
-                                       engine)  # fmt: skip
-                for job in jobs:
-                    figures += job.get()
-                    bar.update()
-    finally:
-        bar.close()
-    if workers == 1:
-        table = _write_summary(specs, outputs, earlier, results_dir, quick, model, engine)
+    frame, report, kept = run_complete(plan, store=store, scheduler=scheduler, workers=workers,
+                                       progress=progress)  # fmt: skip
+    t_sim = time.perf_counter() - t0
+    results: dict[tuple[int, str], SimResult] = {}
+    for (n, c), key in zip(pairs, frame["key"], strict=True):
+        folder = paper_kind.run_dir(kept.results, key)
+        _copy_run(folder, results_dir, figures_dir, n, c)
+        view = load_view(folder, n, c)
+        if view is None:
+            raise RuntimeError(f"case{n} {c}: the store has no result for run {key}")
+        views[(n, c)] = view
+        results[(n, c)] = view.result
+    table = _write_summary(pairs, results, earlier, results_dir, quick, model, engine)
+    figures = paper_figures(views, figures_dir, results_dir, cases=cases)
     wall = time.perf_counter() - t0
 
-    ordered = [outputs[(s.case, s.controller)] for s in specs]
     _print_table(table)
-    for o in ordered:
-        if o.rerun_identical is False:
+    for (n, c), identical in zip(pairs, frame["rerun_identical"], strict=True):
+        if identical is not None and not pd.isna(identical) and not bool(identical):
             print(
-                f"warning: case{o.spec.case} {o.spec.controller}: the re-run for the fall "
-                "snapshot differs from the first run (snapshot may not match the result)"
+                f"warning: case{n} {c}: the re-run for the fall snapshot differs from the first "
+                "run (snapshot may not match the result)"
             )
-    job_time = sum(o.wall_time for o in ordered)
     names = ", ".join(sorted(f.name for f in figures))
     print(f"figures: {names} -> {figures_dir}")
+    where = scheduler if scheduler is not None else f"{report.workers} worker(s)"
     print(
-        f"wall time: {wall:.1f} s ({len(specs)} runs on {workers} worker(s), {job_time:.1f} s "
-        f"of run time, all runs done at {t_sim:.1f} s)"
+        f"wall time: {wall:.1f} s ({len(pairs)} runs on {where}: {report.computed} computed, "
+        f"{report.cached} from the store, {report.run_seconds:.1f} s of run time, all runs done "
+        f"at {t_sim:.1f} s; case_time {case_time})"
     )
-    return [o.result for o in ordered]
+    return [results[pair] for pair in pairs]
 
 
-def draw_case(
-    case: int, views: dict[tuple[int, str], RunView], figures_dir: str, results_dir: str
-) -> list[FigureInfo]:
-    """Draw the paper figures of ``case`` from ``views`` (a pool job: picklable arguments)."""
-    return paper_figures(views, figures_dir, results_dir, cases=(case,))
+def _copy_run(folder: Path, results_dir: Path, figures_dir: Path, case: int,
+              controller: str) -> None:  # fmt: skip
+    """Copy a paper run's files from its store ``folder`` to the outputs, byte for byte, each
+    written whole: the result CSV and sidecar, the snapshot PNG (if the run took one) and its
+    JSON, the GIF (if made)."""
+    csv = result_path(folder, case, controller)
+    snap = snapshot_path(folder, case, controller)
+    gif = folder / f"case{case}_{controller}.gif"
+    copies = [
+        (csv, result_path(results_dir, case, controller)),
+        (SimResult.sidecar_path(csv), SimResult.sidecar_path(result_path(results_dir, case,
+                                                                         controller))),
+        (snap, snapshot_path(results_dir, case, controller)),
+        (snap.with_suffix(".json"), snapshot_path(results_dir, case, controller).with_suffix(
+            ".json")),
+        (gif, figures_dir / gif.name),
+    ]  # fmt: skip
+    for source, target in copies:
+        if source.exists():
+            write_bytes(target, source.read_bytes())
 
 
 def _write_summary(
-    specs: Sequence[RunSpec],
-    outputs: dict[tuple[int, str], RunOutput],
+    pairs: Sequence[tuple[int, str]],
+    outputs: dict[tuple[int, str], SimResult],
     earlier: Sequence[SimResult],
     results_dir: Path,
     quick: bool,
@@ -406,7 +314,7 @@ def _write_summary(
     engine: str = "pybullet",
 ) -> pd.DataFrame:
     """Write results/summary.csv and summary.md; returns the table."""
-    results = [outputs[(s.case, s.controller)].result for s in specs]
+    results = [outputs[pair] for pair in pairs]
     table = summary_table(sorted([*results, *earlier], key=_order_key))
     write_frame(results_dir / "summary.csv", table)
     if quick:
@@ -492,7 +400,8 @@ def _order_key(r: SimResult) -> tuple[str, int]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m wbj reproduce [--case N] [--controller NAME] [--out DIR] ...``; returns 0."""
+    """``python -m wbj reproduce [--case N] [--controller NAME] [--out DIR] [--workers N]
+    [--scheduler ADDRESS] [--store DIR] ...``; returns 0."""
     parser = argparse.ArgumentParser(
         prog="python -m wbj reproduce",
         description="Run the paper's cases with every controller; write figures/ and results/.",
@@ -518,8 +427,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--workers",
         type=int,
         default=os.cpu_count(),
-        help="worker processes (default: the number of CPUs)",
+        help="LocalCluster worker processes (default: the number of CPUs)",
     )
+    add_driver_options(parser)
     parser.add_argument(
         "--quick",
         action="store_true",
@@ -538,6 +448,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         quick=args.quick,
         gif=args.gif,
         progress=not args.no_progress,
+        scheduler=args.scheduler,
+        store=args.store,
     )
     return 0
 

@@ -6,7 +6,9 @@ Layout of ``DIR``:
   (temporary file, then ``os.replace``) by the client only, once per key: there is never a
   half-written record, and a record that exists is a run that finished;
 * ``results/<key>.csv`` and ``.json``: the run's :class:`~wbj.results.SimResult`, when it
-  asked to be kept (option ``keep``);
+  asked to be kept (option ``keep``); a kept result with a ``to_store(results_dir, key)``
+  method writes its own files instead (named by ``key``, each whole: e.g. the paper kind's
+  folder ``results/<key>/``, realrobot's recorded command ``results/<key>.npz``);
 * ``runs.parquet``: one row per run of the last study run on the store, in the study's order,
   rewritten whole as records arrive and at the end.
 
@@ -78,7 +80,9 @@ class Store:
 
     def put(self, record: Record, result=None) -> None:
         """Write ``record`` (and ``result``, first) whole."""
-        if result is not None:
+        if result is not None and hasattr(result, "to_store"):  # an artifact of its own files
+            result.to_store(self.results, record.key)
+        elif result is not None:
             result.to_csv(self.results / f"{record.key}.csv")
         text = json.dumps(_jsonable(record._asdict()), indent=1, allow_nan=True, sort_keys=True)
         write_text(self._record_path(record.key), text + "\n")
