@@ -35,14 +35,18 @@ for the whole case even if it falls, so that there is a command for every sample
 Every run is measured the same way as :func:`wbj.simulation.run` (same tracked point, fall
 detection, stop ``protocol.stop_after_fall`` after a fall, :class:`~wbj.results.SimResult`).
 ``python -m wbj realrobot`` runs the grid of :func:`experiment` and writes the table and figure.
+The grid is a two-stage study on the engine (:mod:`wbj.experiments.study`): stage 1, kind
+``"realrobot-feedback"``, the feedback runs, among them each case's recording (its command kept
+in the store, ``results/<key>.npz``); stage 2, kind ``"realrobot-replay"``, the replays, each
+naming its recording's key (so a replay's key changes with its recording). ``--scheduler``,
+``--workers`` (``--processes``), ``--store``.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import math
-import multiprocessing
-import sys
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -54,6 +58,8 @@ import numpy as np
 
 from wbj.cases import Case, paper_case
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
+from wbj.experiments.study import Kind, Outcome, Run, Study, register_kind
+from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.io import write_bytes, write_text
 from wbj.model import JOINT_NAMES
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
@@ -65,23 +71,33 @@ from wbj.simulation import CaseReferences, RunLog, case_references, is_fallen, p
 
 __all__ = [
     "FEEDBACK",
+    "FEEDBACK_KIND",
     "FEEDFORWARD",
     "FULL_GRID",
     "QUICK_GRID",
+    "REPLAY_KIND",
     "ROBOTS",
+    "Command",
     "Grid",
     "Mismatch",
     "Oscillation",
+    "Planned",
     "Recording",
     "RowResult",
     "experiment",
     "feedback_run",
+    "feedback_study",
     "finite_difference_velocity",
     "main",
     "oscillation",
     "oscillation_of",
+    "plan",
     "record",
+    "recording_keys",
     "replay",
+    "replay_study",
+    "run_feedback",
+    "run_replay",
 ]
 
 FEEDBACK = "feedback"  # mode: the hybrid controller closes the loop on the (delayed) state
@@ -375,120 +391,238 @@ def oscillation_of(q: np.ndarray, dt: float) -> Oscillation:
 
 
 # ---------------------------------------------------------------------------- experiment
-def _row(result: SimResult, case: Case, mode: str, sweep: str, mismatch: Mismatch,
-         max_case_time: float | None) -> RowResult:  # fmt: skip
+class Command(NamedTuple):
+    """A recording's servo command, kept in the study's store as ``results/<key>.npz``: ``q_cmd``
+    (n, 12) [rad], ``qd_cmd`` (n, 12) [rad/s], ``q_cmd_start`` (12,) [rad] (see
+    :class:`Recording`)."""
+
+    q_cmd: np.ndarray
+    qd_cmd: np.ndarray
+    q_cmd_start: np.ndarray
+
+    def to_store(self, directory: Path, key: str) -> None:
+        """Write the arrays, whole, to ``directory / f"{key}.npz"``."""
+        buffer = io.BytesIO()
+        np.savez(buffer, q_cmd=self.q_cmd, qd_cmd=self.qd_cmd, q_cmd_start=self.q_cmd_start)
+        write_bytes(command_path(directory, key), buffer.getvalue())
+
+    @classmethod
+    def load(cls, path: str | Path) -> Command:
+        """The command written by :meth:`to_store` at ``path``."""
+        with np.load(path) as data:
+            return cls(data["q_cmd"], data["qd_cmd"], data["q_cmd_start"])
+
+
+def command_path(directory: str | Path, key: str) -> Path:
+    """Where the store's ``results`` ``directory`` keeps the command of recording ``key``."""
+    return Path(directory) / f"{key}.npz"
+
+
+def _metrics(result: SimResult, case: Case, max_case_time: float | None) -> dict[str, object]:
+    """A run's metrics: the fields of :class:`RowResult` that its result gives."""
     duration = case.duration if max_case_time is None else min(case.duration, max_case_time)
     osc = oscillation(result)
-    return RowResult(
-        case=case.name,
-        mode=mode,
-        sweep=sweep,
-        robot=mismatch.robot,
-        latency_ms=round(mismatch.latency * 1e3, 6),
-        servo_delay_ms=round(mismatch.servo_delay * 1e3, 6),
-        rms_m=float(result.rms),
-        fell=bool(result.fell),
-        fall_time_s=math.nan if result.fall_time is None else float(result.fall_time),
-        fall_reason=result.fall_reason or "",
-        max_stance_slip_m=float(result.slip),
-        body_rotation_rms_rad=float(result.body_rotation),
-        oscillation_rms_rad=osc.rms,
-        oscillation_joint=osc.joint,
-        oscillation_hz=osc.frequency,
-        squeeze_end_n=float(result.squeeze_end),
-        t_end_s=float(result.t[-1]),
-        duration_s=float(duration),
-    )
-
-
-class _Job(NamedTuple):
-    case_number: int
-    mode: str
-    sweep: str
-    mismatch: Mismatch
-    max_case_time: float | None
-    q_cmd: np.ndarray | None  # feedforward only
-
-
-def _protocol(max_case_time: float | None) -> Protocol:
-    return replace(DEFAULT_PROTOCOL, max_case_time=max_case_time)
-
-
-def _run_job(job: _Job) -> tuple[RowResult, np.ndarray | None]:
-    """Worker: one run; the recording (nominal feedback) also returns its command (n, 12)."""
-    case = paper_case(job.case_number)
-    protocol = _protocol(job.max_case_time)
-    if job.mode == FEEDFORWARD:
-        assert job.q_cmd is not None
-        result = replay(case, job.q_cmd, mismatch=job.mismatch, protocol=protocol)
-        return _row(result, case, FEEDFORWARD, job.sweep, job.mismatch, job.max_case_time), None
-    if job.mismatch == NOMINAL:
-        rec = record(case, protocol=protocol)
-        commands: np.ndarray | None = rec.q_cmd
-    else:
-        rec = feedback_run(case, job.mismatch, protocol=protocol)
-        commands = None
-    return _row(rec.result, case, FEEDBACK, job.sweep, job.mismatch, job.max_case_time), commands
+    return {
+        "rms_m": float(result.rms),
+        "fell": bool(result.fell),
+        "fall_time_s": math.nan if result.fall_time is None else float(result.fall_time),
+        "fall_reason": result.fall_reason or "",
+        "max_stance_slip_m": float(result.slip),
+        "body_rotation_rms_rad": float(result.body_rotation),
+        "oscillation_rms_rad": osc.rms,
+        "oscillation_joint": osc.joint,
+        "oscillation_hz": osc.frequency,
+        "squeeze_end_n": float(result.squeeze_end),
+        "t_end_s": float(result.t[-1]),
+        "duration_s": float(duration),
+    }
 
 
 _CASE_COST = {1: 1.0, 2: 3.0, 3: 2.0, 4: 8.0}  # rough relative wall time, longest jobs first
 
 
-def _jobs(grid: Grid) -> tuple[list[_Job], list[tuple[int, str, Mismatch]]]:
-    """The feedback jobs (the recording first per case), and the replays to make once the
-    recordings are in: ``(case, sweep, mismatch)``."""
-    feedback: list[_Job] = []
-    replays: list[tuple[int, str, Mismatch]] = []
-    t = grid.max_case_time
+def check(run: Run) -> None:
+    """A paper case, the hybrid controller, a latency >= 0 [s] (feedback), a recording's key
+    and its store (replay)."""
+    if isinstance(run.target, bool) or run.target not in _CASE_COST:
+        raise ValueError(f"a realrobot run's target is a paper case 1-4, got {run.target!r}")
+    if run.controller != CONTROLLER:
+        raise ValueError(f"the realrobot runs are of the {CONTROLLER} controller, not "
+                         f"{run.controller!r}")  # fmt: skip
+    if run.kind == FEEDBACK_KIND:
+        Mismatch(latency=run.option("latency"))  # validates
+    else:
+        if not run.option("recording"):
+            raise ValueError("a replay names its recording's key (option recording)")
+        if not dict(run.labels).get("recordings"):
+            raise ValueError("a replay names its recording's store (label recordings)")
+    if run.time_scale != 1.0:
+        raise ValueError("time_scale does not apply to the realrobot runs")
+
+
+def cost(run: Run) -> float:
+    """Relative wall time (longest first)."""
+    return _CASE_COST.get(run.target, 1.0)
+
+
+def _mismatch(run: Run) -> Mismatch:
+    """The run's latency and servo delay; its robot is ``run.sim_config()`` itself."""
+    latency = run.option("latency") if run.kind == FEEDBACK_KIND else 0.0
+    return Mismatch(latency=latency, servo_delay=run.sim_config().servo_delay)
+
+
+def run_feedback(run: Run) -> Outcome:
+    """Stage 1: the hybrid with feedback on the run's robot, at its latency; with option
+    ``record`` the whole case is simulated (not stopped at a fall) and its command kept
+    (:class:`Command`), the recording that stage 2 replays."""
+    case, protocol, sim = paper_case(run.target), run.run_protocol(), run.sim_config()
+    recording = feedback_run(case, _mismatch(run), gains=run.controller_gains(), sim_config=sim,
+                             protocol=protocol,
+                             stop_after_fall=not run.option("record"))  # fmt: skip
+    command = None
+    if run.option("record"):
+        command = Command(recording.q_cmd, recording.qd_cmd, recording.q_cmd_start)
+    return Outcome(_metrics(recording.result, case, protocol.max_case_time), command)
+
+
+def run_replay(run: Run) -> Outcome:
+    """Stage 2: the open-loop replay, on the run's robot, of the command of the recording
+    ``option("recording")`` (its key) read from the store of label ``recordings``."""
+    from wbj.experiments.study.store import Store
+
+    case, protocol, sim = paper_case(run.target), run.run_protocol(), run.sim_config()
+    store = Store(dict(run.labels)["recordings"])
+    command = Command.load(command_path(store.results, run.option("recording")))
+    result = replay(case, command.q_cmd, mismatch=_mismatch(run), gains=run.controller_gains(),
+                    sim_config=sim, protocol=protocol)  # fmt: skip
+    return Outcome(_metrics(result, case, protocol.max_case_time))
+
+
+FEEDBACK_KIND = "realrobot-feedback"
+REPLAY_KIND = "realrobot-replay"
+register_kind(Kind(FEEDBACK_KIND, run="wbj.experiments.realrobot:run_feedback",
+                   options={"latency": 0.0, "record": False},
+                   check="wbj.experiments.realrobot:check",
+                   warm="wbj.experiments.study.case_kind:warm",
+                   cost="wbj.experiments.realrobot:cost"))  # fmt: skip
+register_kind(Kind(REPLAY_KIND, run="wbj.experiments.realrobot:run_replay",
+                   options={"recording": ""}, check="wbj.experiments.realrobot:check",
+                   warm="wbj.experiments.study.case_kind:warm",
+                   cost="wbj.experiments.realrobot:cost"))  # fmt: skip
+
+
+class Planned(NamedTuple):
+    """One row of the grid: its case, mode, sweep and mismatch."""
+
+    case_number: int
+    mode: str
+    sweep: str
+    mismatch: Mismatch
+
+
+def plan(grid: Grid) -> tuple[list[Planned], list[Planned]]:
+    """The feedback rows (stage 1; the recording, nominal, first per case) and the replays
+    (stage 2)."""
+    feedback: list[Planned] = []
+    replays: list[Planned] = []
     for n in grid.cases:
-        feedback.append(_Job(n, FEEDBACK, "robot", NOMINAL, t, None))
-        replays.append((n, "robot", NOMINAL))
+        feedback.append(Planned(n, FEEDBACK, "robot", NOMINAL))
+        replays.append(Planned(n, FEEDFORWARD, "robot", NOMINAL))
         for robot in grid.robots:
             if robot != "nominal":
-                feedback.append(_Job(n, FEEDBACK, "robot", Mismatch(robot=robot), t, None))
-                replays.append((n, "robot", Mismatch(robot=robot)))
+                feedback.append(Planned(n, FEEDBACK, "robot", Mismatch(robot=robot)))
+                replays.append(Planned(n, FEEDFORWARD, "robot", Mismatch(robot=robot)))
         for d in grid.latencies:
-            feedback.append(_Job(n, FEEDBACK, "latency", Mismatch(latency=d), t, None))
+            feedback.append(Planned(n, FEEDBACK, "latency", Mismatch(latency=d)))
         for d in grid.servo_delays:
-            feedback.append(_Job(n, FEEDBACK, "servo delay", Mismatch(servo_delay=d), t, None))
-            replays.append((n, "servo delay", Mismatch(servo_delay=d)))
-    feedback.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
+            feedback.append(Planned(n, FEEDBACK, "servo delay", Mismatch(servo_delay=d)))
+            replays.append(Planned(n, FEEDFORWARD, "servo delay", Mismatch(servo_delay=d)))
     return feedback, replays
 
 
-def experiment(grid: Grid = FULL_GRID, processes: int = 2) -> list[RowResult]:
-    """Run the grid: per case, the recording (feedback, nominal robot), feedback on each other
-    robot, at each latency and each servo delay, and the replay of the recording on each robot
-    and at each servo delay (latency does not enter a replay). Returns the rows sorted by case,
+def _sim(mismatch: Mismatch) -> dict[str, object]:
+    """The SimConfig fields the robot of ``mismatch`` replaces (its servo delay included)."""
+    return {**ROBOTS[mismatch.robot], "servo_delay": mismatch.servo_delay}
+
+
+def _protocol(max_case_time: float | None) -> dict[str, float]:
+    return {} if max_case_time is None else {"max_case_time": max_case_time}
+
+
+def feedback_study(grid: Grid) -> Study:
+    """Stage 1 of ``grid``: every feedback run, the recordings (option ``record``) among them."""
+    runs = [
+        Run(kind=FEEDBACK_KIND, target=p.case_number, controller=CONTROLLER,
+            sim=_sim(p.mismatch), protocol=_protocol(grid.max_case_time),
+            options={"latency": p.mismatch.latency, "record": p.mismatch == NOMINAL},
+            labels={"robot": p.mismatch.robot, "sweep": p.sweep})
+        for p in plan(grid)[0]
+    ]  # fmt: skip
+    return Study(tuple(runs), name="realrobot feedback")
+
+
+def replay_study(grid: Grid, recordings: dict[int, str], store: str | Path) -> Study:
+    """Stage 2 of ``grid``: every replay, of the recording of its case (``recordings``: case
+    number -> the recording run's key, which enters the replay's key) kept in ``store``."""
+    root = str(Path(store).resolve())
+    runs = [
+        Run(kind=REPLAY_KIND, target=p.case_number, controller=CONTROLLER,
+            sim=_sim(p.mismatch), protocol=_protocol(grid.max_case_time),
+            options={"recording": recordings[p.case_number]},
+            labels={"robot": p.mismatch.robot, "sweep": p.sweep, "recordings": root})
+        for p in plan(grid)[1]
+    ]  # fmt: skip
+    return Study(tuple(runs), name="realrobot replays")
+
+
+def recording_keys(grid: Grid, frame) -> dict[int, str]:
+    """Case number -> key of its recording, from stage 1's frame (study order)."""
+    feedback = plan(grid)[0]
+    return {p.case_number: key for p, key in zip(feedback, frame["key"], strict=True)
+            if p.mismatch == NOMINAL}  # fmt: skip
+
+
+def _rows(planned: Sequence[Planned], frame) -> list[RowResult]:
+    rows = []
+    for p, r in zip(planned, frame.to_dict("records"), strict=True):
+        metrics = {name: r[name] for name in _METRICS}
+        for name in ("fell",):
+            metrics[name] = bool(metrics[name])
+        for name in ("fall_reason", "oscillation_joint"):
+            metrics[name] = str(metrics[name])
+        for name in _METRICS - {"fell", "fall_reason", "oscillation_joint"}:
+            metrics[name] = float(metrics[name])
+        rows.append(RowResult(
+            case=paper_case(p.case_number).name, mode=p.mode, sweep=p.sweep,
+            robot=p.mismatch.robot, latency_ms=round(p.mismatch.latency * 1e3, 6),
+            servo_delay_ms=round(p.mismatch.servo_delay * 1e3, 6), **metrics,
+        ))  # fmt: skip
+    return rows
+
+
+_METRICS = frozenset(RowResult.__dataclass_fields__) - {
+    "case", "mode", "sweep", "robot", "latency_ms", "servo_delay_ms"
+}  # fmt: skip
+
+
+def experiment(grid: Grid = FULL_GRID, processes: int | None = 2, *,
+               scheduler: str | None = None, store: str | Path | None = None,
+               progress: bool = False) -> list[RowResult]:  # fmt: skip
+    """Run the grid as a two-stage study on the engine: stage 1, per case, the recording
+    (feedback, nominal robot, its command kept in the store), feedback on each other robot, at
+    each latency and each servo delay; stage 2, the replay of the recording on each robot and at
+    each servo delay (latency does not enter a replay), each replay keyed by its recording's key.
+    ``processes``: LocalCluster workers (None: one per core); ``scheduler``: an existing cluster
+    (the replays read their recording from the store's directory, which its workers must see);
+    ``store``: keep the runs (default: a temporary store). Returns the rows sorted by case,
     sweep, robot, delays and mode."""
-    feedback, planned = _jobs(grid)
-    rows: list[RowResult] = []
-    commands: dict[int, np.ndarray] = {}
-
-    def collect(job: _Job, out: tuple[RowResult, np.ndarray | None]) -> None:
-        rows.append(out[0])
-        if out[1] is not None:
-            commands[job.case_number] = out[1]
-
-    def replays() -> list[_Job]:
-        jobs = [_Job(n, FEEDFORWARD, sweep, mm, grid.max_case_time, commands[n])
-                for n, sweep, mm in planned]  # fmt: skip
-        jobs.sort(key=lambda j: -_CASE_COST.get(j.case_number, 1.0))
-        return jobs
-
-    if processes <= 1:
-        for job in feedback:
-            collect(job, _run_job(job))
-        for job in replays():
-            collect(job, _run_job(job))
-    else:
-        ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-        with ctx.Pool(processes) as pool:
-            for job, out in zip(feedback, pool.imap(_run_job, feedback), strict=True):
-                collect(job, out)
-            jobs = replays()
-            for job, out in zip(jobs, pool.imap(_run_job, jobs), strict=True):
-                collect(job, out)
+    feedback, replays = plan(grid)
+    frame1, _, kept = run_complete(feedback_study(grid), store=store, scheduler=scheduler,
+                                   workers=processes, progress=progress)  # fmt: skip
+    stage2 = replay_study(grid, recording_keys(grid, frame1), kept.root)
+    frame2, _, _ = run_complete(stage2, store=kept.root, scheduler=scheduler, workers=processes,
+                                progress=progress)  # fmt: skip
+    rows = _rows(feedback, frame1) + _rows(replays, frame2)
     robot_order = {r: i for i, r in enumerate(ROBOTS)}
     sweep_order = {"robot": 0, "latency": 1, "servo delay": 2}
     rows.sort(key=lambda r: (r.case, sweep_order[r.sweep], robot_order[r.robot], r.latency_ms,
@@ -628,7 +762,8 @@ def write_outputs(rows: Sequence[RowResult], grid: Grid, out: Path) -> list[Path
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--processes P]``."""
+    """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--workers P]
+    [--scheduler ADDRESS] [--store DIR]`` (``--processes`` is ``--workers``)."""
     parser = argparse.ArgumentParser(
         prog="python -m wbj realrobot",
         description="Feedforward replay vs feedback on robots that differ from the nominal one.",
@@ -651,19 +786,24 @@ def main(argv: list[str] | None = None) -> int:
         choices=(1, 2, 3, 4),
         help="paper cases to run (default 1 2 3)",
     )
-    parser.add_argument("--processes", type=int, default=2, help="worker processes (default 2)")
-    args = parser.parse_args(argv)  # fmt: skip
+    parser.add_argument("--workers", "--processes", dest="workers", type=int, default=2,
+                        help="LocalCluster worker processes (default 2)")  # fmt: skip
+    add_driver_options(parser)
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
     grid = QUICK_GRID if args.quick else FULL_GRID
     if args.cases:
         grid = replace(grid, cases=tuple(sorted(set(args.cases))))
     t0 = time.perf_counter()
-    rows = experiment(grid, processes=args.processes)
+    rows = experiment(grid, processes=args.workers, scheduler=args.scheduler, store=args.store,
+                      progress=not args.no_progress)  # fmt: skip
     paths = write_outputs(rows, grid, args.out)
     wall = time.perf_counter() - t0
     print(markdown_text(rows, grid))
     for path in paths:
         print(f"wrote {path}")
-    print(f"{len(rows)} runs, wall time {wall:.1f} s with {args.processes} process(es)")
+    where = args.scheduler if args.scheduler is not None else f"{args.workers} process(es)"
+    print(f"{len(rows)} runs, wall time {wall:.1f} s with {where}")
     return 0
 
 
