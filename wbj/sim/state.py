@@ -31,10 +31,9 @@ class MeasuredState:
     body_height: float  # [m] body origin above the ground directly below it
 
     def __post_init__(self) -> None:
-        for name in (
-            "x_b", "R_b", "v_b", "omega_b", "q_a", "qd_a", "tau",
-            "foot_world", "contact_force", "contact_point", "in_contact",
+        for value in (
+            self.x_b, self.R_b, self.v_b, self.omega_b, self.q_a, self.qd_a, self.tau,
+            self.foot_world, self.contact_force, self.contact_point, self.in_contact,
         ):  # fmt: skip
-            value = getattr(self, name)
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)

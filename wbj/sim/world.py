@@ -165,6 +165,10 @@ class World:
         self._b = np.array(config.servo_damping)
         self._tau_max = np.array(config.torque_limit)
         self._tau_max_list = [float(t) for t in config.torque_limit]
+        self._position_servo = config.servo == "position"
+        # [m^2] a lower-leg contact within this squared distance of the foot centre is the foot's
+        reach = config.foot_radius + model.FOOT_CONTACT_TOLERANCE
+        self._reach2 = reach * reach
         # Position servo: Bullet's motor drives qd to kd (qd_cmd - qd) + qd + kp (q_cmd - q) / h
         # per physics step h, i.e. with kd = 1 to qd_cmd + (kp / h) (q_cmd - q).
         h = config.dt / config.servo_substeps  # [s] physics step
@@ -360,6 +364,7 @@ class World:
         self._qd = np.zeros(model.N_JOINTS)
         self._tau = np.zeros(model.N_JOINTS)
         self._contacts: tuple = ()
+        self._classified: tuple[list, list] | None = None  # _classify()'s, for _contacts
         self._foot_down = self._feet_touching(self._foot_centres(compute_fk=False))
         self._state: MeasuredState | None = None
         return self.state()
@@ -376,6 +381,7 @@ class World:
         )  # fmt: skip
         self._foot_down = self._feet_touching(self._foot_centres(compute_fk=True))
         self._contacts = ()
+        self._classified = None
         self._state = None
 
     # ------------------------------------------------------------------ state transfer
@@ -405,6 +411,7 @@ class World:
         pb.getLinkStates(robot, self._pb_joint, computeForwardKinematics=True, physicsClientId=cid)
         pb.performCollisionDetection(physicsClientId=cid)
         self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
+        self._classified = None
         self._foot_down = self._feet_down(-np.inf)  # after collision detection alone: no force yet
         self._q, self._qd = np.array(snap.q), np.array(snap.qd)
         self._q_past = []
@@ -422,10 +429,10 @@ class World:
             return 0.0
         return max(0.0, float(self.terrain.height_at(x, y)))
 
-    def _feet_touching(self, feet: np.ndarray) -> np.ndarray:
-        """(4,) bool: foot spheres touching their ground geometrically (before any step)."""
+    def _feet_touching(self, feet: np.ndarray) -> list[bool]:
+        """Four bools: foot spheres touching their ground geometrically (before any step)."""
         r = self.config.foot_radius
-        return np.array([f[2] - r - self.ground_height(f[0], f[1]) <= 1e-6 for f in feet])
+        return [bool(f[2] - r - self.ground_height(f[0], f[1]) <= 1e-6) for f in feet]
 
     # ------------------------------------------------------------------ stepping
     def step(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
@@ -454,8 +461,8 @@ class World:
     def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
         cid, robot, joints = self._client, self._robot, self._pb_joint
         n_sub = self.config.servo_substeps
-        position = self.config.servo == "position"
-        tau_sum = np.zeros(model.N_JOINTS)
+        position = self._position_servo
+        tau_sum = [0.0] * model.N_JOINTS  # [N m] summed over the physics steps, in floats
         if position and not self._delay:  # the motor's targets hold for the whole period
             pb.setJointMotorControlArray(
                 robot, joints, pb.POSITION_CONTROL, targetPositions=q_cmd.tolist(),
@@ -474,43 +481,56 @@ class World:
             pb.stepSimulation(physicsClientId=cid)
             self._substep_count += 1
             js = pb.getJointStates(robot, joints, physicsClientId=cid)
-            self._q = np.array([s[0] for s in js])
-            self._qd = np.array([s[1] for s in js])
-            tau_sum += [s[3] for s in js] if position else tau
+            q, qd, _, motor = zip(*js, strict=True)
+            self._q = np.array(q)
+            self._qd = np.array(qd)
+            if position:
+                tau_sum = [a + b for a, b in zip(tau_sum, motor, strict=True)]
+            else:
+                tau_sum = [a + b for a, b in zip(tau_sum, tau.tolist(), strict=True)]
             self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
+            self._classified = None
             self._foot_down = self._feet_down(0.0)
         self._step_count += 1
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
-        self._tau = tau_sum / n_sub  # mean torque over the period (impulse / dt)
+        self._tau = np.array(tau_sum) / n_sub  # mean torque over the period (impulse / dt)
         self._state = None
 
-    def _foot_contact_leg(self, contact: tuple, feet: np.ndarray) -> int | None:
-        """The leg whose *foot* makes ``contact`` (a PyBullet contact point of the robot as body
-        A) with the ground, or ``None``: a contact on a lower-leg link counts as the foot's only
+    def _classify(self) -> tuple[list[tuple[float, float, float]], list[int | None]]:
+        """The foot centres (four ``(x, y, z)`` [m], ``LEGS`` order) and, per contact of the last
+        contact set (PyBullet contact points of the robot as body A), the leg whose *foot* makes
+        it with the ground, or ``None``: a contact on a lower-leg link counts as the foot's only
         within the foot radius plus ``model.FOOT_CONTACT_TOLERANCE`` of the foot centre (the
-        rest of that link is the shin, ``model.LEG_CYLINDERS``)."""
-        leg = self._foot_link_to_leg.get(contact[3])
-        if leg is None or contact[2] not in self._ground:
-            return None
-        f, p = feet[leg], contact[5]
-        reach = self.config.foot_radius + model.FOOT_CONTACT_TOLERANCE
-        dx, dy, dz = p[0] - f[0], p[1] - f[1], p[2] - f[2]
-        return leg if dx * dx + dy * dy + dz * dz <= reach * reach else None
+        rest of that link is the shin, ``model.LEG_CYLINDERS``). Computed once per contact set
+        (the servo's contact test and the state read share it)."""
+        if self._classified is None:
+            feet = self._foot_rows(compute_fk=False)
+            link_leg, ground, reach2 = self._foot_link_to_leg, self._ground, self._reach2
+            legs: list[int | None] = []
+            for c in self._contacts:
+                leg = link_leg.get(c[3])
+                if leg is not None:
+                    if c[2] in ground:
+                        f, p = feet[leg], c[5]
+                        dx, dy, dz = p[0] - f[0], p[1] - f[1], p[2] - f[2]
+                        if not dx * dx + dy * dy + dz * dz <= reach2:
+                            leg = None
+                    else:
+                        leg = None
+                legs.append(leg)
+            self._classified = (feet, legs)
+        return self._classified
 
-    def _feet_down(self, min_force: float) -> np.ndarray:
-        """(4,) bool: each foot has a ground contact of normal force above ``min_force`` [N] in
+    def _feet_down(self, min_force: float) -> list[bool]:
+        """Four bools: each foot has a ground contact of normal force above ``min_force`` [N] in
         the last contact set."""
         down = [False] * 4
-        feet = None
-        for c in self._contacts:
-            if c[9] > min_force and c[3] in self._foot_link_to_leg and c[2] in self._ground:
-                if feet is None:
-                    feet = self._foot_centres(compute_fk=False)
-                leg = self._foot_contact_leg(c, feet)
-                if leg is not None:
+        if self._contacts:
+            for c, leg in zip(self._contacts, self._classify()[1], strict=True):
+                if leg is not None and c[9] > min_force:
                     down[leg] = True
-        return np.array(down)
+        return down
 
     def _delayed_servo(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
         """The position servo with a delay in its loop: drive ``q'`` to
@@ -531,7 +551,7 @@ class World:
     def _pd_torque(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> np.ndarray:
         """The "pd" servo's torques (12,) [N m] for the current physics step, clipped."""
         tau = self._k * (q_cmd - self._q) + self._b * (qd_cmd - self._qd)
-        if self.config.implicit_swing_damping and not self._foot_down.all():
+        if self.config.implicit_swing_damping and not all(self._foot_down):
             tau = self._implicit_swing(tau, q_cmd, qd_cmd)
         return np.clip(tau, -self._tau_max, self._tau_max)
 
@@ -590,8 +610,8 @@ class World:
             self._state = self._read_state()
         return self._state
 
-    def _foot_centres(self, compute_fk: bool) -> np.ndarray:
-        """(4, 3) [m] foot-sphere centres in the world, ``LEGS`` order."""
+    def _foot_rows(self, compute_fk: bool) -> list[tuple[float, float, float]]:
+        """Foot-sphere centres in the world, four ``(x, y, z)`` [m] in ``LEGS`` order."""
         links = pb.getLinkStates(
             self._robot, self._foot_link, computeForwardKinematics=compute_fk,
             physicsClientId=self._client,
@@ -608,21 +628,24 @@ class World:
                     oz + rot[6] * fx + rot[7] * fy + rot[8] * fz,
                 )
             )
-        return np.array(rows)
+        return rows
+
+    def _foot_centres(self, compute_fk: bool) -> np.ndarray:
+        """(4, 3) [m] foot-sphere centres in the world, ``LEGS`` order."""
+        return np.array(self._foot_rows(compute_fk))
 
     def _read_state(self) -> MeasuredState:
         """Read the state with plain Python arithmetic on PyBullet's tuples (numpy calls on
-        3-vectors dominate the cost otherwise)."""
+        3-vectors dominate the cost otherwise); the contacts as :meth:`_classify` sorted them."""
         cid, robot = self._client, self._robot
         pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
         lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
-        feet = self._foot_centres(compute_fk=False)
+        feet, legs = self._classify()
         force = [[0.0, 0.0, 0.0] for _ in range(4)]
         point_sum = [[0.0, 0.0, 0.0] for _ in range(4)]
         normal_sum = [0.0] * 4
         non_foot = False
-        for c in self._contacts:
-            leg = self._foot_contact_leg(c, feet)
+        for c, leg in zip(self._contacts, legs, strict=True):
             fn = c[9]
             if leg is None:  # body, upper leg, shin, or the robot on itself
                 if fn > 0.0 or c[8] < 0.0:
@@ -633,31 +656,36 @@ class World:
             # test_friction_opposes_a_push).
             n, f1, d1, f2, d2 = c[7], c[10], c[11], c[12], c[13]
             acc = force[leg]
-            for k in range(3):
-                acc[k] += fn * n[k] + f1 * d1[k] + f2 * d2[k]
+            acc[0] += fn * n[0] + f1 * d1[0] + f2 * d2[0]
+            acc[1] += fn * n[1] + f1 * d1[1] + f2 * d2[1]
+            acc[2] += fn * n[2] + f1 * d1[2] + f2 * d2[2]
             if fn > 0.0:
                 ps, pt = point_sum[leg], c[6]
-                for k in range(3):
-                    ps[k] += fn * pt[k]
+                ps[0] += fn * pt[0]
+                ps[1] += fn * pt[1]
+                ps[2] += fn * pt[2]
                 normal_sum[leg] += fn
-        point = feet.copy()
-        for leg in range(4):  # airborne: foot centre projected onto the ground below it
-            point[leg, 2] = self.ground_height(feet[leg, 0], feet[leg, 1])
+        point = []
         for leg in range(4):
-            if normal_sum[leg] > 0.0:
-                point[leg] = [v / normal_sum[leg] for v in point_sum[leg]]
+            total = normal_sum[leg]
+            if total > 0.0:  # the force-weighted mean of the contact points
+                ps = point_sum[leg]
+                point.append((ps[0] / total, ps[1] / total, ps[2] / total))
+            else:  # airborne: foot centre projected onto the ground below it
+                fx, fy, _ = feet[leg]
+                point.append((fx, fy, self.ground_height(fx, fy)))
         return MeasuredState(
             t=self._t,
             x_b=np.array(pos),
             R_b=_quat_to_matrix(quat),
             v_b=np.array(lin),
             omega_b=np.array(ang),
-            q_a=self._q.copy(),
-            qd_a=self._qd.copy(),
-            tau=self._tau.copy(),
-            foot_world=feet,
+            q_a=self._q,  # fresh arrays each period, never written: shared, read-only
+            qd_a=self._qd,
+            tau=self._tau,
+            foot_world=np.array(feet),
             contact_force=np.array(force),
-            contact_point=point,
+            contact_point=np.array(point),
             in_contact=np.array([f > 0.0 for f in normal_sum]),
             non_foot_contact=non_foot,
             body_height=pos[2] - self.ground_height(pos[0], pos[1]),
@@ -708,10 +736,11 @@ class World:
     # ------------------------------------------------------------------ validation
     @staticmethod
     def _check(value: np.ndarray, name: str) -> np.ndarray:
-        arr = np.asarray(value, dtype=float)
+        """A float copy of ``value``; ``ValueError`` unless it is (12,) and finite."""
+        arr = np.array(value, dtype=float)
         if arr.shape != (model.N_JOINTS,):
             raise ValueError(f"{name} must have shape ({model.N_JOINTS},), got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             bad = [model.JOINT_NAMES[k] for k in np.flatnonzero(~np.isfinite(arr))]
             raise ValueError(f"{name} must be finite; non-finite entries at {bad}")
-        return arr.copy()
+        return arr
