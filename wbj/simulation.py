@@ -298,7 +298,7 @@ class Drive:
         out = tick(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
         q_next = self.q_cmd + out.qd_a * self.dt
         if self.anti_windup:
-            q_next = np.clip(q_next, state.q_a - self.max_error, state.q_a + self.max_error)
+            q_next = q_next.clip(state.q_a - self.max_error, state.q_a + self.max_error)
         if self.reanchor:
             stance = tick.stance_indices
             feet = state.foot_world.tolist()
@@ -313,7 +313,7 @@ class Drive:
                                anchors, self._rotation)  # fmt: skip
             q_next[:] = done.q_cmd
             self._rotation = done.rotation  # the next period's fit starts from it
-        np.clip(q_next, JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
+        q_next.clip(JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
         self.world.step(self.q_cmd, out.qd_a)
         return out
 
@@ -504,11 +504,17 @@ def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: C
     snapshots: dict[float, np.ndarray] = {}
     pending = sorted(float(s) for s in snapshot_times)
     stop_at = n
+    # refs.at(case, k) for every k at once: the tracked reference's rows (6,), the other's hold
+    tracked_com = case.tracked == "com"
+    rows = np.concatenate([refs.desired, refs.velocity], axis=1)
     for k in range(n):
         state = world.state()
-        com_ref, swing_ref = refs.at(case, k)
+        if tracked_com:
+            com_ref, swing_ref = rows[k], refs.swing_hold
+        else:
+            com_ref, swing_ref = refs.com_hold, rows[k]
         out = drive.step(tick, state, com_ref, swing_ref)
-        actual = out.com_world if case.tracked == "com" else out.swing_world
+        actual = out.com_world if tracked_com else out.swing_world
         log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
         while pending and pending[0] <= refs.t[k] + 0.5 * dt:
             snapshots[pending.pop(0)] = world.render(*snapshot_size,
