@@ -616,12 +616,20 @@ def experiment(grid: Grid = FULL_GRID, processes: int | None = 2, *,
     (the replays read their recording from the store's directory, which its workers must see);
     ``store``: keep the runs (default: a temporary store). Returns the rows sorted by case,
     sweep, robot, delays and mode."""
+    from contextlib import nullcontext
+
+    from wbj.experiments.study.runner import _client  # the runner's own LocalCluster
+
     feedback, replays = plan(grid)
-    frame1, _, kept = run_complete(feedback_study(grid), store=store, scheduler=scheduler,
-                                   workers=processes, progress=progress)  # fmt: skip
-    stage2 = replay_study(grid, recording_keys(grid, frame1), kept.root)
-    frame2, _, _ = run_complete(stage2, store=kept.root, scheduler=scheduler, workers=processes,
-                                progress=progress)  # fmt: skip
+    # one LocalCluster for both stages (a second start costs its workers' imports and warm-up);
+    # each stage reaches it by its address, as it would an existing cluster's
+    with _client(None, processes) if scheduler is None else nullcontext() as client:
+        address = scheduler if client is None else client.scheduler.address
+        frame1, _, kept = run_complete(feedback_study(grid), store=store, scheduler=address,
+                                       progress=progress)  # fmt: skip
+        stage2 = replay_study(grid, recording_keys(grid, frame1), kept.root)
+        frame2, _, _ = run_complete(stage2, store=kept.root, scheduler=address,
+                                    progress=progress)  # fmt: skip
     rows = _rows(feedback, frame1) + _rows(replays, frame2)
     robot_order = {r: i for i, r in enumerate(ROBOTS)}
     sweep_order = {"robot": 0, "latency": 1, "servo delay": 2}
