@@ -641,39 +641,38 @@ class World:
         pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
         lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
         feet, legs = self._classify()
-        force = [[0.0, 0.0, 0.0] for _ in range(4)]
-        point_sum = [[0.0, 0.0, 0.0] for _ in range(4)]
-        normal_sum = [0.0] * 4
+        per_leg: list[list[tuple]] = [[], [], [], []]  # each foot's contacts, in contact order
         non_foot = False
         for c, leg in zip(self._contacts, legs, strict=True):
-            fn = c[9]
             if leg is None:  # body, upper leg, shin, or the robot on itself
-                if fn > 0.0 or c[8] < 0.0:
+                if c[9] > 0.0 or c[8] < 0.0:
                     non_foot = True
-                continue
-            # Force on the robot (body A): normal along contactNormalOnB (B -> A), friction
-            # along the two lateral directions (sign checked in tests/test_sim_world.py,
-            # test_friction_opposes_a_push).
-            n, f1, d1, f2, d2 = c[7], c[10], c[11], c[12], c[13]
-            acc = force[leg]
-            acc[0] += fn * n[0] + f1 * d1[0] + f2 * d2[0]
-            acc[1] += fn * n[1] + f1 * d1[1] + f2 * d2[1]
-            acc[2] += fn * n[2] + f1 * d1[2] + f2 * d2[2]
-            if fn > 0.0:
-                ps, pt = point_sum[leg], c[6]
-                ps[0] += fn * pt[0]
-                ps[1] += fn * pt[1]
-                ps[2] += fn * pt[2]
-                normal_sum[leg] += fn
-        point = []
+            else:
+                per_leg[leg].append(c)
+        force, point, in_contact = [], [], []
         for leg in range(4):
-            total = normal_sum[leg]
+            f0 = f1 = f2 = p0 = p1 = p2 = total = 0.0
+            for c in per_leg[leg]:
+                # Force on the robot (body A): normal along contactNormalOnB (B -> A), friction
+                # along the two lateral directions (sign checked in tests/test_sim_world.py,
+                # test_friction_opposes_a_push).
+                fn, n, t1, d1, t2, d2 = c[9], c[7], c[10], c[11], c[12], c[13]
+                f0 += fn * n[0] + t1 * d1[0] + t2 * d2[0]
+                f1 += fn * n[1] + t1 * d1[1] + t2 * d2[1]
+                f2 += fn * n[2] + t1 * d1[2] + t2 * d2[2]
+                if fn > 0.0:
+                    pt = c[6]
+                    p0 += fn * pt[0]
+                    p1 += fn * pt[1]
+                    p2 += fn * pt[2]
+                    total += fn
+            force.append((f0, f1, f2))
             if total > 0.0:  # the force-weighted mean of the contact points
-                ps = point_sum[leg]
-                point.append((ps[0] / total, ps[1] / total, ps[2] / total))
+                point.append((p0 / total, p1 / total, p2 / total))
             else:  # airborne: foot centre projected onto the ground below it
                 fx, fy, _ = feet[leg]
                 point.append((fx, fy, self.ground_height(fx, fy)))
+            in_contact.append(total > 0.0)
         return MeasuredState(
             t=self._t,
             x_b=np.array(pos),
@@ -686,7 +685,7 @@ class World:
             foot_world=np.array(feet),
             contact_force=np.array(force),
             contact_point=np.array(point),
-            in_contact=np.array([f > 0.0 for f in normal_sum]),
+            in_contact=np.array(in_contact),
             non_foot_contact=non_foot,
             body_height=pos[2] - self.ground_height(pos[0], pos[1]),
         )
