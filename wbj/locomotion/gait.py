@@ -26,8 +26,10 @@ One step of the crawl (:class:`GaitParams` holds every number):
 
 **Speed** (:func:`gait_for_speed`): for a forward speed ``V`` [m/s] the stride is
 :func:`stride_for_speed` and every duration of the default gait is scaled by one factor, so
-that a step (shift, hold, swing, load, settle) takes ``stride / (4 V)``: the body advances a
-quarter stride per step.
+that a step (shift, hold, swing, load, settle) takes ``stride / (4 V)`` in the steady state
+(the body advances a quarter stride per step), or, for a walk of ``n`` steps from a stand,
+``planned_distance(n) / (n V)``: the planned COM travel of those steps, start and stop
+included (:func:`planned_distance`), over their time is ``V``.
 
 The sequence :data:`CRAWL_SEQUENCE` is the regular crawl, each hind leg followed by the front
 leg on its side (BR, FR, BL, FL), so a swing foot always lands before the next one lifts and the
@@ -54,6 +56,7 @@ __all__ = [
     "com_target",
     "gait_for_speed",
     "inset_triangle",
+    "planned_distance",
     "stride_for_speed",
     "triangle_margin",
 ]
@@ -143,13 +146,61 @@ def stride_for_speed(speed: float) -> float:
     return MIN_STRIDE + s * (MAX_STRIDE - MIN_STRIDE)
 
 
-def gait_for_speed(speed: float, base: GaitParams = DEFAULT_GAIT) -> GaitParams:
+def planned_distance(steps: int, stride: float, margin: float, stance_xy: np.ndarray) -> float:
+    """[m] how far forward (x) the crawl's planned COM goes in ``steps`` steps from a stand on
+    the feet ``stance_xy`` (4, 2) [m, LEGS order]: from the four feet's centroid (where the COM
+    stands at the start) to the COM goal of the last step (:func:`com_target` on the nominal
+    pattern, each swing foot one ``stride`` [m] ahead).
+
+    In the steady state the COM advances a quarter stride per step, but a walk from a stand
+    falls short of ``steps * stride / 4``: the COM starts at the centroid, and it ends at the
+    last step's goal, placed for that step's swing and not at the centroid (with the default
+    stance, 10 cm stride and 2.5 cm margin, 16 steps cover 3.70 strides, not 4)."""
+    if int(steps) != steps or steps < 1:
+        raise ValueError(f"steps must be a whole number >= 1, got {steps}")
+    feet = np.array(stance_xy, dtype=float)
+    if feet.shape != (4, 2) or not np.all(np.isfinite(feet)):
+        raise ValueError(f"stance_xy must be a finite (4, 2) array [m], got shape {feet.shape}")
+    start = float(feet[:, 0].mean())
+    legs = ("FL", "FR", "BL", "BR")  # wbj.model.LEGS (no import: the gait is model-free)
+    goal = np.array([start, 0.0])
+    for n in range(int(steps)):
+        swing = legs.index(CRAWL_SEQUENCE[n % 4])
+        support = feet[[j for j in range(4) if j != swing]]
+        goal = com_target(support, feet, margin)
+        feet[swing, 0] += stride
+    return float(goal[0] - start)
+
+
+def gait_for_speed(
+    speed: float,
+    base: GaitParams = DEFAULT_GAIT,
+    steps: int | None = None,
+    stance_xy: np.ndarray | None = None,
+) -> GaitParams:
     """The gait for a forward speed ``speed`` [m/s]: stride :func:`stride_for_speed`, and every
-    duration of :data:`SCALED_DURATIONS` of ``base`` times ``k = stride / (4 speed) /
-    base.step_time``, so ``result.speed == speed``. The touchdown rule (force, samples), the
-    search (speed, depth), the clearance and margins stay ``base``'s."""
+    duration of :data:`SCALED_DURATIONS` of ``base`` times one factor ``k``. The touchdown rule
+    (force, samples), the search (speed, depth), the clearance and margins stay ``base``'s.
+
+    * Without ``steps`` (the steady state), a step takes ``stride / (4 speed)``:
+      ``k = stride / (4 speed) / base.step_time``, so ``result.speed == speed``.
+    * With ``steps`` and the start stance ``stance_xy`` (4, 2) [m], a walk of ``steps`` steps
+      from a stand is timed to cover :func:`planned_distance` in ``steps`` step times at
+      ``speed``: a step takes ``planned_distance(steps, stride, margin, stance_xy) / (steps
+      speed)``, shorter than the steady state's (16 steps at 4 cm/s: 0.578 s instead of 0.625
+      s), because the start and the stop cost distance that the steady state does not count.
+      This is what a walk's measured speed (distance from the start to the end of the last
+      step over that time, :mod:`wbj.locomotion.measures`) compares with.
+    """
     stride = stride_for_speed(speed)
-    k = stride / (4 * speed) / base.step_time
+    step_time = stride / (4 * speed)
+    if steps is not None:
+        if stance_xy is None:
+            raise ValueError("a gait timed for a number of steps needs the start stance_xy")
+        step_time = planned_distance(steps, stride, base.margin, stance_xy) / (steps * speed)
+        if not step_time > 0:
+            raise ValueError(f"{steps} steps plan no forward COM travel")
+    k = step_time / base.step_time
     scaled = {name: getattr(base, name) * k for name in SCALED_DURATIONS}
     return replace(base, stride=stride, **scaled)
 

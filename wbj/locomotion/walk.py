@@ -16,6 +16,7 @@ import numpy as np
 
 from wbj.controllers import DEFAULT_GAINS, ControllerGains
 from wbj.controllers.tick import controller_name
+from wbj.kinematics import feet_body
 from wbj.locomotion.footholds import FootholdPlanner
 from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams, gait_for_speed
 from wbj.locomotion.log import WalkLog, WalkTrace
@@ -123,7 +124,9 @@ def walk(
         option: ``"plain"``, ``"feedforward"`` or ``"potential"`` (:data:`OPTIONS`).
         on_sample: optional ``callable(walker, state)`` after every logged sample (pictures).
         speed: [m/s] if given, the gait is :func:`~wbj.locomotion.gait.gait_for_speed` of it
-            (and ``gait`` is its base).
+            (and ``gait`` is its base), timed so that the ``steps`` steps from the nominal
+            stance (:func:`wbj.kinematics.feet_body` of ``Q_NOMINAL``) plan ``speed``, start
+            and stop included.
         max_height: [m] the rough terrain's highest block top (default 2.5 cm).
         engine: the physics engine (:data:`wbj.sim.engines.ENGINES`); the feedforward option's
             planning world is of the same engine.
@@ -140,8 +143,8 @@ def walk(
         raise ValueError(f"unknown option {option!r}; choose one of {OPTIONS}")
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a whole number >= 1, got {steps}")
-    if speed is not None:
-        gait = gait_for_speed(speed, gait)
+    if speed is not None:  # timed for this many steps from the nominal stand
+        gait = gait_for_speed(speed, gait, int(steps), feet_body(Q_NOMINAL)[:, :2])
     ground = make_terrain(terrain, seed, max_height)
     budget = TIME_BUDGET * steps * gait.step_time + TIME_SLACK  # [s] of robot time
     log = WalkLog()
