@@ -212,3 +212,81 @@ def test_an_early_contact_counts_as_touchdown_only_on_a_top_face():
     on_side = np.array([block.x_min - 1e-4, 0.07, (block.top + below) / 2])
     assert Walker._on_top_face(fake, on_top)
     assert not Walker._on_top_face(fake, on_side)
+
+
+# ---------------------------------------------------------------------------- reach and gap
+class _Slab:
+    """Flat ground with a slab of height ``top`` [m] for x >= ``x0`` [m] (no blocks)."""
+
+    def __init__(self, x0: float, top: float) -> None:
+        self.x0, self.top = x0, top
+
+    def height_at(self, x: float, y: float) -> float:
+        return self.top if x >= self.x0 else 0.0
+
+
+def test_the_body_comes_down_until_a_low_foot_reaches():
+    # seed 1 of 5 cm blocks at step 2: FR on a 4.8 cm block, the other feet on the ground and
+    # the COM 5 cm ahead. The rule's height (0.13 m above the mean foot height) leaves FL
+    # out of reach; pose_for lowers the body until every leg is inside the workspace rule.
+    feet = np.array([[0.067, 0.074, 0.0], [0.117, -0.074, 0.048], [0.013, 0.074, 0.0],
+                     [0.003, -0.074, 0.0]])  # fmt: skip
+    com_xy = np.array([0.055, -0.012])
+    planner = FootholdPlanner(_Slab(0.10, 0.048), START, 0.08, foot_radius=0.001,
+                              com_height=0.13)  # fmt: skip
+    rule = body_pose(feet, 0.13)
+    assert rule.com_z == pytest.approx(0.142)
+    level = rule._replace(pitch=0.0, R_b=pitch_rotation(0.0))
+    assert planner._legs_clearance(feet, com_xy, level)[1] > 0  # a leg outside the rule
+    pose = planner.pose_for(feet, com_xy)
+    assert pose.com_z < rule.com_z - 0.004  # at least one 5 mm step lower
+    clearance, excess = planner._legs_clearance(feet, com_xy, pose)
+    assert excess == 0 and clearance >= LEG_CLEARANCE
+    # on flat ground the rule's pose is kept: nothing changes where nothing needs to
+    flat = np.c_[START, np.zeros(4)]
+    assert FootholdPlanner(FlatTerrain(), START, 0.08, foot_radius=0.001,
+                           com_height=0.13).pose_for(flat, np.zeros(2)) .com_z == 0.13  # fmt: skip
+
+
+def test_a_hind_foothold_keeps_behind_the_front_foot_of_its_side():
+    from wbj.locomotion.footholds import FOOT_GAP
+
+    # 5 cm blocks, seed 1: before the gap rule BR's 2nd foothold was pushed onto the block the
+    # FR foot stood on, 4 mm behind it, and the swinging BR foot hit the FR lower leg
+    planner = FootholdPlanner(BlockTerrain(seed=1, max_height=0.05), START, 0.08,
+                              foot_radius=0.001, com_height=0.13)  # fmt: skip
+    for side in "LR":
+        for k in range(1, 4):
+            hind = planner.foothold("B" + side, k)
+            assert hind.ground[0] <= planner.foothold("F" + side, k - 1).ground[0] - FOOT_GAP
+            assert planner.foothold("F" + side, k).ground[0] >= hind.ground[0] + FOOT_GAP
+    # where no candidate apart fits, a nearer one is taken: seed 12's BL 3 (0.213 m, 9 mm
+    # behind FL 2): the gap is a preference after the leg's own rules, not a hard limit
+    other = FootholdPlanner(BlockTerrain(seed=12, max_height=0.05), START, 0.08,
+                            foot_radius=0.001, com_height=0.13)  # fmt: skip
+    gap = other.foothold("FL", 2).ground[0] - other.foothold("BL", 3).ground[0]
+    assert 0 < gap < FOOT_GAP
+
+
+def test_the_planned_distance_of_a_walk_from_a_stand():
+    from wbj.locomotion.gait import planned_distance
+
+    a, b, m = 0.067, 0.074, 0.025
+    rect = np.array([[a, b], [a, -b], [-a, b], [-a, -b]])
+    # step 1 (BR swings): the centroid lies on the FR-BL diagonal; the COM goes the margin
+    # along that diagonal's normal, towards FL: x = m b / hypot(a, b)
+    assert planned_distance(1, 0.1, m, rect) == pytest.approx(m * b / math.hypot(a, b))
+    # one whole cycle later the pattern repeats one stride ahead
+    for n in (1, 2, 3, 4, 5):
+        assert planned_distance(n + 4, 0.1, m, rect) == pytest.approx(
+            planned_distance(n, 0.1, m, rect) + 0.1
+        )
+    assert planned_distance(16, 0.1, m, rect) < 4 * 0.1  # short of the steady state's 4 strides
+    # the timing for n steps: planned distance over n step times is the speed
+    gait = gait_for_speed(0.04, steps=16, stance_xy=rect)
+    assert planned_distance(16, gait.stride, m, rect) / (16 * gait.step_time) == pytest.approx(
+        0.04, rel=1e-12
+    )
+    assert gait.step_time < gait_for_speed(0.04).step_time
+    with pytest.raises(ValueError, match="stance_xy"):
+        gait_for_speed(0.04, steps=16)

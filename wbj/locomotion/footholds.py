@@ -7,8 +7,10 @@ How a foothold is chosen (:class:`FootholdPlanner`):
    per gait cycle and the stance keeps its shape.
 2. **On a block top, away from its edges.** On a :class:`~wbj.locomotion.terrain.BlockTerrain`,
    a foothold lies at least ``edge_margin`` inside the edges of the block under it (so the foot
-   lands on the top face, never on an edge or a side); on the flat pad, at least ``edge_margin``
-   from a block's side. The foothold height is that block's top (the ground plane on the pad).
+   lands on the top face, never on an edge or a side), and :data:`TALL_EDGE_MARGIN` inside an
+   edge whose neighbour is :data:`TALL_STEP` higher (the shin leans over that edge); on the
+   flat pad, as far from a block's side. The foothold height is that block's top (the ground
+   plane on the pad).
 3. **The whole leg, not the foot point** (with ``com_height`` given). The leg's collision
    cylinders (:data:`wbj.model.LEG_CYLINDERS`) must stay :data:`LEG_CLEARANCE` above the
    terrain, and the leg inside its workspace (a closed-form IK solution on the nominal knee
@@ -18,9 +20,13 @@ How a foothold is chosen (:class:`FootholdPlanner`):
    touchdown to its next lift-off: the gait's COM goal of each of those steps for the nominal
    feet, ±``BODY_SPREAD`` along x, with the body pose :meth:`FootholdPlanner.pose_for`
    chooses. Candidates are taken on a 5 mm grid around the nominal point, nearest first; the
-   first that passes wins. If none does, the candidate with the largest worst-case clearance
-   is taken (and ``Foothold.fits`` is ``False``).
-4. **Foot centre.** The target of the swing-foot task is the foot-sphere centre: the foothold
+   first that passes wins. If none passes, the candidate with the largest
+   worst-case clearance is taken (and ``Foothold.fits`` is ``False``).
+4. **Apart from the other foot of its side.** A foothold keeps :data:`FOOT_GAP` along x from
+   the foothold of the same side's other leg that is down when it lands (a hind foot behind,
+   a front foot ahead), unless only a candidate nearer fits: the hind swing foot otherwise
+   meets the front leg's lower leg when both are pushed towards one block.
+5. **Foot centre.** The target of the swing-foot task is the foot-sphere centre: the foothold
    point plus the foot radius up.
 """
 
@@ -40,18 +46,30 @@ from wbj.model import FOOT_RADIUS, LEGS, Q_NOMINAL
 __all__ = [
     "BODY_SPREAD",
     "EDGE_MARGIN",
+    "FOOT_GAP",
     "LEG_CLEARANCE",
     "LIMIT_MARGIN",
     "MAX_EXTENSION",
+    "POSE_HEIGHTS",
+    "REACH_EXTENSION",
+    "TALL_EDGE_MARGIN",
+    "TALL_STEP",
     "Foothold",
     "FootholdPlanner",
 ]
 
 EDGE_MARGIN = 0.012  # [m] a foothold lies at least this far inside its block's edges
+TALL_EDGE_MARGIN = 0.02  # [m] and this far inside an edge whose neighbour is TALL_STEP higher
+TALL_STEP = 0.01  # [m] a neighbour this much higher than the foothold's block is "tall"
 LEG_CLEARANCE = 0.006  # [m] the leg's cylinders stay this far above the terrain (surface)
 LIMIT_MARGIN = 0.15  # [rad] every joint of a planned leg posture stays this far inside its limits
 MAX_EXTENSION = 0.95  # [-] a planned foot stays within this share of the leg's full length
+REACH_EXTENSION = 0.97  # [-] the body pose is lowered for a leg stretched beyond this share
 BODY_SPREAD = 0.01  # [m] the COB is checked this far ahead and behind each planned COM goal
+FOOT_GAP = 0.02  # [m] a foothold keeps this far along x from the same side's other foot
+POSE_HEIGHTS = (0.0, -0.005, -0.01, -0.015, -0.02, -0.025, -0.03)
+"""[m] offsets of the body height from the rule's, tried in this order by
+:meth:`FootholdPlanner.pose_for`, down to the rule's rise above the lowest foot."""
 _GRID_STEP = 0.005  # [m] spacing of the candidate footholds around the nominal point
 _GRID_X = 8  # candidates up to _GRID_X steps ahead and behind (4 cm)
 _GRID_Y = 3  # and _GRID_Y steps to either side (1.5 cm)
@@ -132,32 +150,68 @@ class FootholdPlanner:
             feet[j] = (xy[0], xy[1], self.terrain.height_at(float(xy[0]), float(xy[1])))
         return feet
 
-    def pose_for(self, feet_ground: np.ndarray, com_xy: np.ndarray) -> BodyPose:
+    def pose_for(
+        self, feet_ground: np.ndarray, com_xy: np.ndarray, before: np.ndarray | None = None
+    ) -> BodyPose:
         """The body pose for the feet ``feet_ground`` (4, 3) [m] with the COM over ``com_xy``
-        (2,) [m]: :func:`~wbj.locomotion.body_pose.body_pose`, its pitch halved and then zeroed
-        until every leg is inside the workspace rule with :data:`LEG_CLEARANCE` above the
-        terrain (pitch 0 if none is)."""
+        (2,) [m]: :func:`~wbj.locomotion.body_pose.body_pose`'s height and pitch if every leg
+        is then within :data:`REACH_EXTENSION` of its length, :data:`LIMIT_MARGIN` inside its
+        joint limits and :data:`LEG_CLEARANCE` above the terrain (with
+        ``before`` (4, 3) [m], the feet before the step's swing, too: the body reaches this
+        pose during the COM shift, the swing foot still where it was), else
+        the nearest pose that is (:data:`POSE_HEIGHTS` below the rule's height, each with the
+        pitch, half of it and none, heights nearest the rule's first, down to the mean foot
+        height's rise above the lowest foot). A COM raised by the mean foot height stretches
+        a leg whose foot stayed low (a front foot on the ground with the other on a 5 cm
+        block), so the body comes down until that leg reaches; with level feet the rule's
+        height is kept (a 10 cm stride on flat ground walks at it, not 5 mm lower). If no
+        candidate passes, the one with the least over-extension (then the largest clearance)
+        is taken."""
         feet = np.asarray(feet_ground, dtype=float)
         pose = body_pose(feet, self.com_height)
-        for pitch in (pose.pitch, 0.5 * pose.pitch):
-            trial = pose._replace(pitch=pitch, R_b=pitch_rotation(pitch))
-            clearance = self._legs_clearance(feet, com_xy, trial)
-            if clearance is not None and clearance >= LEG_CLEARANCE:
-                return trial
-        return pose._replace(pitch=0.0, R_b=pitch_rotation(0.0))
+        best, best_key = None, None
+        raised = float(feet[:, 2].mean() - feet[:, 2].min())  # [m] the rule's rise over the
+        # lowest foot: the body comes down by at most that (on level feet, never)
+        for dz in (dz for dz in POSE_HEIGHTS if dz >= -raised - 1e-12):
+            for pitch in dict.fromkeys((pose.pitch, 0.5 * pose.pitch, 0.0)):
+                trial = BodyPose(pose.com_z + dz, pitch, pitch_rotation(pitch))
+                clearance, worst = self._legs_clearance(feet, com_xy, trial)
+                if before is not None:
+                    c_before, w_before = self._legs_clearance(before, com_xy, trial)
+                    worst = max(worst, w_before)
+                    clearance = None if worst > 0 else min(clearance, c_before)
+                if clearance is not None and clearance >= LEG_CLEARANCE:
+                    return trial
+                key = (worst, -(clearance if clearance is not None else -math.inf))
+                if best_key is None or key < best_key:
+                    best, best_key = trial, key
+        return best
 
-    def _legs_clearance(self, feet: np.ndarray, com_xy: np.ndarray, pose: BodyPose):
-        """[m] the smallest clearance of the four legs in ``pose``, or ``None`` if a leg is
-        outside the workspace rule."""
+    def _legs_clearance(
+        self, feet: np.ndarray, com_xy: np.ndarray, pose: BodyPose, strict: bool = False
+    ):
+        """``(clearance, excess)``: [m] the smallest clearance of the four legs in ``pose``
+        (``None`` if a leg is outside the workspace rule), and [-] how far the worst leg is
+        outside that rule (0 inside; its extension over :data:`REACH_EXTENSION`, or with
+        ``strict`` :data:`MAX_EXTENSION`, plus its joints' excess over :data:`LIMIT_MARGIN`
+        [rad]; 10 if out of reach)."""
         x_b = self.body_at(np.array([com_xy[0], com_xy[1], pose.com_z]), pose.R_b)
-        worst = math.inf
+        legs, excess = [], 0.0
         for j, leg in enumerate(LEGS):
             centre = feet[j] + np.array([0.0, 0.0, self.foot_radius])
             leg_pose = leg_ik(leg, pose.R_b.T @ (centre - x_b))
-            if leg_pose is None or not _in_workspace(leg_pose):
-                return None
+            if leg_pose is None:
+                return None, 10.0
+            over = max(0.0, leg_pose.extension - (MAX_EXTENSION if strict else REACH_EXTENSION))
+            over += max(0.0, LIMIT_MARGIN - leg_pose.limit_margin)
+            excess = max(excess, over)
+            legs.append((leg, leg_pose))
+        if excess > 0:
+            return None, excess
+        worst = math.inf
+        for leg, leg_pose in legs:
             worst = min(worst, leg_clearance(self.terrain, leg, leg_pose.q, x_b, pose.R_b))
-        return worst
+        return worst, 0.0
 
     def _com_goal(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``(com_xy, feet)``: where the gait puts the COM before the swing of step ``n`` (the
@@ -175,18 +229,23 @@ class FootholdPlanner:
         landing = 4 * (index - 1) + CRAWL_SEQUENCE.index(leg)  # the step that puts it down
         poses = []
         for n in range(landing, landing + 5):
-            com_xy, feet = self._com_goal(n)
+            com_xy, before = self._com_goal(n)
+            feet = before.copy()
             if n == landing:  # the foothold is down after this step's swing
                 feet[LEGS.index(leg)] = self._nominal_feet(n + 1)[LEGS.index(leg)]
-            pose = self.pose_for(feet, com_xy)
+            pose = self.pose_for(feet, com_xy, before)
             for dx in (-BODY_SPREAD, 0.0, BODY_SPREAD):
                 com = np.array([com_xy[0] + dx, com_xy[1], pose.com_z])
                 poses.append((self.body_at(com, pose.R_b), pose.R_b))
         return poses
 
-    def check(self, leg: str, ground: np.ndarray, bodies) -> tuple[float, bool]:
+    def check(
+        self, leg: str, ground: np.ndarray, bodies, floor: float = -math.inf
+    ) -> tuple[float, bool]:
         """``(clearance, fits)``: the worst leg clearance [m] over ``bodies`` (a list of
-        ``(x_b, R_b)``) with the foot at ``ground`` (3,) [m], and whether the rules hold."""
+        ``(x_b, R_b)``) with the foot at ``ground`` (3,) [m], and whether the rules hold. Once
+        the clearance falls below ``floor`` [m] the check stops (``fits`` ``False``, the
+        clearance so far): the caller has a better candidate."""
         centre = np.asarray(ground, dtype=float) + np.array([0.0, 0.0, self.foot_radius])
         worst, fits = math.inf, True
         for x_b, R_b in bodies:
@@ -196,6 +255,8 @@ class FootholdPlanner:
             if not _in_workspace(pose):
                 fits = False
             worst = min(worst, leg_clearance(self.terrain, leg, pose.q, x_b, R_b))
+            if worst < floor:
+                return worst, False
         return worst, fits and worst >= LEG_CLEARANCE
 
     def clearance_at(
@@ -247,35 +308,77 @@ class FootholdPlanner:
         if self.com_height is not None and index > 0:
             bodies = self._stance_bodies(leg, index)
             best_score = -math.inf
-            for xy in self._candidates(nominal):
-                c, ok = self.check(leg, self._ground(xy), bodies)
+            candidates = self._candidates(nominal)
+            apart = [xy for xy in candidates if self._apart(leg, index, xy)]
+            rest = [xy for xy in candidates if not self._apart(leg, index, xy)]
+            best_ok = None  # (clearance, xy) of the first candidate that fits
+            for n, xy in enumerate(apart + rest):
+                if n == len(apart) and best_ok is not None:
+                    break  # the candidates too near the other foot only if no other fits
+                floor = best_ok[0] if best_ok else min(best_score, LEG_CLEARANCE)
+                c, ok = self.check(leg, self._ground(xy), bodies, floor)
                 if ok:
-                    best_xy, clearance, fits = xy, c, True
+                    best_ok = (c, xy)
                     break
                 if c > best_score:
                     best_xy, clearance, fits, best_score = xy, c, False, c
+            if best_ok is not None:
+                clearance, best_xy, fits = best_ok[0], best_ok[1], True
         ground = self._ground(best_xy)
         centre = ground + np.array([0.0, 0.0, self.foot_radius])
         moved = float(np.linalg.norm(best_xy - nominal))
         return Foothold(leg, index, nominal, ground, centre, moved, clearance, fits)
 
+    def _apart(self, leg: str, index: int, xy: np.ndarray) -> bool:
+        """Rule 4: ``xy`` (2,) [m] as ``leg``'s ``index``-th foothold keeps :data:`FOOT_GAP`
+        along x from the foothold of the other leg of its side that is down when it lands: a
+        hind foot behind the front foot's ``index - 1``-th, a front foot ahead of the hind
+        foot's ``index``-th (so a swinging hind foot never meets the front leg's foot and
+        shin)."""
+        side = leg[1]
+        if leg[0] == "B":
+            other = self.foothold("F" + side, index - 1).ground
+            return float(xy[0]) <= float(other[0]) - FOOT_GAP
+        other = self.foothold("B" + side, index).ground
+        return float(xy[0]) >= float(other[0]) + FOOT_GAP
+
     def on_block_top(self, xy: np.ndarray) -> np.ndarray:
-        """(2,) [m] the point nearest ``xy`` at least ``edge_margin`` inside the block under it
-        (``xy`` itself where there is no block: the flat pad)."""
+        """(2,) [m] the point nearest ``xy`` at least ``edge_margin`` inside the block under it,
+        and at least :data:`TALL_EDGE_MARGIN` inside an edge whose neighbour across is
+        :data:`TALL_STEP` or more higher (the shin leans over that edge and meets the higher
+        block's side); ``xy`` itself where there is no block (the flat pad), but as far from a
+        block's side (``edge_margin``, or :data:`TALL_EDGE_MARGIN` from a block that high)."""
         block_at = getattr(self.terrain, "block_at", None)
         point = np.array(xy, dtype=float)
         if block_at is None:
             return point
         block = block_at(float(point[0]), float(point[1]))
-        if block is None:  # flat pad: keep the foot ``edge_margin`` clear of a block's side
-            for dx in (self.edge_margin, -self.edge_margin):
-                side = block_at(float(point[0] + dx), float(point[1]))
-                if side is not None:
-                    point[0] = (side.x_min if dx > 0 else side.x_max) - dx
+        if block is None:  # flat pad: keep the foot clear of a block's side
+            for sign in (1.0, -1.0):
+                for margin in (TALL_EDGE_MARGIN, self.edge_margin):
+                    side = block_at(float(point[0] + sign * margin), float(point[1]))
+                    if side is None:
+                        continue
+                    if margin == TALL_EDGE_MARGIN and side.top < TALL_STEP:
+                        continue  # a low block: the plain edge margin
+                    point[0] = (side.x_min if sign > 0 else side.x_max) - sign * margin
+                    break
             return point
-        m = min(self.edge_margin, 0.5 * (block.x_max - block.x_min) - 1e-6)
-        point[0] = min(max(point[0], block.x_min + m), block.x_max - m)
-        point[1] = min(max(point[1], block.y_min + m), block.y_max - m)
+        for axis, lo, hi in ((0, block.x_min, block.x_max), (1, block.y_min, block.y_max)):
+            half = 0.5 * (hi - lo) - 1e-6
+            margins = []
+            for sign, edge in ((-1.0, lo), (1.0, hi)):
+                probe = [float(point[0]), float(point[1])]
+                probe[axis] = edge + sign * 1e-4  # just across the edge
+                other = block_at(probe[0], probe[1])
+                # across the edge: a neighbour block, or the pad (plane) for the first column
+                top = other.top if other is not None else float(self.terrain.height_at(*probe))
+                tall = top - block.top >= TALL_STEP
+                margins.append(min(TALL_EDGE_MARGIN if tall else self.edge_margin, half))
+            a, b = lo + margins[0], hi - margins[1]
+            if a > b:  # both margins do not fit: the middle between them
+                a = b = 0.5 * (a + b)
+            point[axis] = min(max(point[axis], a), b)
         return point
 
 

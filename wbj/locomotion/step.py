@@ -125,7 +125,11 @@ def plan_step(
     )
     after = ground.copy()
     after[i] = foothold.ground
-    pose = planner.pose_for(after, goal_xy) if planner.com_height else body_pose(after, com_height)
+    pose = (
+        planner.pose_for(after, goal_xy, ground)
+        if planner.com_height
+        else body_pose(after, com_height)
+    )
     goal = np.array([goal_xy[0], goal_xy[1], pose.com_z])
     start = np.array(state.foot_world[i], dtype=float)
     top = highest_ground(planner.terrain, start[:2], foothold.ground[:2]) + planner.foot_radius
