@@ -12,6 +12,9 @@ landing, two down.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.
+``--blocks`` (:mod:`wbj.experiments.walk_blocks`): the paper's partial IK and hybrid and
+task-priority on taller blocks (``--max-height``, default 5 cm), ``--seeds`` terrains (default
+20), ``results/walk_blocks.*``.
 """
 
 from __future__ import annotations
@@ -58,7 +61,12 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="success against speed, every controller (results/walk_speed.*, fig. 12)",
     )
-    p.add_argument("--quick", action="store_true", help="speed study: the short test mode")
+    p.add_argument(
+        "--blocks",
+        action="store_true",
+        help="success on taller blocks over many seeds (results/walk_blocks.*)",
+    )
+    p.add_argument("--quick", action="store_true", help="speed study, blocks: the short test mode")
     return p
 
 
@@ -71,6 +79,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         store = Path(args.store) if args.store else None
         return speed_main(out, args.quick, args.workers, store, not args.no_figure, args.scheduler)
+    if args.blocks:  # --seeds and --rough-steps: the batch's defaults (20 seeds, 12 steps)
+        from wbj.experiments.walk_blocks import MAX_HEIGHT
+        from wbj.experiments.walk_blocks import main as blocks_main
+
+        store = Path(args.store) if args.store else None
+        height = MAX_HEIGHT if args.max_height is None else args.max_height
+        return blocks_main(out, args.quick, args.workers, store, args.scheduler, args.seeds,
+                           args.rough_steps, height)  # fmt: skip
     if args.batch:
         from wbj.experiments.walk_batch import batch_specs, run_batch, write_tables
 
