@@ -20,8 +20,10 @@ from PIL import Image
 from wbj.cases import paper_case
 from wbj.experiments import realrobot as rr
 from wbj.experiments import reproduce as rep
+from wbj.experiments.realrobot.stages import _metrics
 from wbj.experiments.study.runner import study_keys
 from wbj.figures.paper import result_path, snapshot_path
+from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.simulation import run as simulate
 
 PAIRS = [(3, "hybrid"), (3, "partial-ik")]
@@ -74,7 +76,7 @@ GRID = rr.Grid(cases=(3,), robots=("nominal", "ground x0.5"), latencies=(), serv
 def test_realrobot_two_stages_on_the_engine_give_the_direct_rows(tmp_path):
     rows = rr.experiment(GRID, processes=2, store=tmp_path / "store")
     case = paper_case(3)
-    protocol = dataclasses.replace(rr.DEFAULT_PROTOCOL, max_case_time=GRID.max_case_time)
+    protocol = dataclasses.replace(DEFAULT_PROTOCOL, max_case_time=GRID.max_case_time)
     recording = rr.record(case, protocol=protocol)
     ground = rr.Mismatch(robot="ground x0.5")
     direct = {
@@ -86,7 +88,7 @@ def test_realrobot_two_stages_on_the_engine_give_the_direct_rows(tmp_path):
     }  # fmt: skip
     assert sorted((r.mode, r.robot) for r in rows) == sorted(direct)
     for row in rows:
-        want = rr._metrics(direct[(row.mode, row.robot)], case, GRID.max_case_time)
+        want = _metrics(direct[(row.mode, row.robot)], case, GRID.max_case_time)
         got = {name: getattr(row, name) for name in want}
         for name, value in want.items():  # bitwise: NaN only where NaN
             assert type(got[name]) is type(value), name

@@ -17,6 +17,7 @@ import pytest
 
 from wbj.cases import paper_case
 from wbj.experiments import realrobot as rr
+from wbj.model import JOINT_NAMES
 from wbj.protocol import DEFAULT_PROTOCOL
 from wbj.simulation import run
 
@@ -131,7 +132,7 @@ def test_oscillation_finds_a_fast_joint_motion():
     q[:, 4] += 0.002 * np.sin(2 * np.pi * 25.0 * t)
     osc = rr.oscillation_of(q, 1e-3)
     assert calm.rms < 1e-4
-    assert osc.joint == rr.JOINT_NAMES[4]
+    assert osc.joint == JOINT_NAMES[4]
     assert osc.frequency == pytest.approx(25.0, abs=1.0)
     assert 1e-4 < osc.rms < 2e-3  # one joint of twelve: part of its 2 mrad wobble
 
