@@ -22,7 +22,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from wbj.experiments.study import Kind, Outcome, Run, Study, register_kind, run_study
+from wbj.experiments.study import Kind, Outcome, Run, Study, register_kind
+from wbj.experiments.study.driver import run_complete
 from wbj.experiments.study.walk_kind import walk_row
 
 __all__ = [
@@ -162,7 +163,8 @@ def main(
     max_height: float = MAX_HEIGHT,
 ) -> int:
     """Run the blocks study and write ``OUT/results/walk_blocks.{csv,md}``; the last line
-    printed is ``walks=N success=K wall_s=S``."""
+    printed is ``walks=N success=K wall_s=S``. ``store``: keep the walks there (default: a
+    temporary store, as every driver's); a failed walk raises ``RuntimeError`` naming it."""
     from wbj.figures.io import write_frame, write_text
 
     if quick:
@@ -170,14 +172,10 @@ def main(
         seeds, steps = 2, 2
     else:
         study = blocks_study(seeds=seeds, steps=steps, max_height=max_height)
-    store = store or out / "results" / "walk_blocks_store"
     start = time.perf_counter()
-    report = run_study(study, store, scheduler=scheduler, workers=workers, progress=False)
+    frame, _, _ = run_complete(study, store=store, scheduler=scheduler, workers=workers,
+                               progress=False)  # fmt: skip
     wall = time.perf_counter() - start
-    frame = report.frame
-    if "error" in frame and frame["error"].notna().any():
-        bad = frame[frame["error"].notna()]
-        raise RuntimeError(f"{len(bad)} blocks walks raised: {bad['error'].iloc[0]}")
     table = success_table(frame)
     results = out / "results"
     write_frame(results / "walk_blocks.csv", frame)
