@@ -2,12 +2,16 @@
 
 Outputs (all committed, all "do not edit"):
 
-- ``wbj_generated.c`` / ``wbj_generated.h``: C code of every function (CasADi's code generator),
-  compiled once per machine by :mod:`wbj.codegen_runtime` for the fast path;
+- ``wbj_generated_<unit>.c`` / ``.h``: C code of one *unit* of functions (CasADi's code
+  generator), one unit per family: ``kinematics``, ``jacobians``, each controller's ticks
+  (``tick_hybrid``, ...) and ``hqp`` (:func:`all_units`). :mod:`wbj.codegen_runtime` compiles a
+  unit once per machine, the first time one of its functions is used, so a run compiles only
+  what it calls and separate units compile in parallel (the two task-priority and hqp units are
+  half of the C source and most of its compile time; a paper case never calls them);
 - ``wbj_generated.casadi``: the same functions serialised by CasADi, the pure-Python fallback
   used where no C compiler is present;
-- ``manifest.json``: the functions, their inputs and outputs with shapes, and the SHA-256 of the C
-  source (the key of the compiled-library cache).
+- ``manifest.json``: the units, each with its C file and that file's SHA-256 (the key of the
+  compiled-library cache), and the functions, their unit, inputs and outputs with shapes.
 
 Running the derivation twice gives byte-identical files; CI checks that the committed files equal a
 fresh regeneration.
@@ -71,59 +75,89 @@ def jacobians_function(stance: tuple[str, ...]) -> ca.Function:
     )
 
 
-def all_functions() -> list[ca.Function]:
-    """Every generated function, in a fixed order."""
-    functions = [kinematics_function()]
-    functions += [jacobians_function(stance) for stance in model.STANCE_SETS]
+def all_units() -> dict[str, list[ca.Function]]:
+    """Every generated function by compilation unit, both in a fixed order: ``kinematics``,
+    ``jacobians`` (one function per stance set), ``tick_<controller>`` for each controller of
+    :data:`derivations.controllers.CONTROLLERS` (``-`` as ``_``), ``hqp``."""
+    units = {"kinematics": [kinematics_function()]}
+    units["jacobians"] = [jacobians_function(stance) for stance in model.STANCE_SETS]
     for controller in controllers.CONTROLLERS:
-        functions += [controllers.tick(controller, stance) for stance in model.STANCE_SETS]
-    functions += [controllers.hqp_terms(stance) for stance in model.STANCE_SETS]
-    return functions
+        ticks = [controllers.tick(controller, stance) for stance in model.STANCE_SETS]
+        units[f"tick_{controller.replace('-', '_')}"] = ticks
+    units["hqp"] = [controllers.hqp_terms(stance) for stance in model.STANCE_SETS]
+    return units
 
 
-def _signature(f: ca.Function) -> dict:
+def all_functions() -> list[ca.Function]:
+    """Every generated function, in a fixed order (the units' order, then each unit's)."""
+    return [f for functions in all_units().values() for f in functions]
+
+
+def unit_file(unit: str) -> str:
+    """The C file name of compilation unit ``unit``."""
+    return f"{BASENAME}_{unit}.c"
+
+
+def _c_code(unit: str, functions: list[ca.Function], tmp: Path) -> tuple[bytes, bytes]:
+    """The C source and header of one unit, each with :data:`BANNER`, generated in ``tmp``."""
+    name = unit_file(unit)
+    cwd = os.getcwd()
+    os.chdir(tmp)
+    try:
+        cg = ca.CodeGenerator(name, {"with_header": True, "with_export": True})
+        for f in functions:
+            cg.add(f)
+        cg.generate()
+    finally:
+        os.chdir(cwd)
+    source = BANNER.encode() + (tmp / name).read_bytes()
+    header = BANNER.encode() + (tmp / name).with_suffix(".h").read_bytes()
+    return source, header
+
+
+def _signature(f: ca.Function, unit: str) -> dict:
     def io(names, sizes):
         return [{"name": n, "shape": list(s)} for n, s in zip(names, sizes, strict=True)]
 
     return {
         "name": f.name(),
+        "unit": unit,
         "inputs": io(f.name_in(), [f.size_in(i) for i in range(f.n_in())]),
         "outputs": io(f.name_out(), [f.size_out(i) for i in range(f.n_out())]),
     }
 
 
 def generate(out_dir: Path = GENERATED_DIR) -> list[Path]:
-    """Generate every file of ``wbj/generated/`` into ``out_dir``; returns the paths written."""
+    """Generate every file of ``wbj/generated/`` into ``out_dir``; returns the paths written.
+
+    Files of an earlier layout (``wbj_generated*.c`` / ``.h`` that no unit writes) are removed,
+    so the folder holds exactly what the manifest lists."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    functions = all_functions()
+    units = all_units()
+    files: dict[Path, bytes] = {}
+    sources: dict[str, dict[str, str]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        cwd = os.getcwd()
-        os.chdir(tmp)
-        try:
-            cg = ca.CodeGenerator(f"{BASENAME}.c", {"with_header": True, "with_export": True})
-            for f in functions:
-                cg.add(f)
-            cg.generate()
-        finally:
-            os.chdir(cwd)
-        c_source = BANNER.encode() + (Path(tmp) / f"{BASENAME}.c").read_bytes()
-        header = BANNER.encode() + (Path(tmp) / f"{BASENAME}.h").read_bytes()
+        for unit, functions in units.items():
+            source, header = _c_code(unit, functions, Path(tmp))
+            c_path = out_dir / unit_file(unit)
+            files[c_path] = source
+            files[c_path.with_suffix(".h")] = header
+            sources[unit] = {"c_source": c_path.name, "sha256": hashlib.sha256(source).hexdigest()}
     serializer = ca.StringSerializer()
-    for f in functions:
-        serializer.pack(f)
-    serialized = serializer.encode().encode()
+    for functions in units.values():
+        for f in functions:
+            serializer.pack(f)
+    files[out_dir / f"{BASENAME}.casadi"] = serializer.encode().encode()
     manifest = {
         "generated_by": "derivations/codegen.py (python -m derivations); do not edit",
         "casadi_version": ca.__version__,
-        "c_source_sha256": hashlib.sha256(c_source).hexdigest(),
-        "functions": [_signature(f) for f in functions],
+        "units": sources,
+        "functions": [_signature(f, unit) for unit, fs in units.items() for f in fs],
     }
-    files = {
-        out_dir / f"{BASENAME}.c": c_source,
-        out_dir / f"{BASENAME}.h": header,
-        out_dir / f"{BASENAME}.casadi": serialized,
-        out_dir / "manifest.json": (json.dumps(manifest, indent=2) + "\n").encode(),
-    }
+    files[out_dir / "manifest.json"] = (json.dumps(manifest, indent=2) + "\n").encode()
+    for stale in sorted({*out_dir.glob(f"{BASENAME}*.c"), *out_dir.glob(f"{BASENAME}*.h")}):
+        if stale not in files:
+            stale.unlink()
     for path, data in files.items():
         write_bytes(path, data)
     return list(files)

@@ -28,11 +28,29 @@ def test_regeneration_is_byte_identical(tmp_path):
 
 
 def test_generated_files_say_do_not_edit():
-    for name in ("wbj_generated.c", "wbj_generated.h"):
-        head = (codegen.GENERATED_DIR / name).read_text()[:400]
-        assert "DO NOT EDIT" in head and "derivations/codegen.py" in head
     manifest = json.loads((codegen.GENERATED_DIR / "manifest.json").read_text())
     assert "do not edit" in manifest["generated_by"]
+    sources = [codegen.GENERATED_DIR / u["c_source"] for u in manifest["units"].values()]
+    assert len(sources) == len(codegen.all_units()) >= 8
+    for source in sources:
+        for path in (source, source.with_suffix(".h")):
+            head = path.read_text()[:400]
+            assert "DO NOT EDIT" in head and "derivations/codegen.py" in head, path.name
+
+
+def test_the_folder_holds_exactly_the_manifest():
+    """Every C file is a unit of the manifest with its SHA-256, every function names its unit,
+    and no file of an earlier layout is left behind."""
+    import hashlib
+
+    manifest = json.loads((codegen.GENERATED_DIR / "manifest.json").read_text())
+    expected = {"manifest.json", f"{codegen.BASENAME}.casadi"}
+    for unit in manifest["units"].values():
+        source = codegen.GENERATED_DIR / unit["c_source"]
+        assert hashlib.sha256(source.read_bytes()).hexdigest() == unit["sha256"], source.name
+        expected |= {source.name, source.with_suffix(".h").name}
+    assert {p.name for p in codegen.GENERATED_DIR.iterdir() if p.is_file()} == expected
+    assert {f["unit"] for f in manifest["functions"]} == set(manifest["units"])
 
 
 _PROBE = """

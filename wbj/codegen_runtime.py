@@ -1,10 +1,14 @@
 """Load the generated CasADi functions of ``wbj/generated/``: compiled C where a compiler is
 present, the serialised CasADi functions (pure, slower) where it is not.
 
-The compiled library is built once per machine and source file into a cache directory
-(``$WBJ_CACHE_DIR``, else ``~/.cache/wbj``), keyed by the SHA-256 of the C source and the compiler
-flags (:data:`COMPILE_FLAGS`: a library built with other flags is never reused), and written
-atomically so concurrent processes never load a partial file. Set ``WBJ_BACKEND=casadi`` to force
+The C source is split into *units*, one per family of functions (``kinematics``,
+``jacobians``, ``tick_hybrid``, ..., ``hqp``; the manifest gives each function's unit). A unit is
+compiled once per machine, the first time one of its functions is asked for, into a cache
+directory (``$WBJ_CACHE_DIR``, else ``~/.cache/wbj``), keyed by the SHA-256 of its C source and
+the compiler flags (:data:`COMPILE_FLAGS`: a library built with other flags is never reused).
+The build is written atomically and under a lock file, so concurrent processes never load a
+partial file and never build the same unit twice. :func:`compile_units` builds several units
+in parallel (a driver calls it before starting its workers). Set ``WBJ_BACKEND=casadi`` to force
 the pure fallback.
 
 :class:`FastFunction` wraps one function behind CasADi's buffer interface: its inputs and outputs
@@ -13,6 +17,7 @@ live in preallocated numpy arrays and a call is a single C call, a few microseco
 
 from __future__ import annotations
 
+import fcntl
 import functools
 import hashlib
 import itertools
@@ -21,8 +26,12 @@ import os
 import shutil
 import subprocess
 import tempfile
+import time
+from collections.abc import Iterable
+from contextlib import ExitStack, contextmanager
 from importlib import resources
 from pathlib import Path
+from typing import IO, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -40,8 +49,31 @@ def generated_dir() -> Path:
 
 @functools.cache
 def manifest() -> dict:
-    """The manifest written by ``python -m derivations`` (functions, shapes, source hash)."""
+    """The manifest written by ``python -m derivations`` (units, functions, shapes, hashes)."""
     return json.loads((generated_dir() / "manifest.json").read_text())
+
+
+def units() -> tuple[str, ...]:
+    """The compilation units of the generated C, in the manifest's order."""
+    return tuple(manifest()["units"])
+
+
+def unit_of(name: str) -> str:
+    """The compilation unit of the generated function ``name``.
+
+    Raises:
+        ValueError: no generated function has that name.
+    """
+    for f in manifest()["functions"]:
+        if f["name"] == name:
+            return f["unit"]
+    raise ValueError(f"no generated function {name!r}; run `python -m derivations`")
+
+
+def _check_unit(unit: str) -> str:
+    if unit not in manifest()["units"]:
+        raise ValueError(f"unknown compilation unit {unit!r}; choose one of {units()}")
+    return unit
 
 
 def _cache_dir() -> Path:
@@ -49,49 +81,151 @@ def _cache_dir() -> Path:
     return Path(root)
 
 
-def library_path() -> Path:
-    """Where the compiled library of the generated C source and :data:`COMPILE_FLAGS` is cached:
-    its name holds the SHA-256 of the source and the flags, so no other build is reused."""
-    source = generated_dir() / f"{BASENAME}.c"
-    key = hashlib.sha256(source.read_bytes())
+def _source(unit: str) -> Path:
+    return generated_dir() / manifest()["units"][_check_unit(unit)]["c_source"]
+
+
+def library_path(unit: str) -> Path:
+    """Where the compiled library of ``unit``'s C source and :data:`COMPILE_FLAGS` is cached:
+    its name holds the unit, and the SHA-256 of the source and the flags, so no other build is
+    reused."""
+    key = hashlib.sha256(_source(unit).read_bytes())
     key.update(" ".join(COMPILE_FLAGS).encode())
-    return _cache_dir() / f"{BASENAME}_{key.hexdigest()[:16]}.so"
+    return _cache_dir() / f"{BASENAME}_{unit}_{key.hexdigest()[:16]}.so"
 
 
-def _compile() -> Path | None:
-    """Path of the compiled library, building it if needed; ``None`` without a C compiler."""
-    source = generated_dir() / f"{BASENAME}.c"
-    library = library_path()
-    if library.exists():
-        return library
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        return None
-    try:
-        library.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=library.parent, suffix=".so")
-    except OSError:  # no writable cache: use the pure fallback rather than fail
-        return None
+def _compiler() -> str | None:
+    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+
+
+@contextmanager
+def _locked(library: Path):
+    """Hold an exclusive lock on ``library``'s lock file (blocks while another process builds)."""
+    with open(library.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+class CompileError(RuntimeError):
+    """The C compiler failed on a generated unit (the message holds its output)."""
+
+
+_POLL_S = 0.02  # [s] how often a parallel build looks for a finished compiler
+
+
+class _Build(NamedTuple):
+    """One compiler at work on one unit."""
+
+    unit: str
+    library: Path  # where the library goes once built
+    tmp: str  # the file the compiler writes
+    process: subprocess.Popen
+    log: IO[bytes]  # the compiler's output (a file: a pipe could fill and stall it)
+
+    def discard(self) -> None:
+        self.log.close()
+        Path(self.tmp).unlink(missing_ok=True)
+
+
+def _start(unit: str, library: Path, compiler: str) -> _Build:
+    """Start the compiler on ``unit``'s source, writing a temporary file beside ``library``."""
+    fd, tmp = tempfile.mkstemp(dir=library.parent, suffix=".so.tmp")
     os.close(fd)
+    log = tempfile.TemporaryFile()
+    process = subprocess.Popen(
+        [compiler, *COMPILE_FLAGS, "-o", tmp, str(_source(unit)), "-lm"],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+    return _Build(unit, library, tmp, process, log)
+
+
+def compile_units(names: Iterable[str], jobs: int | None = None) -> list[Path]:
+    """Build the libraries of the units ``names`` that are not cached yet, up to ``jobs``
+    compilers at a time (default: one per CPU), the largest source first; returns their paths,
+    in the order given.
+
+    Raises:
+        ValueError: an unknown unit.
+        CompileError: no C compiler, no writable cache, or the compiler failed.
+    """
+    wanted = list(dict.fromkeys(_check_unit(u) for u in names))
+    pending = [u for u in wanted if not library_path(u).exists()]
+    if not pending:
+        return [library_path(u) for u in wanted]
+    compiler = _compiler()
+    if compiler is None:
+        raise CompileError("no C compiler (set CC, or install cc/gcc)")
     try:
-        subprocess.run(
-            [compiler, *COMPILE_FLAGS, "-o", tmp, str(source), "-lm"],
-            check=True,
-            capture_output=True,
-        )
-        os.replace(tmp, library)
-    except (OSError, subprocess.CalledProcessError):
-        Path(tmp).unlink(missing_ok=True)
-        return None
+        _cache_dir().mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CompileError(f"cache directory {_cache_dir()} is not writable: {exc}") from exc
+    jobs = max(1, jobs or os.cpu_count() or 1)
+    # one global order (largest first, then by name) in which every process takes the lock
+    # files, so two processes never deadlock; the largest first shortens the parallel build
+    pending.sort(key=lambda u: (-_source(u).stat().st_size, u))
+    with ExitStack() as stack:
+        running: list[_Build] = []
+        while pending or running:
+            while pending and len(running) < jobs:
+                unit = pending.pop(0)
+                library = library_path(unit)
+                stack.enter_context(_locked(library))
+                if library.exists():  # built by another process while this one waited
+                    continue
+                running.append(_start(unit, library, compiler))
+            if not running:
+                break
+            done = [build for build in running if build.process.poll() is not None]
+            if not done:
+                time.sleep(_POLL_S)
+                continue
+            for build in done:
+                running.remove(build)
+                if build.process.returncode != 0:
+                    build.log.seek(0)
+                    text = build.log.read().decode(errors="replace")[-2000:]
+                    build.discard()
+                    for other in running:
+                        other.process.kill()
+                        other.process.wait()
+                        other.discard()
+                    raise CompileError(f"compiling unit {build.unit!r} failed:\n{text}")
+                os.replace(build.tmp, build.library)
+                build.log.close()
+    return [library_path(u) for u in wanted]
+
+
+def _library(unit: str) -> Path:
+    """The compiled library of ``unit``, built now if it is not cached."""
+    library = library_path(unit)
+    if not library.exists():
+        compile_units([unit], jobs=1)
     return library
 
 
 @functools.cache
 def backend() -> str:
-    """``"compiled"`` (the C library) or ``"casadi"`` (the serialised pure fallback)."""
+    """``"compiled"`` (the C libraries) or ``"casadi"`` (the serialised pure fallback).
+
+    Compiled when ``WBJ_BACKEND`` is not ``casadi`` and the smallest unit, ``kinematics``,
+    builds (a compiler is present and the cache is writable); then every unit is compiled C, so
+    one process never mixes the two backends (they agree to ~1e-12, not bitwise)."""
     if os.environ.get("WBJ_BACKEND", "").lower() == "casadi":
         return "casadi"
-    return "compiled" if _compile() is not None else "casadi"
+    try:
+        _library("kinematics")
+    except (CompileError, OSError):
+        return "casadi"
+    return "compiled"
+
+
+def is_ready(unit: str) -> bool:
+    """``unit``'s functions load without compiling: the pure backend, or its library cached."""
+    return backend() == "casadi" or library_path(unit).exists()
 
 
 @functools.cache
@@ -107,12 +241,11 @@ def _serialised() -> dict[str, ca.Function]:
 
 @functools.cache
 def function(name: str) -> ca.Function:
-    """The generated CasADi function ``name`` from the active backend."""
-    names = [f["name"] for f in manifest()["functions"]]
-    if name not in names:
-        raise ValueError(f"no generated function {name!r}; run `python -m derivations`")
+    """The generated CasADi function ``name`` from the active backend (compiled: its unit's
+    library, built on first use)."""
+    unit = unit_of(name)
     if backend() == "compiled":
-        return ca.external(name, str(_compile()))
+        return ca.external(name, str(_library(unit)))
     return _serialised()[name]
 
 

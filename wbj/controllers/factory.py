@@ -9,7 +9,7 @@ from wbj.controllers.gains import DEFAULT_GAINS, ControllerGains
 from wbj.controllers.hqp import DEFAULT_DT, HqpTick
 from wbj.controllers.tick import Tick, controller_name
 
-__all__ = ["make_tick"]
+__all__ = ["generated_units", "make_tick"]
 
 
 def make_tick(
@@ -33,3 +33,12 @@ def make_tick(
         return HqpTick(controller, stance, gains, dt=period, servo_bandwidth=servo_bandwidth,
                        **kwargs)  # fmt: skip
     return Tick(controller, stance, gains, **kwargs)
+
+
+def generated_units(controller: str) -> tuple[str, ...]:
+    """The compilation units of ``wbj/generated/`` (:func:`wbj.codegen_runtime.units`) that a
+    run of ``controller`` calls: the kinematics, the Jacobians and the controller's own tick
+    (``hqp``: its QP terms). ``ValueError`` on an unknown controller."""
+    name = controller_name(controller)
+    own = "hqp" if name == "hqp" else f"tick_{name.replace('-', '_')}"
+    return ("kinematics", "jacobians", own)

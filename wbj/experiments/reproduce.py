@@ -248,10 +248,6 @@ def reproduce(
                     views[(n, c)] = view
                     earlier.append(view.result)
 
-    if scheduler is None:  # this machine's workers: compile the generated C once, here, not in
-        from wbj.codegen_runtime import backend  # each worker at once (a fresh clone's cache)
-
-        backend()
     frame, report, kept = run_complete(plan, store=store, scheduler=scheduler, workers=workers,
                                        progress=progress)  # fmt: skip
     t_sim = time.perf_counter() - t0

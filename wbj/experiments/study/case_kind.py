@@ -70,11 +70,16 @@ def cost(run: Run) -> float:
 
 
 def warm() -> None:
-    """Load every controller's generated tick once, before the worker forks its runs."""
-    from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS, make_tick
+    """Load every controller's generated tick once, before the worker forks its runs: those
+    whose units are compiled (the runner compiles a local study's units before its workers
+    start); a unit not compiled yet is compiled by the first run that calls it, not here."""
+    from wbj.codegen_runtime import is_ready
+    from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS, generated_units, make_tick
     from wbj.model import LEGS, Q_NOMINAL
 
     for name in ALL_CONTROLLERS:
+        if not all(is_ready(unit) for unit in generated_units(name)):
+            continue
         for stance in (LEGS, LEGS[1:]):
             make_tick(name, stance, DEFAULT_GAINS, R_ref=np.eye(3), q_0=Q_NOMINAL)
 

@@ -278,6 +278,22 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             yield client
 
 
+def _compile_generated(runs: Sequence[Run]) -> None:
+    """Compile, in parallel here, the generated units that the ``runs`` call (their
+    controllers' and their protocols' preparation controller's), so that a LocalCluster's
+    workers load them instead of each compiling its first one (a fresh clone's cache). A
+    failure is left to the workers: they fall back to the pure backend."""
+    from wbj.codegen_runtime import CompileError, compile_units
+    from wbj.controllers import generated_units
+
+    controllers = {c for r in runs for c in (r.controller, r.run_protocol().prep_controller)}
+    names = sorted({u for c in controllers for u in generated_units(c)})
+    try:
+        compile_units(names)
+    except (CompileError, OSError):
+        pass
+
+
 def _progress(total: int, initial: int, name: str, enabled: bool):
     from tqdm import tqdm
 
@@ -341,6 +357,8 @@ def run_study(
         if tasks:
             from dask.distributed import as_completed
 
+            if scheduler is None:
+                _compile_generated([r for task, _ in tasks for r in task.runs])
             with _client(scheduler, workers) as client:
                 n_workers = len(client.scheduler_info()["workers"])
                 loop_start = time.perf_counter()
