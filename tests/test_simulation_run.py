@@ -136,6 +136,24 @@ def test_a_run_stops_soon_after_a_fall():
     assert np.all(r.body_height[:k] >= MIN_BODY_HEIGHT)
 
 
+def test_the_snapshot_at_the_fall_is_the_image_at_the_fall_time():
+    """``snapshot_at_fall`` renders at the sample of the result's ``fall_time``: the same image
+    as a second run stopped there with a snapshot requested at that time (what the paper kind
+    did before), and no snapshot when the run does not fall."""
+    size = (64, 48)
+    first = run(DOWN, "partial-ik-com", protocol=SHORT, snapshot_size=size, snapshot_at_fall=True)
+    r = first.result
+    assert r.fell and list(first.snapshots) == [r.fall_time]
+    short = Protocol(**{**SHORT.__dict__, "max_case_time": r.fall_time})
+    again = run(DOWN, "partial-ik-com", protocol=short, snapshot_times=(r.fall_time,),
+                snapshot_size=size)  # fmt: skip
+    image = again.snapshots[r.fall_time]
+    assert image.shape == (48, 64, 3) and image.std() > 0  # a picture, not a blank
+    assert np.array_equal(first.snapshots[r.fall_time], image)
+    calm = run(FOUR_STILL, "hybrid", protocol=SHORT, snapshot_size=size, snapshot_at_fall=True)
+    assert not calm.result.fell and calm.snapshots == {}
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="unknown controller"):
         run(FOUR_STILL, "magic")

@@ -466,16 +466,19 @@ def run(
     snapshot_times: Sequence[float] = (),
     snapshot_size: tuple[int, int] = (480, 360),
     engine: str = "pybullet",
+    snapshot_at_fall: bool = False,
 ) -> Run:
     """Simulate ``case`` with ``controller``; see :func:`simulate`. Also renders a snapshot
-    (TinyRenderer, swing leg red) at each of ``snapshot_times`` [s of case time]."""
+    (TinyRenderer, swing leg red) at each of ``snapshot_times`` [s of case time] and, with
+    ``snapshot_at_fall``, at the fall (:func:`case_phase`)."""
     controller = controller_name(controller)
     if not isinstance(case, Case):
         raise ValueError(f"case must be a wbj.Case, got {type(case).__name__}")
     with make_world(sim_config, engine) as world:
         drive = prepare(world, case, protocol, gains)
         result, snapshots, refs = case_phase(world, drive, case, controller, gains, protocol,
-                                             snapshot_times, snapshot_size)  # fmt: skip
+                                             snapshot_times, snapshot_size,
+                                             snapshot_at_fall)  # fmt: skip
     return Run(result, snapshots, refs.start)
 
 
@@ -489,10 +492,13 @@ class CasePhase(NamedTuple):
 
 def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: ControllerGains,
                protocol: Protocol, snapshot_times: Sequence[float] = (),
-               snapshot_size: tuple[int, int] = (480, 360)) -> CasePhase:  # fmt: skip
+               snapshot_size: tuple[int, int] = (480, 360),
+               snapshot_at_fall: bool = False) -> CasePhase:  # fmt: skip
     """The case after its preparation, from the state ``world`` and ``drive`` are in: the
     references from that state, the controller's tick (:func:`world_tick`), the 1 kHz loop, a
-    snapshot at each of ``snapshot_times`` [s of case time], and the stop
+    snapshot at each of ``snapshot_times`` [s of case time] (and, with ``snapshot_at_fall``,
+    at the first sample where :func:`is_fallen` holds, keyed by that sample's case time: the
+    image a snapshot requested at the result's ``fall_time`` gives), and the stop
     ``protocol.stop_after_fall`` after a fall. :func:`run` is :func:`prepare` and this; a study
     that shares one preparation among controllers restores it and calls this for each."""
     dt = world.config.dt
@@ -521,6 +527,9 @@ def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: C
                                                      highlight_leg=case.swing_leg)  # fmt: skip
         if is_fallen(state) and stop_at == n:
             stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
+            fall_t = float(refs.t[k])
+            if snapshot_at_fall and fall_t not in snapshots:
+                snapshots[fall_t] = world.render(*snapshot_size, highlight_leg=case.swing_leg)
         if k + 1 >= stop_at:
             break
     return CasePhase(log.result(case, controller, refs, min(stop_at, n)), snapshots, refs)

@@ -2,10 +2,13 @@
 
 A run's ``target`` is a paper case (1-4); its robot, engine, controller and protocol are the
 run's. It simulates the case (:func:`wbj.simulation.run`) with a snapshot at mid-trajectory
-(:data:`SNAPSHOT_SIZE`); if the run fell before mid-trajectory, it runs the case again up to its
-fall time only, with the snapshot at the fall (the simulation is deterministic: the re-run's
-samples are checked to be bitwise the first run's, ``rerun_identical``). Option ``gif``: also
-render the run as an animated GIF (:mod:`wbj.figures.gif`, encoded in the worker).
+(:data:`SNAPSHOT_SIZE`) and one at the fall; if the run fell before mid-trajectory, the
+snapshot is the one at the fall (rendered at the sample of ``fall_time``). Should the loop's
+fall test not have fired at that sample, it runs the case again up to its fall time only, with
+the snapshot there (the simulation is deterministic: the re-run's samples are checked to be
+bitwise the first run's, ``rerun_identical``; ``None`` when no re-run was needed). Option
+``gif``: also render the run as an animated GIF (:mod:`wbj.figures.gif`, encoded in the
+worker).
 
 The run keeps a :class:`PaperRun`, which the store writes (:meth:`PaperRun.to_store`) as a small
 results folder ``results/<key>/`` laid out as ``reproduce`` lays out its own: ``case{N}_{c}.csv``
@@ -118,18 +121,20 @@ def run_paper(run: Run) -> Outcome:
     sim_config, gains = run.sim_config(), run.controller_gains()
     mid = 0.5 * _case_time(run)
     first = simulate(case, run.controller, gains=gains, protocol=protocol, sim_config=sim_config,
-                     snapshot_times=(mid,), snapshot_size=SNAPSHOT_SIZE,
-                     engine=run.engine)  # fmt: skip
+                     snapshot_times=(mid,), snapshot_size=SNAPSHOT_SIZE, engine=run.engine,
+                     snapshot_at_fall=True)  # fmt: skip
     result = first.result
     snapshot, when, identical = first.snapshots.get(mid), mid, None
     if result.fell and result.fall_time is not None and result.fall_time < mid:
         when = float(result.fall_time)
-        short = dataclasses.replace(protocol, max_case_time=max(when, 1e-3))
-        again = simulate(case, run.controller, gains=gains, protocol=short,
-                         sim_config=sim_config, snapshot_times=(when,),
-                         snapshot_size=SNAPSHOT_SIZE, engine=run.engine)  # fmt: skip
-        snapshot = again.snapshots.get(when)
-        identical = _same_prefix(again.result, result)
+        snapshot = first.snapshots.get(when)
+        if snapshot is None:  # the loop's fall test and the result's disagree: run again
+            short = dataclasses.replace(protocol, max_case_time=max(when, 1e-3))
+            again = simulate(case, run.controller, gains=gains, protocol=short,
+                             sim_config=sim_config, snapshot_times=(when,),
+                             snapshot_size=SNAPSHOT_SIZE, engine=run.engine)  # fmt: skip
+            snapshot = again.snapshots.get(when)
+            identical = _same_prefix(again.result, result)
     if snapshot is None:  # the run stopped before the snapshot time
         when = None
     gif = _gif(run, result) if run.option("gif") else None
