@@ -259,14 +259,17 @@ def experiment(grid: Grid = FULL_GRID, processes: int | None = 2, *,
     sweep, robot, delays and mode."""
     from contextlib import nullcontext
 
-    from wbj.experiments.study.runner import _client  # the runner's own LocalCluster
+    from wbj.experiments.study import cluster
 
     feedback, replays = plan(grid)
+    first = feedback_study(grid)
     # one LocalCluster for both stages (a second start costs its workers' imports and warm-up);
-    # each stage reaches it by its address, as it would an existing cluster's
-    with _client(None, processes) if scheduler is None else nullcontext() as client:
+    # each stage reaches it by its address, as it would an existing cluster's (the replays run
+    # the recordings' controller, so the first stage's runs name every generated unit)
+    local = cluster(None, processes, first.runs) if scheduler is None else nullcontext()
+    with local as client:
         address = scheduler if client is None else client.scheduler.address
-        frame1, _, kept = run_complete(feedback_study(grid), store=store, scheduler=address,
+        frame1, _, kept = run_complete(first, store=store, scheduler=address,
                                        progress=progress)  # fmt: skip
         stage2 = replay_study(grid, recording_keys(grid, frame1), kept.root)
         frame2, _, _ = run_complete(stage2, store=kept.root, scheduler=address,

@@ -47,7 +47,7 @@ own code), and only the client writes the store.
 """
 
 from wbj.experiments.study.kinds import Kind, Outcome, register_case, register_kind
-from wbj.experiments.study.runner import StudyReport, run_study
+from wbj.experiments.study.runner import StudyReport, cluster, run_study
 from wbj.experiments.study.spec import Run, Study, load_study, study_from_mapping
 from wbj.experiments.study.store import Store
 
@@ -58,6 +58,7 @@ __all__ = [
     "Store",
     "Study",
     "StudyReport",
+    "cluster",
     "load_study",
     "register_case",
     "register_kind",

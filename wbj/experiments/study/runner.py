@@ -38,7 +38,7 @@ from wbj.experiments.study.kinds import CASES, KINDS, Outcome, Registry, install
 from wbj.experiments.study.spec import Run, Study
 from wbj.experiments.study.store import Record, Store
 
-__all__ = ["StudyReport", "run_study"]
+__all__ = ["StudyReport", "cluster", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
 QUIET_DASK = {
@@ -261,8 +261,14 @@ def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task,
 
 
 @contextmanager
-def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
-    """A Dask client: of ``scheduler``, or of a LocalCluster of ``workers`` processes."""
+def cluster(
+    scheduler: str | None = None, workers: int | None = None, runs: Sequence[Run] = ()
+) -> Iterator[Any]:
+    """A Dask client: of the existing cluster at ``scheduler``, or of a LocalCluster of
+    ``workers`` single-threaded processes (default: one per core) on 127.0.0.1 without a
+    dashboard. For a LocalCluster, the generated units that ``runs`` call are compiled here
+    first, in parallel (:func:`_compile_generated`). Several studies can share one cluster by
+    its address (``client.scheduler.address`` as their ``scheduler``)."""
     import dask
     from dask.distributed import Client, LocalCluster
 
@@ -271,10 +277,11 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             with Client(scheduler) as client:
                 yield client
             return
+        _compile_generated(runs)
         n = workers or os.cpu_count() or 1
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster,\
-                Client(cluster) as client:  # fmt: skip
+                          dashboard_address=None, silence_logs=logging.ERROR) as local,\
+                Client(local) as client:  # fmt: skip
             yield client
 
 
@@ -357,9 +364,8 @@ def run_study(
         if tasks:
             from dask.distributed import as_completed
 
-            if scheduler is None:
-                _compile_generated([r for task, _ in tasks for r in task.runs])
-            with _client(scheduler, workers) as client:
+            todo_runs = [r for task, _ in tasks for r in task.runs]
+            with cluster(scheduler, workers, todo_runs) as client:
                 n_workers = len(client.scheduler_info()["workers"])
                 loop_start = time.perf_counter()
                 futures = {}
