@@ -98,3 +98,30 @@ def test_the_margin_stops_at_the_fall():
     assert measure(trace, 0, fall_index=None).min_margin_m < 0
     t, _ = static_margins(trace, 300)
     assert np.all(t < 0.3) and len(t) == 60  # one sample every 5 ms
+
+
+def test_a_walk_that_keeps_the_speed_rules_plan_measures_the_commanded_speed():
+    # the speed rule (wbj.locomotion.gait.gait_for_speed): n steps, each lasting
+    # walked_step_time, cover planned_distance. A trace that does exactly that (the COM on
+    # each step's planned goal by the step's end) measures the command, less the one period
+    # the measure's time (first to last sample) leaves out
+    from wbj.locomotion.gait import gait_for_speed, planned_distance, walked_step_time
+
+    stance = FEET[:, :2]
+    v, n = 0.04, 4  # [m/s], steps
+    gait = gait_for_speed(v, steps=n, stance_xy=stance)
+    per_step = round(walked_step_time(gait) / DT)
+    goals = [planned_distance(k + 1, gait.stride, gait.margin, stance) for k in range(n)]
+    reached = np.array([0.0, *goals])  # the COM stands on the feet's centroid, x = 0
+
+    def com_x(t):  # on the last goal reached, the step's own from the step's last sample
+        i = np.rint(t / DT).astype(int)
+        return reached[i // per_step + (i % per_step == per_step - 1)]
+
+    trace = _trace(n, per_step, com_x)
+    m = measure(trace, steps=n, fall_index=None)
+    assert m.distance_m == pytest.approx(goals[-1], abs=1e-12)
+    assert m.duration_s == pytest.approx((n * per_step - 1) * DT, abs=1e-9)
+    assert m.speed_m_s == pytest.approx(v * walked_step_time(gait) / (per_step * DT)
+                                        * n * per_step / (n * per_step - 1), rel=1e-9)  # fmt: skip
+    assert m.speed_m_s == pytest.approx(v, rel=2e-3)  # 1 ms of 4 steps of 0.4 s, the rounding

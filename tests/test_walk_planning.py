@@ -15,11 +15,14 @@ from wbj.locomotion.body_pose import MAX_PITCH, body_pose, pitch_rotation
 from wbj.locomotion.footholds import LEG_CLEARANCE, FootholdPlanner
 from wbj.locomotion.gait import (
     DEFAULT_GAIT,
+    LOAD_TYPICAL,
     MAX_STRIDE,
     MIN_STRIDE,
     SCALED_DURATIONS,
     gait_for_speed,
     stride_for_speed,
+    touchdown_fraction,
+    walked_step_time,
 )
 from wbj.locomotion.leg import leg_clearance, leg_ik, link_frames
 from wbj.locomotion.terrain import STAIR_RISE, BlockTerrain, FlatTerrain, make_terrain
@@ -116,16 +119,48 @@ def test_body_pose_follows_the_footholds():
 
 
 # ---------------------------------------------------------------------------- speed
-@pytest.mark.parametrize("speed", [0.01, 0.0125, 0.02, 0.03, 0.04, 0.08])
+@pytest.mark.parametrize("speed", [0.01, 0.0125, 0.02, 0.03, 0.04, 0.08, 0.2])
 def test_the_speed_rule(speed):
     gait = gait_for_speed(speed)
-    assert gait.speed == pytest.approx(speed, rel=1e-12)
+    # a step as the walk runs it advances a quarter stride at the speed; the phases in full
+    # (GaitParams.speed) are longer
+    assert gait.stride / 4 / walked_step_time(gait) == pytest.approx(speed, rel=1e-12)
+    assert gait.speed < speed
     assert gait.stride == pytest.approx(stride_for_speed(speed))
     k = gait.shift_time / DEFAULT_GAIT.shift_time
     for name in SCALED_DURATIONS:
         assert getattr(gait, name) == pytest.approx(k * getattr(DEFAULT_GAIT, name))
     assert gait.touchdown_force == DEFAULT_GAIT.touchdown_force
     assert gait.search_depth == DEFAULT_GAIT.search_depth
+
+
+def test_the_touchdown_comes_where_the_lowering_meets_the_ground():
+    # the lowering blends minimum-jerk from `clearance` above the foot-centre height to
+    # `overshoot` below; the blend is odd about (1/2, 1/2), so equal heights touch at half time
+    assert touchdown_fraction(0.01, 0.01) == pytest.approx(0.5, abs=1e-11)
+    tau = touchdown_fraction(0.025, 0.01)  # the default gait
+    s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    assert s == pytest.approx(0.025 / 0.035, abs=1e-11)
+    assert tau == pytest.approx(0.6187, abs=1e-4)
+    assert touchdown_fraction(0.03, 0.01) > tau  # higher above the ground: later
+    with pytest.raises(ValueError, match="overshoot"):
+        touchdown_fraction(0.025, 0.0)
+
+
+def test_a_walked_step_is_cut_at_touchdown_and_at_the_load():
+    g = DEFAULT_GAIT
+    cut = g.lower_time * (1 - touchdown_fraction(g.clearance, g.overshoot))
+    assert walked_step_time(g) == pytest.approx(g.step_time - cut - (g.load_time - LOAD_TYPICAL))
+    quick = g.__class__(load_time=0.01)  # shorter than LOAD_TYPICAL: taken in full
+    assert walked_step_time(quick) == pytest.approx(quick.step_time - cut)
+
+
+@pytest.mark.parametrize("speed", [0.01, 0.2])  # the load cut at LOAD_TYPICAL, and at k L
+def test_both_branches_of_the_speed_rule_time_the_walked_step(speed):
+    gait = gait_for_speed(speed)
+    k = gait.shift_time / DEFAULT_GAIT.shift_time
+    assert (k * DEFAULT_GAIT.load_time > LOAD_TYPICAL) == (speed == 0.01)
+    assert walked_step_time(gait) == pytest.approx(gait.stride / (4 * speed), rel=1e-12)
 
 
 def test_stride_grows_with_speed_then_holds():
@@ -172,6 +207,15 @@ def test_a_commanded_speed_is_walked(fast_walk):
     assert fast_walk.success
     assert m.speed_m_s == pytest.approx(0.04, rel=0.25)  # touchdown comes a little early or late
     assert f"speed_m_s={m.speed_m_s:.4f}" in fast_walk.last_line()
+
+
+def test_a_walk_at_a_commanded_speed_measures_it_within_two_percent():
+    # 3 steps at 2 cm/s, timed on the planner's footholds and the walked step (touchdown,
+    # load): measured 2.004 cm/s (the rule before, on the nominal pattern and every phase in
+    # full: 1.91 cm/s)
+    result = walk("flat", steps=3, controller="hybrid", speed=0.02)
+    assert result.success
+    assert result.measures.speed_m_s == pytest.approx(0.02, rel=0.02)
 
 
 def test_the_landed_foot_is_loaded_before_the_next_shift(fast_walk):
@@ -282,11 +326,23 @@ def test_the_planned_distance_of_a_walk_from_a_stand():
             planned_distance(n, 0.1, m, rect) + 0.1
         )
     assert planned_distance(16, 0.1, m, rect) < 4 * 0.1  # short of the steady state's 4 strides
-    # the timing for n steps: planned distance over n step times is the speed
+    # the footholds the walk will use: the nominal pattern's give the same distance; step 1's
+    # goal comes before any foothold; a foothold moved changes the goals after it lands
+    nominal = lambda leg, k: rect[model.LEGS.index(leg)] + [k * 0.1, 0.0]  # noqa: E731
+    for n in (1, 2, 5, 16):
+        assert planned_distance(n, 0.1, m, rect, nominal) == planned_distance(n, 0.1, m, rect)
+    behind = lambda leg, k: nominal(leg, k) - [0.03, 0.0]  # noqa: E731
+    assert planned_distance(1, 0.1, m, rect, behind) == planned_distance(1, 0.1, m, rect)
+    assert planned_distance(16, 0.1, m, rect, behind) < planned_distance(16, 0.1, m, rect)
+    # the timing for n steps: planned distance over n steps as the walk runs them is the speed
     gait = gait_for_speed(0.04, steps=16, stance_xy=rect)
-    assert planned_distance(16, gait.stride, m, rect) / (16 * gait.step_time) == pytest.approx(
-        0.04, rel=1e-12
-    )
+    assert planned_distance(16, gait.stride, m, rect) / (
+        16 * walked_step_time(gait)
+    ) == pytest.approx(0.04, rel=1e-12)
+    moved = gait_for_speed(0.04, steps=16, stance_xy=rect, footholds=behind)
+    assert planned_distance(16, moved.stride, m, rect, behind) / (
+        16 * walked_step_time(moved)
+    ) == pytest.approx(0.04, rel=1e-12)
     assert gait.step_time < gait_for_speed(0.04).step_time
     with pytest.raises(ValueError, match="stance_xy"):
         gait_for_speed(0.04, steps=16)

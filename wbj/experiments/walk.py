@@ -6,9 +6,9 @@ speed_m_s=<value>`` (one line).
 
 ``--speed V`` [m/s] sets the gait for a forward speed V (:func:`wbj.locomotion.gait.gait_for_speed`:
 stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of the default
-gait scaled so that a step takes stride / (4 V)). ``--max-height H`` [m]: the rough terrain's
-block tops uniform in 0-H (default 2.5 cm). ``--terrain stairs``: two 4 cm stairs up, a
-landing, two down.
+gait scaled so that the walk's steps, as it runs them, cover their planned COM travel at V).
+``--max-height H`` [m]: the rough terrain's block tops uniform in 0-H (default 2.5 cm).
+``--terrain stairs``: two 4 cm stairs up, a landing, two down.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.

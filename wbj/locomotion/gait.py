@@ -25,11 +25,28 @@ One step of the crawl (:class:`GaitParams` holds every number):
    next COM shift.
 
 **Speed** (:func:`gait_for_speed`): for a forward speed ``V`` [m/s] the stride is
-:func:`stride_for_speed` and every duration of the default gait is scaled by one factor, so
-that a step (shift, hold, swing, load, settle) takes ``stride / (4 V)`` in the steady state
-(the body advances a quarter stride per step), or, for a walk of ``n`` steps from a stand,
-``planned_distance(n) / (n V)``: the planned COM travel of those steps, start and stop
-included (:func:`planned_distance`), over their time is ``V``.
+:func:`stride_for_speed` and every duration of the default gait is scaled by one factor ``k``,
+chosen so that a step *as the walk runs it* takes the step time ``T``:
+
+* ``T = D / (n V)`` for a walk of ``n`` steps from a stand, ``D`` = :func:`planned_distance`:
+  the COM's forward travel from the four feet's centroid (where it stands after the initial
+  stand) to the last step's COM goal, on the footholds the walk will use (``walk`` passes its
+  planner's); ``T = stride / (4 V)`` in the steady state (a quarter stride per step).
+* A step as the walk runs it (:func:`walked_step_time`) is shorter than the sum of its phases
+  (:attr:`GaitParams.step_time`): the swing ends at touchdown, :func:`touchdown_fraction`
+  (0.619) of the way through the lowering (it aims ``overshoot`` below the foothold), and the
+  load transfer ends once the foot is loaded, :data:`LOAD_TYPICAL` (27 ms) rather than
+  ``load_time``. Counting every phase in full (the rule before) left the walks 6-8 % shorter
+  in time than planned.
+
+The walk's measured speed (:mod:`wbj.locomotion.measures`) is the same quantity: the COM's
+forward travel from the first shift's first sample to the last settle's last sample, over the
+time between them (the initial stand excluded, like ``D``). On flat ground the hybrid's
+completed walks measure ``V`` within 0.2 % over 16 steps (2 and 4 cm/s) and 8 steps (2 cm/s),
+1.5 % over 4 steps at 2 cm/s; what is left is the spread of the load transfer (19-45 ms) and
+of the touchdown, and the COM's tracking error at the end. A walk too fast for the robot's
+COM tracking misses by more (4 steps at 4 cm/s, steps of 0.41 s: the COM ends 2.3 cm beyond
+the last goal, +54 %), and no timing rule fixes that.
 
 The sequence :data:`CRAWL_SEQUENCE` is the regular crawl, each hind leg followed by the front
 leg on its side (BR, FR, BL, FL), so a swing foot always lands before the next one lifts and the
@@ -39,6 +56,7 @@ COM never has to cross the whole polygon.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -48,6 +66,7 @@ from wbj.protocol import minimum_jerk
 __all__ = [
     "CRAWL_SEQUENCE",
     "DEFAULT_GAIT",
+    "LOAD_TYPICAL",
     "SCALED_DURATIONS",
     "GaitParams",
     "SwingPath",
@@ -58,7 +77,9 @@ __all__ = [
     "inset_triangle",
     "planned_distance",
     "stride_for_speed",
+    "touchdown_fraction",
     "triangle_margin",
+    "walked_step_time",
 ]
 
 CRAWL_SEQUENCE: tuple[str, ...] = ("BR", "FR", "BL", "FL")
@@ -112,7 +133,9 @@ class GaitParams:
 
     @property
     def speed(self) -> float:
-        """[m/s] nominal forward speed: a quarter stride per :attr:`step_time`."""
+        """[m/s] nominal forward speed: a quarter stride per :attr:`step_time` (every phase in
+        full; the walk's steps are shorter, :func:`walked_step_time`, so a gait of
+        :func:`gait_for_speed` ``V`` has ``speed < V``)."""
         return self.stride / 4 / self.step_time
 
 
@@ -134,6 +157,10 @@ MAX_STRIDE = 0.10  # [m] the longest stride: the feet move ±5 cm about the hips
 SLOW_SPEED = 0.02  # [m/s] up to this speed the stride stays MIN_STRIDE
 FAST_SPEED = 0.04  # [m/s] from this speed on the stride is MAX_STRIDE (linear in between)
 MAX_SPEED = 0.2  # [m/s] the fastest speed a gait is made for
+LOAD_TYPICAL = 0.027  # [s] a load transfer's typical length on flat ground: the walk ends it
+# once the foot has held 60 % of m g / 4 for 20 ms (wbj.locomotion.step), so it lasts 19 ms
+# plus the time the load takes to build; measured 19-45 ms (mean 27 ms) over the hybrid's flat
+# walks of 4-16 steps at 2 and 4 cm/s
 
 
 def stride_for_speed(speed: float) -> float:
@@ -146,11 +173,23 @@ def stride_for_speed(speed: float) -> float:
     return MIN_STRIDE + s * (MAX_STRIDE - MIN_STRIDE)
 
 
-def planned_distance(steps: int, stride: float, margin: float, stance_xy: np.ndarray) -> float:
+def planned_distance(
+    steps: int,
+    stride: float,
+    margin: float,
+    stance_xy: np.ndarray,
+    footholds: Callable[[str, int], np.ndarray] | None = None,
+) -> float:
     """[m] how far forward (x) the crawl's planned COM goes in ``steps`` steps from a stand on
     the feet ``stance_xy`` (4, 2) [m, LEGS order]: from the four feet's centroid (where the COM
-    stands at the start) to the COM goal of the last step (:func:`com_target` on the nominal
-    pattern, each swing foot one ``stride`` [m] ahead).
+    stands at the start) to the COM goal of the last step (:func:`com_target`, as
+    :func:`wbj.locomotion.step.plan_step` places it, for the feet where they stand before that
+    step's swing).
+
+    The feet go down on ``footholds(leg, k)`` (2,) [m], leg ``leg``'s ``k``-th foothold
+    (``k >= 1``; :meth:`wbj.locomotion.footholds.FootholdPlanner.foothold`'s ground point, as
+    :func:`wbj.locomotion.walk.walk` passes); without it, on the nominal pattern, each swing
+    foot one ``stride`` [m] ahead of where it stood.
 
     In the steady state the COM advances a quarter stride per step, but a walk from a stand
     falls short of ``steps * stride / 4``: the COM starts at the centroid, and it ends at the
@@ -165,11 +204,50 @@ def planned_distance(steps: int, stride: float, margin: float, stance_xy: np.nda
     legs = ("FL", "FR", "BL", "BR")  # wbj.model.LEGS (no import: the gait is model-free)
     goal = np.array([start, 0.0])
     for n in range(int(steps)):
-        swing = legs.index(CRAWL_SEQUENCE[n % 4])
+        leg = CRAWL_SEQUENCE[n % 4]
+        swing = legs.index(leg)
         support = feet[[j for j in range(4) if j != swing]]
         goal = com_target(support, feet, margin)
-        feet[swing, 0] += stride
+        if footholds is None:
+            feet[swing, 0] += stride
+        else:
+            feet[swing] = np.asarray(footholds(leg, n // 4 + 1), dtype=float)[:2]
     return float(goal[0] - start)
+
+
+def touchdown_fraction(clearance: float, overshoot: float) -> float:
+    """[-] the share of the lowering's time at which the foot meets flat ground: the lowering
+    goes minimum-jerk from ``clearance`` [m] above the foothold's foot centre to ``overshoot``
+    [m] below it, so the foot touches at the blend value ``clearance / (clearance +
+    overshoot)`` (0.619 for the default 2.5 cm and 1 cm). Bisection to 1e-12."""
+    if not (clearance > 0 and overshoot > 0):
+        raise ValueError(f"clearance and overshoot must be > 0 [m], got {clearance}, {overshoot}")
+    target = clearance / (clearance + overshoot)
+    lo, hi = 0.0, 1.0
+    while hi - lo > 1e-12:  # the blend rises monotonically on [0, 1]
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if minimum_jerk(mid)[0] < target else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def walked_step_time(gait: GaitParams) -> float:
+    """[s] how long a step of ``gait`` lasts as the walk runs it on flat ground: the shift,
+    hold, lift, move and settle take their durations, but the swing ends at touchdown, a
+    :func:`touchdown_fraction` of the way through the lowering, and the load transfer ends
+    once the foot has held its load :data:`LOAD_TYPICAL` after touchdown (at most
+    ``load_time``). Shorter than :attr:`GaitParams.step_time` (the default gait: 1.451 s
+    instead of 1.6 s).
+    """
+    lowered = touchdown_fraction(gait.clearance, gait.overshoot) * gait.lower_time
+    return (
+        gait.shift_time
+        + gait.shift_hold
+        + gait.lift_time
+        + gait.move_time
+        + lowered
+        + min(gait.load_time, LOAD_TYPICAL)
+        + gait.settle_time
+    )
 
 
 def gait_for_speed(
@@ -177,30 +255,49 @@ def gait_for_speed(
     base: GaitParams = DEFAULT_GAIT,
     steps: int | None = None,
     stance_xy: np.ndarray | None = None,
+    footholds: Callable[[str, int], np.ndarray] | None = None,
 ) -> GaitParams:
     """The gait for a forward speed ``speed`` [m/s]: stride :func:`stride_for_speed`, and every
     duration of :data:`SCALED_DURATIONS` of ``base`` times one factor ``k``. The touchdown rule
     (force, samples), the search (speed, depth), the clearance and margins stay ``base``'s.
 
-    * Without ``steps`` (the steady state), a step takes ``stride / (4 speed)``:
-      ``k = stride / (4 speed) / base.step_time``, so ``result.speed == speed``.
-    * With ``steps`` and the start stance ``stance_xy`` (4, 2) [m], a walk of ``steps`` steps
-      from a stand is timed to cover :func:`planned_distance` in ``steps`` step times at
-      ``speed``: a step takes ``planned_distance(steps, stride, margin, stance_xy) / (steps
-      speed)``, shorter than the steady state's (16 steps at 4 cm/s: 0.578 s instead of 0.625
-      s), because the start and the stop cost distance that the steady state does not count.
-      This is what a walk's measured speed (distance from the start to the end of the last
-      step over that time, :mod:`wbj.locomotion.measures`) compares with.
+    ``k`` is chosen so that a step as the walk runs it (:func:`walked_step_time`: the swing
+    ends at touchdown, the load transfer once the foot is loaded) takes the step time ``T``:
+
+    * Without ``steps`` (the steady state): ``T = stride / (4 speed)`` (the COM advances a
+      quarter stride per step).
+    * With ``steps`` and the start stance ``stance_xy`` (4, 2) [m] (and the ``footholds`` the
+      walk will use, (leg, k) -> (2,) [m], :func:`planned_distance`), a walk of ``steps`` steps
+      from a stand covers :func:`planned_distance` in ``steps`` step times at ``speed``: ``T =
+      planned_distance(steps, stride, margin, stance_xy, footholds) / (steps speed)``, shorter
+      than the steady state's (16 steps at 4 cm/s on the nominal pattern: 0.578 s instead of
+      0.625 s), because the start and the stop cost distance that the steady state does not
+      count. This is what a walk's measured speed (the COM's forward travel from the first
+      shift's first sample to the last settle's last sample over the time between them,
+      :mod:`wbj.locomotion.measures`) compares with.
+
+    ``walked_step_time`` is ``k A + min(k L, LOAD_TYPICAL)`` (``A`` the base's phases with the
+    swing cut at touchdown, ``L`` the base's ``load_time``), continuous and rising in ``k``: so
+    ``k = T / (A + L)`` if that gives ``k L <= LOAD_TYPICAL``, else ``k = (T - LOAD_TYPICAL) /
+    A``.
+    The gait's nominal :attr:`GaitParams.step_time` (every phase in full) is then longer than
+    ``T``.
     """
     stride = stride_for_speed(speed)
     step_time = stride / (4 * speed)
     if steps is not None:
         if stance_xy is None:
             raise ValueError("a gait timed for a number of steps needs the start stance_xy")
-        step_time = planned_distance(steps, stride, base.margin, stance_xy) / (steps * speed)
+        distance = planned_distance(steps, stride, base.margin, stance_xy, footholds)
+        step_time = distance / (steps * speed)
         if not step_time > 0:
             raise ValueError(f"{steps} steps plan no forward COM travel")
-    k = step_time / base.step_time
+    cut = walked_step_time(replace(base, load_time=LOAD_TYPICAL)) - LOAD_TYPICAL  # A at k = 1
+    k = step_time / (cut + base.load_time)
+    if k * base.load_time > LOAD_TYPICAL:
+        k = (step_time - LOAD_TYPICAL) / cut
+    if not k > 0:
+        raise ValueError(f"a step time of {step_time:.4f} s is shorter than the load transfer")
     scaled = {name: getattr(base, name) * k for name in SCALED_DURATIONS}
     return replace(base, stride=stride, **scaled)
 

@@ -16,9 +16,9 @@ import numpy as np
 
 from wbj.controllers import DEFAULT_GAINS, ControllerGains
 from wbj.controllers.tick import controller_name
-from wbj.kinematics import feet_body
+from wbj.kinematics import world_points
 from wbj.locomotion.footholds import FootholdPlanner
-from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams, gait_for_speed
+from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams, gait_for_speed, stride_for_speed
 from wbj.locomotion.log import WalkLog, WalkTrace
 from wbj.locomotion.measures import WalkMeasures, measure
 from wbj.locomotion.step import OPTIONS, StepOutcome, StepPlan, Walker, plan_step
@@ -124,9 +124,9 @@ def walk(
         option: ``"plain"``, ``"feedforward"`` or ``"potential"`` (:data:`OPTIONS`).
         on_sample: optional ``callable(walker, state)`` after every logged sample (pictures).
         speed: [m/s] if given, the gait is :func:`~wbj.locomotion.gait.gait_for_speed` of it
-            (and ``gait`` is its base), timed so that the ``steps`` steps from the nominal
-            stance (:func:`wbj.kinematics.feet_body` of ``Q_NOMINAL``) plan ``speed``, start
-            and stop included.
+            (and ``gait`` is its base), timed so that the ``steps`` steps from the settled
+            stand (its measured contact points) on the planner's footholds plan ``speed``,
+            start and stop included.
         max_height: [m] the rough terrain's highest block top (default 2.5 cm).
         engine: the physics engine (:data:`wbj.sim.engines.ENGINES`); the feedforward option's
             planning world is of the same engine.
@@ -143,10 +143,9 @@ def walk(
         raise ValueError(f"unknown option {option!r}; choose one of {OPTIONS}")
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a whole number >= 1, got {steps}")
-    if speed is not None:  # timed for this many steps from the nominal stand
-        gait = gait_for_speed(speed, gait, int(steps), feet_body(Q_NOMINAL)[:, :2])
+    if speed is not None:  # checks the speed; the timing needs the footholds (below)
+        stride_for_speed(speed)
     ground = make_terrain(terrain, seed, max_height)
-    budget = TIME_BUDGET * steps * gait.step_time + TIME_SLACK  # [s] of robot time
     log = WalkLog()
     plans: list[StepPlan] = []
     outcomes: list[StepOutcome] = []
@@ -155,18 +154,27 @@ def walk(
     with make_world(sim_config, engine, terrain=ground) as world:
         world.reset(Q_NOMINAL)
         state = world.settle(SETTLE_TIME)
-        walker = Walker(world, controller, gait, Q_NOMINAL, gains, log)
-        walker.on_sample = on_sample
-        com0 = walker.com(state)
+        com0 = world_points(state.x_b, state.R_b, state.q_a).com_world  # as Walker.com
         com_height = float(com0[2] - np.mean(state.contact_point[:, 2]))
         planner = FootholdPlanner(
             ground,
             state.contact_point[:, :2],
-            gait.stride,
+            gait.stride if speed is None else stride_for_speed(speed),
             foot_radius=sim_config.foot_radius,
             com_height=com_height,
             com_margin=gait.margin,
         )
+        if speed is not None:  # timed for these steps from this stand, on these footholds
+            gait = gait_for_speed(
+                speed,
+                gait,
+                int(steps),
+                state.contact_point[:, :2],
+                lambda leg, k: planner.foothold(leg, k).ground[:2],
+            )
+        budget = TIME_BUDGET * steps * gait.step_time + TIME_SLACK  # [s] of robot time
+        walker = Walker(world, controller, gait, Q_NOMINAL, gains, log)
+        walker.on_sample = on_sample
         if option == "feedforward":
             from wbj.locomotion.feedforward import StepRecorder
 
