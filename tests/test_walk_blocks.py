@@ -26,6 +26,22 @@ def test_the_study_walks_every_controller_on_every_seed_of_the_blocks():
         blocks_study(seeds=0)
 
 
+def test_at_a_speed_the_blocks_walks_are_speed_walks():
+    """``--blocks --speed V``: the same terrains and controllers, walked by the speed study's
+    kind at V, into outputs of their own name."""
+    from wbj.experiments.walk_blocks import output_name
+
+    runs = blocks_study(speed=0.02).runs
+    assert len(runs) == len(CONTROLLERS) * SEEDS
+    assert {r.kind for r in runs} == {"walk-speed"}
+    assert {(r.option("speed"), r.option("max_height"), r.option("steps")) for r in runs} == {
+        (0.02, MAX_HEIGHT, 12)
+    }
+    assert output_name(None) == "walk_blocks" and output_name(0.02) == "walk_blocks_2cm_s"
+    with pytest.raises(ValueError, match="speed"):
+        blocks_study(speed=0.0)
+
+
 def test_a_bad_blocks_run_is_refused_by_name():
     with pytest.raises(ValueError, match="rough terrain"):
         Run(kind="walk-blocks", target="flat")

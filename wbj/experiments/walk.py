@@ -86,7 +86,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         store = Path(args.store) if args.store else None
         height = MAX_HEIGHT if args.max_height is None else args.max_height
         return blocks_main(out, args.quick, args.workers, store, args.scheduler, args.seeds,
-                           args.rough_steps, height)  # fmt: skip
+                           args.rough_steps, height, args.speed)  # fmt: skip
     if args.batch:
         from wbj.experiments.walk_batch import batch_specs, run_batch, write_tables
 
