@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from wbj.experiments.study import Kind, Outcome, Run, Study, register_kind, run_study
+from wbj.experiments.study import Kind, Outcome, Run, Study, register_kind
+from wbj.experiments.study.driver import run_complete
 from wbj.experiments.study.walk_kind import walk_row
 
 __all__ = [
@@ -223,14 +224,11 @@ def main(
     else:
         study = speed_study(WALK_CONTROLLERS)
         seeds, steps = ROUGH_SEEDS, STEPS
-    store = store or out / "results" / "walk_speed_store"
+    store = store or out / "results" / "walk_speed_store"  # kept: a re-run resumes
     start = time.perf_counter()
-    report = run_study(study, store, scheduler=scheduler, workers=workers, progress=False)
+    frame, _, _ = run_complete(study, store=store, scheduler=scheduler, workers=workers,
+                               progress=False)  # fmt: skip
     wall = time.perf_counter() - start
-    frame = report.frame
-    if "error" in frame and frame["error"].notna().any():
-        bad = frame[frame["error"].notna()]
-        raise RuntimeError(f"{len(bad)} speed walks raised: {bad['error'].iloc[0]}")
     table = success_table(frame)
     sustained = sustained_speeds(table)
     results = out / "results"
