@@ -6,9 +6,9 @@ speed_m_s=<value>`` (one line).
 
 ``--speed V`` [m/s] sets the gait for a forward speed V (:func:`wbj.locomotion.gait.gait_for_speed`:
 stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of the default
-gait scaled so that a step takes stride / (4 V)). ``--max-height H`` [m]: the rough terrain's
-block tops uniform in 0-H (default 2.5 cm). ``--terrain stairs``: two 4 cm stairs up, a
-landing, two down.
+gait scaled so that the walk's steps, as it runs them, cover their planned COM travel at V).
+``--max-height H`` [m]: the rough terrain's block tops uniform in 0-H (default 2.5 cm).
+``--terrain stairs``: two 4 cm stairs up, a landing, two down.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.
@@ -86,7 +86,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         store = Path(args.store) if args.store else None
         height = MAX_HEIGHT if args.max_height is None else args.max_height
         return blocks_main(out, args.quick, args.workers, store, args.scheduler, args.seeds,
-                           args.rough_steps, height)  # fmt: skip
+                           args.rough_steps, height, args.speed)  # fmt: skip
     if args.batch:
         from wbj.experiments.walk_batch import batch_specs, run_batch, write_tables
 

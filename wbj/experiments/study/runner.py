@@ -38,7 +38,7 @@ from wbj.experiments.study.kinds import CASES, KINDS, Outcome, Registry, install
 from wbj.experiments.study.spec import Run, Study
 from wbj.experiments.study.store import Record, Store
 
-__all__ = ["StudyReport", "run_study"]
+__all__ = ["StudyReport", "cluster", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
 QUIET_DASK = {
@@ -261,8 +261,14 @@ def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task,
 
 
 @contextmanager
-def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
-    """A Dask client: of ``scheduler``, or of a LocalCluster of ``workers`` processes."""
+def cluster(
+    scheduler: str | None = None, workers: int | None = None, runs: Sequence[Run] = ()
+) -> Iterator[Any]:
+    """A Dask client: of the existing cluster at ``scheduler``, or of a LocalCluster of
+    ``workers`` single-threaded processes (default: one per core) on 127.0.0.1 without a
+    dashboard. For a LocalCluster, the generated units that ``runs`` call are compiled here
+    first, in parallel (:func:`_compile_generated`). Several studies can share one cluster by
+    its address (``client.scheduler.address`` as their ``scheduler``)."""
     import dask
     from dask.distributed import Client, LocalCluster
 
@@ -271,11 +277,28 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             with Client(scheduler) as client:
                 yield client
             return
+        _compile_generated(runs)
         n = workers or os.cpu_count() or 1
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster,\
-                Client(cluster) as client:  # fmt: skip
+                          dashboard_address=None, silence_logs=logging.ERROR) as local,\
+                Client(local) as client:  # fmt: skip
             yield client
+
+
+def _compile_generated(runs: Sequence[Run]) -> None:
+    """Compile, in parallel here, the generated units that the ``runs`` call (their
+    controllers' and their protocols' preparation controller's), so that a LocalCluster's
+    workers load them instead of each compiling its first one (a fresh clone's cache). A
+    failure is left to the workers: they fall back to the pure backend."""
+    from wbj.codegen_runtime import CompileError, compile_units
+    from wbj.controllers import generated_units
+
+    controllers = {c for r in runs for c in (r.controller, r.run_protocol().prep_controller)}
+    names = sorted({u for c in controllers for u in generated_units(c)})
+    try:
+        compile_units(names)
+    except (CompileError, OSError):
+        pass
 
 
 def _progress(total: int, initial: int, name: str, enabled: bool):
@@ -341,7 +364,8 @@ def run_study(
         if tasks:
             from dask.distributed import as_completed
 
-            with _client(scheduler, workers) as client:
+            todo_runs = [r for task, _ in tasks for r in task.runs]
+            with cluster(scheduler, workers, todo_runs) as client:
                 n_workers = len(client.scheduler_info()["workers"])
                 loop_start = time.perf_counter()
                 futures = {}
