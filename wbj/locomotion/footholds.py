@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from wbj.kinematics import com_body
-from wbj.locomotion.body_pose import BodyPose, body_pose, pitch_rotation
+from wbj.locomotion.body_pose import MAX_PITCH, BodyPose, body_pose, pitch_rotation
 from wbj.locomotion.gait import CRAWL_SEQUENCE, com_target
 from wbj.locomotion.leg import leg_clearance, leg_ik
 from wbj.model import FOOT_RADIUS, LEGS, Q_NOMINAL
@@ -47,6 +47,8 @@ __all__ = [
     "BODY_SPREAD",
     "EDGE_MARGIN",
     "FOOT_GAP",
+    "INCLINE_PITCH_SHARE",
+    "INCLINE_POSE_HEIGHTS",
     "LEG_CLEARANCE",
     "LIMIT_MARGIN",
     "MAX_EXTENSION",
@@ -70,6 +72,24 @@ FOOT_GAP = 0.02  # [m] a foothold keeps this far along x from the same side's ot
 POSE_HEIGHTS = (0.0, -0.005, -0.01, -0.015, -0.02, -0.025, -0.03)
 """[m] offsets of the body height from the rule's, tried in this order by
 :meth:`FootholdPlanner.pose_for`, down to the rule's rise above the lowest foot."""
+INCLINE_PITCH_SHARE = 0.5  # [-] on an inclined terrain the pitch is clipped to this share of
+# the incline (0.19 rad on the 4 cm / 10 cm stairs) instead of MAX_PITCH. The feet's slope swings
+# between 0 and 0.5 rad from one step to the next as the pairs land on different treads; at the
+# whole incline (0.38 rad) a COM shift turns the body by up to 0.2 rad and the hips move +-2 cm
+# under a trailing front leg (its shin met the riser in the task-priority walk); at MAX_PITCH
+# the hind legs on the landing fold under a body pitched too little on the way down. Chosen on
+# the stairs walk: 0.15 and 0.2 rad walk the flight with hybrid and task-priority, 0.1 and 0.38 not.
+INCLINE_POSE_HEIGHTS = tuple(
+    sorted({*POSE_HEIGHTS, *(-dz for dz in POSE_HEIGHTS)}, key=lambda d: (abs(d), d))
+)
+"""[m] on an inclined terrain (a flight of stairs, ``terrain.incline > 0``), the offsets
+:meth:`FootholdPlanner.pose_for` tries next when none of :data:`POSE_HEIGHTS` passes: as far
+below the rule's height and as far above it, nearest first, past the floor of the lowest foot.
+A flight puts up to two rises (8 cm) under one stance: climbing, a front foot left on a tread
+below the next riser trails under a body raised by the feet already higher, stretched, its shin
+on the riser's edge (unless the body comes down below that floor); descending, a hind foot on
+the landing folds under a body lowered for the feet already below (unless it rises above the
+rule). Random blocks have no incline: their poses never reach these."""
 _GRID_STEP = 0.005  # [m] spacing of the candidate footholds around the nominal point
 _GRID_X = 8  # candidates up to _GRID_X steps ahead and behind (4 cm)
 _GRID_Y = 3  # and _GRID_Y steps to either side (1.5 cm)
@@ -133,6 +153,13 @@ class FootholdPlanner:
         self.foot_radius = float(foot_radius)
         self.com_height = None if com_height is None else float(com_height)
         self.com_margin = float(com_margin)
+        # [rad] a flight of stairs' incline (0 on flat ground and blocks): the body's pitch may
+        # follow the feet further (INCLINE_PITCH_SHARE of it, not MAX_PITCH) and its height
+        # search goes on past the floor (INCLINE_POSE_HEIGHTS)
+        self.incline = float(getattr(terrain, "incline", 0.0))
+        if not (math.isfinite(self.incline) and 0.0 <= self.incline < math.pi / 2):
+            raise ValueError(f"terrain incline must be in [0, pi/2) [rad], got {self.incline}")
+        self.max_pitch = max(MAX_PITCH, INCLINE_PITCH_SHARE * self.incline)  # [rad] pose_for's
         self._cob_from_com = -com_body(Q_NOMINAL)  # (3,) [m] body frame, nominal posture
         self._cache: dict[tuple[str, int], Foothold] = {}
 
@@ -166,13 +193,24 @@ class FootholdPlanner:
         block), so the body comes down until that leg reaches; with level feet the rule's
         height is kept (a 10 cm stride on flat ground walks at it, not 5 mm lower). If no
         candidate passes, the one with the least over-extension (then the largest clearance)
-        is taken."""
+        is taken.
+
+        On an inclined terrain (a flight of stairs: ``terrain.incline`` [rad] > 0) the pitch is
+        clipped to :data:`INCLINE_PITCH_SHARE` of that incline instead of :data:`MAX_PITCH`
+        (when that is larger), and if no height of
+        :data:`POSE_HEIGHTS` down to the floor passes, the heights of
+        :data:`INCLINE_POSE_HEIGHTS` below the floor and above the rule are tried next (the
+        least bad of all is still the fallback). With no incline (flat ground, blocks) neither
+        applies."""
         feet = np.asarray(feet_ground, dtype=float)
-        pose = body_pose(feet, self.com_height)
+        pose = body_pose(feet, self.com_height, self.max_pitch)
         best, best_key = None, None
         raised = float(feet[:, 2].mean() - feet[:, 2].min())  # [m] the rule's rise over the
         # lowest foot: the body comes down by at most that (on level feet, never)
-        for dz in (dz for dz in POSE_HEIGHTS if dz >= -raised - 1e-12):
+        heights = [dz for dz in POSE_HEIGHTS if dz >= -raised - 1e-12]
+        if self.incline > 0.0:  # a flight: then past the floor and above the rule
+            heights += [dz for dz in INCLINE_POSE_HEIGHTS if dz not in heights]
+        for dz in heights:
             for pitch in dict.fromkeys((pose.pitch, 0.5 * pose.pitch, 0.0)):
                 trial = BodyPose(pose.com_z + dz, pitch, pitch_rotation(pitch))
                 clearance, worst = self._legs_clearance(feet, com_xy, trial)

@@ -27,6 +27,7 @@ from wbj.sim import Terrain, TerrainBox
 
 __all__ = [
     "BLOCK_SIZE",
+    "STAIR_INCLINE",
     "STAIR_RISE",
     "TERRAINS",
     "BlockTerrain",
@@ -54,6 +55,7 @@ class WalkTerrain(Terrain, Protocol):
 
     name: str
     max_height: float  # [m] the highest block top above the plane
+    incline: float  # [rad] the slope the body may pitch to (a flight of stairs'; 0: none)
 
     def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
 
@@ -67,6 +69,7 @@ class FlatTerrain:
 
     name = "flat"
     max_height = 0.0  # [m] no blocks
+    incline = 0.0  # [rad] level
 
     def boxes(self) -> tuple[TerrainBox, ...]:
         """Nothing to add: the world's plane is the terrain. Returns ``()``."""
@@ -122,6 +125,7 @@ class BlockTerrain:
     half_width: float = HALF_WIDTH
 
     name = "rough"
+    incline = 0.0  # [rad] random block tops have no slope for the body to follow
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.max_height) and 0.0 <= self.max_height <= 0.1):
@@ -224,6 +228,7 @@ STAIR_TREAD = 0.10  # [m] depth of each stair: longer than the stance's 0.133 m 
 # leg pair straddles two rises at once, and a whole number of 5 cm block columns
 STAIR_STEPS = 2  # [-] stairs up, then as many down
 STAIR_LANDING = 0.15  # [m] the flat top between the flights
+STAIR_INCLINE = math.atan2(STAIR_RISE, STAIR_TREAD)  # [rad] the flight's slope, 0.38 rad (21.8 deg)
 STAIR_START_X = 0.15  # [m] the first rise: 8 cm ahead of the front feet (a 4 cm rise 3 cm ahead
 # of a standing front foot meets its shin as the body shifts forward before the first swing)
 
@@ -234,9 +239,13 @@ class StairTerrain(BlockTerrain):
     high and :data:`STAIR_TREAD` deep, with a :data:`STAIR_LANDING` between, starting at
     ``x_start`` (:data:`STAIR_START_X` from :func:`make_terrain`) after the flat start pad;
     built from the block grid (the same boxes, footholds and edge rules as the rough terrain),
-    every row of a column at the same height."""
+    every row of a column at the same height.
+
+    ``incline`` (:data:`STAIR_INCLINE` [rad]) tells the foothold planner that the terrain is a
+    slope the body follows (:meth:`wbj.locomotion.footholds.FootholdPlanner.pose_for`)."""
 
     name = "stairs"
+    incline = STAIR_INCLINE  # [rad] rise over tread
 
     def __post_init__(self) -> None:
         BlockTerrain.__post_init__(self)
