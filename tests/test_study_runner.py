@@ -30,11 +30,28 @@ def tiny_study(n_gains: int = 3, name: str = "tiny", **extra) -> Study:
 
 @pytest.fixture(scope="module")
 def cluster():
-    from dask.distributed import LocalCluster
+    """The runner's own LocalCluster of two workers (its address is what the tests pass)."""
+    from wbj.experiments.study import cluster as runner_cluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as c:  # fmt: skip
-        yield c
+    with runner_cluster(None, 2) as client:
+        yield client.cluster
+
+
+def test_the_cluster_listens_on_loopback_only(cluster):
+    """Scheduler, its HTTP server and every worker and nanny bind 127.0.0.1, and no dashboard
+    takes port 8787."""
+    import psutil
+
+    me = psutil.Process()
+    listening = [
+        c.laddr
+        for proc in (me, *me.children(recursive=True))
+        for c in proc.net_connections(kind="inet")
+        if c.status == psutil.CONN_LISTEN
+    ]
+    assert len(listening) >= 5  # scheduler, its HTTP server, 2 workers, 2 nannies
+    assert {addr.ip for addr in listening} == {"127.0.0.1"}, listening
+    assert 8787 not in {addr.port for addr in listening}
 
 
 @pytest.fixture

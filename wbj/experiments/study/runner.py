@@ -279,8 +279,11 @@ def cluster(
             return
         _compile_generated(runs)
         n = workers or os.cpu_count() or 1
+        # no dashboard; the scheduler's small HTTP server (health, metrics) still starts, so it
+        # gets a free loopback port rather than 8787 (two clusters would warn of a taken port)
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None, silence_logs=logging.ERROR) as local,\
+                          dashboard_address=None, silence_logs=logging.ERROR,
+                          scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as local,\
                 Client(local) as client:  # fmt: skip
             yield client
 
