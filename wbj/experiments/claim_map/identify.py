@@ -86,19 +86,17 @@ class Identification(NamedTuple):
 
 @contextmanager
 def _scheduler(scheduler: str | None, workers: int | None):
-    """An address to send studies to: ``scheduler``, or a LocalCluster's kept for the search."""
+    """An address to send studies to: ``scheduler``, or that of the runner's LocalCluster
+    (:func:`wbj.experiments.study.cluster`, the paper's controllers' generated units compiled
+    before it starts), kept for the whole search."""
     if scheduler is not None:
         yield scheduler
         return
-    import logging
-    import os
+    from wbj.experiments.study import Run, cluster
 
-    from dask.distributed import LocalCluster
-
-    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                      processes=True, host="127.0.0.1", dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster:  # fmt: skip
-        yield cluster.scheduler_address
+    units_of = [Run(target=1, controller=c) for c in PAPER_CONTROLLERS]
+    with cluster(None, workers, units_of) as client:
+        yield client.scheduler.address
 
 
 def _evaluate(points: Sequence[tuple[str, int, np.ndarray]], store: Path, address: str,
