@@ -45,14 +45,15 @@ __all__ = [
     "sustained_speeds",
 ]
 
-SPEEDS: tuple[float, ...] = (0.01, 0.02, 0.04, 0.06, 0.08)  # [m/s] 1-8 cm/s
-# five points, not eight: the machine's two cores were shared by five engineers (a study of
-# 8 speeds x 5 seeds would have taken hours there); the grid refines by adding speeds, the study
-# engine computing only the runs it does not have
+SPEEDS: tuple[float, ...] = (0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08)  # [m/s] 1-8 cm/s
+# 1 cm/s apart up to 6 cm/s, where the crawls give out (between 3 and 5 cm/s: the first grid,
+# without 3 and 5, made an 8-step walk's edge at 4 cm/s look like a 2 cm/s gap between
+# controllers), then 8; the grid refines by adding speeds, the study engine computing only the
+# runs it does not have
 ROUGH_HEIGHT = 0.05  # [m] the blocks' highest top
-ROUGH_SEEDS = 3  # [-] block terrains per (controller, speed): a success rate in steps of 33 %
+ROUGH_SEEDS = 5  # [-] block terrains per (controller, speed): a success rate in steps of 20 %
 STEPS = 8  # [-] steps per walk
-SUSTAIN_RATE = 0.9  # [-] success rate a sustained speed needs (3 seeds: all 3)
+SUSTAIN_RATE = 0.9  # [-] success rate a sustained speed needs (5 seeds: all 5)
 SPEED_SHARE = 0.5  # [-] a successful walk makes at least this share of the commanded speed
 TERRAIN_LABELS = {"flat": "flat ground", "rough": "5 cm blocks"}
 
