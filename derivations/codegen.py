@@ -88,11 +88,6 @@ def all_units() -> dict[str, list[ca.Function]]:
     return units
 
 
-def all_functions() -> list[ca.Function]:
-    """Every generated function, in a fixed order (the units' order, then each unit's)."""
-    return [f for functions in all_units().values() for f in functions]
-
-
 def unit_file(unit: str) -> str:
     """The C file name of compilation unit ``unit``."""
     return f"{BASENAME}_{unit}.c"
