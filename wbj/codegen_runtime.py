@@ -85,11 +85,19 @@ def _source(unit: str) -> Path:
     return generated_dir() / manifest()["units"][_check_unit(unit)]["c_source"]
 
 
+@functools.cache
+def _source_hash(unit: str):
+    """The SHA-256 state of ``unit``'s C source as installed, read once per process (a compile,
+    a warm-up and every function's first load each ask for the library's path); copy it before
+    updating."""
+    return hashlib.sha256(_source(unit).read_bytes())
+
+
 def library_path(unit: str) -> Path:
     """Where the compiled library of ``unit``'s C source and :data:`COMPILE_FLAGS` is cached:
     its name holds the unit, and the SHA-256 of the source and the flags, so no other build is
     reused."""
-    key = hashlib.sha256(_source(unit).read_bytes())
+    key = _source_hash(unit).copy()
     key.update(" ".join(COMPILE_FLAGS).encode())
     return _cache_dir() / f"{BASENAME}_{unit}_{key.hexdigest()[:16]}.so"
 
