@@ -297,8 +297,9 @@ class Drive:
             tick.set_servo_command(self.q_cmd)
         out = tick(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
         q_next = self.q_cmd + out.qd_a * self.dt
-        if self.anti_windup:
-            q_next = q_next.clip(state.q_a - self.max_error, state.q_a + self.max_error)
+        if self.anti_windup:  # clip to the window (the ufuncs: numpy's clip wrapper costs ~3 us)
+            np.maximum(q_next, state.q_a - self.max_error, out=q_next)
+            np.minimum(q_next, state.q_a + self.max_error, out=q_next)
         if self.reanchor:
             stance = tick.stance_indices
             feet = state.foot_world.tolist()
@@ -313,7 +314,7 @@ class Drive:
                                anchors, self._rotation)  # fmt: skip
             q_next[:] = done.q_cmd
             self._rotation = done.rotation  # the next period's fit starts from it
-        q_next.clip(JOINT_LOWER, JOINT_UPPER, out=self.q_cmd)
+        np.minimum(np.maximum(q_next, JOINT_LOWER, out=q_next), JOINT_UPPER, out=self.q_cmd)
         self.world.step(self.q_cmd, out.qd_a)
         return out
 

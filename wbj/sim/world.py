@@ -356,7 +356,7 @@ class World:
         pb.getLinkStates(robot, self._pb_joint, computeForwardKinematics=True, physicsClientId=cid)
         self._step_count = 0
         self._substep_count = 0
-        self._mass_cache: tuple[int, np.ndarray] | None = None
+        self._mass_cache: tuple[int, list[tuple[np.ndarray, np.ndarray]]] | None = None
         self._t = 0.0
         self._q_hold = q.copy()
         self._q = q.copy()
@@ -563,25 +563,28 @@ class World:
         ``tau = K (q_cmd - q) + B (qd_cmd - qd+)`` [N m].
         """
         cid, robot = self._client, self._robot
-        dt = self.config.dt / self.config.servo_substeps  # [s] physics step
         q, qd = self._q, self._qd
         cached = self._mass_cache
         if cached is None or self._substep_count - cached[0] >= self.config.swing_inertia_period:
             q_pb = np.empty(model.N_JOINTS)  # joint angles in PyBullet order
             q_pb[self._pb_joint] = q
             mass = np.array(pb.calculateMassMatrix(robot, q_pb.tolist(), physicsClientId=cid))
-            self._mass_cache = (self._substep_count, mass)
-        else:
-            mass = cached[1]
+            # per leg: its (3, 3) block M and the implicit system's matrix M + dt B
+            dt = self.config.dt / self.config.servo_substeps  # [s] physics step
+            legs = []
+            for sl in _LEG_SLICES:
+                pbi = np.array(self._pb_joint)[np.arange(sl.start, sl.stop)] + 6  # 6 base dofs
+                m_leg = mass[np.ix_(pbi, pbi)]
+                legs.append((m_leg, m_leg + dt * np.diag(self._b[sl])))
+            cached = self._mass_cache = (self._substep_count, legs)
         tau = tau.copy()
         g0 = self.config.gravity
+        dt = self.config.dt / self.config.servo_substeps  # [s] physics step
         for i, sl in enumerate(_LEG_SLICES):
             if self._foot_down[i]:
                 continue
-            idx = np.arange(sl.start, sl.stop)
             links = pb.getLinkStates(robot, self._pb_joint[sl], physicsClientId=cid)
-            pbi = np.array(self._pb_joint)[idx] + 6  # floating base: 6 base dofs first
-            m_leg = mass[np.ix_(pbi, pbi)]
+            m_leg, implicit = cached[1][i]
             # Gravity generalized force on joint a: sum over the links l distal to it of
             # m_l g . (axis_a x (c_l - o_a)) = -g0 m_l (axis_x r_y - axis_y r_x), g = (0, 0, -g0).
             grav = np.zeros(3)
@@ -596,11 +599,11 @@ class World:
                     cx, cy = links[link][0][0], links[link][0][1]
                     total += self._link_mass[sl.start + link] * (ax * (cy - oy) - ay * (cx - ox))
                 grav[a] = -g0 * total
-            k, b = self._k[idx], self._b[idx]
-            e = q_cmd[idx] - q[idx]
-            rhs = m_leg @ qd[idx] + dt * (k * e + b * qd_cmd[idx] + grav)
-            qd_next = np.linalg.solve(m_leg + dt * np.diag(b), rhs)
-            tau[idx] = k * e + b * (qd_cmd[idx] - qd_next)
+            k, b = self._k[sl], self._b[sl]
+            e = q_cmd[sl] - q[sl]
+            rhs = m_leg @ qd[sl] + dt * (k * e + b * qd_cmd[sl] + grav)
+            qd_next = np.linalg.solve(implicit, rhs)
+            tau[sl] = k * e + b * (qd_cmd[sl] - qd_next)
         return tau
 
     # ------------------------------------------------------------------ state
