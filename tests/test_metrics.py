@@ -22,11 +22,13 @@ from wbj.metrics import (
     rms_error,
     rotation_angle,
     stability_margin,
+    stability_margin_series,
     stance_slip,
     stance_slip_rms,
     support_polygon,
     truncate_at_fall,
 )
+from wbj.metrics.support import SUPPORT_FORCE
 
 FAST = settings(max_examples=60, deadline=None, derandomize=True)
 finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -204,6 +206,93 @@ def test_support_bad_inputs():
         support_polygon(np.zeros((0, 2)))
     with pytest.raises(ValueError, match="non-finite"):
         stability_margin(np.array([np.nan, 0.0]), np.eye(3)[:, :2])
+
+
+def _margin_series_reference(p, force, point):
+    """stability_margin_series row by row: the margin to the hull of the feet down, or, airborne,
+    minus the distance to the nearest foot's ground point (its docstring)."""
+    out = np.empty(len(p))
+    for i in range(len(p)):
+        down = force[i, :, 2] >= SUPPORT_FORCE
+        if down.any():
+            out[i] = stability_margin(p[i], support_polygon(point[i, down, :2]))
+        else:
+            out[i] = -np.linalg.norm(point[i, :, :2] - p[i], axis=1).min()
+    return out
+
+
+def _series_inputs(p, xy, fz):
+    """(p, contact_force, contact_point) from points p (n, 2) [m], feet xy (n, 4, 2) [m] and
+    normal forces fz (n, 4) [N]."""
+    force = np.zeros((len(p), 4, 3))
+    force[..., 2] = fz
+    force[..., 0] = 0.3  # tangential components do not decide support
+    point = np.concatenate([xy, np.full((len(p), 4, 1), 0.01)], axis=2)
+    return p, force, point
+
+
+# Normal forces [N] around the support threshold (exactly at it counts as down).
+support_fz = st.sampled_from([0.0, 0.2, SUPPORT_FORCE, 1.0, 7.0])
+# Dyadic lattice coordinates [m]: orientation tests are exact, so feet repeat, are collinear and
+# points fall exactly on vertices and edges (the point lattice is twice as fine: edge midpoints).
+lattice_feet = st.integers(-3, 3).map(lambda v: 0.25 * v)
+lattice_point = st.integers(-7, 7).map(lambda v: 0.125 * v)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.integers(1, 40).flatmap(lambda n: st.tuples(
+    arrays(float, (n, 2), elements=lattice_point),
+    arrays(float, (n, 4, 2), elements=lattice_feet),
+    arrays(float, (n, 4), elements=support_fz),
+)))  # fmt: skip
+def test_margin_series_matches_per_row_reference_on_lattice(data):
+    """0-4 feet down, repeated and collinear feet, points on vertices and edges: bit for bit."""
+    args = _series_inputs(*data)
+    got = stability_margin_series(*args)
+    assert got.shape == (len(data[0]),)
+    assert np.array_equal(got, _margin_series_reference(*args))
+
+
+# Any coordinates [m], with a few shared values (repeated feet, equal x or y, signed zeros).
+any_coordinate = st.one_of(finite, st.sampled_from([0.0, -0.0, 0.5, -0.25, 1e-300]))
+# Feet-down patterns with at most two feet (bit i: leg i down), airborne included.
+few_feet = st.sampled_from([m for m in range(16) if bin(m).count("1") <= 2])
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.integers(1, 40).flatmap(lambda n: st.tuples(
+    arrays(float, (n, 2), elements=any_coordinate),
+    arrays(float, (n, 4, 2), elements=any_coordinate),
+    arrays(np.int64, (n,), elements=few_feet),
+)))  # fmt: skip
+def test_margin_series_one_or_two_feet_matches_reference_bitwise(data):
+    """With one or two feet down (or none) any floats give the per-row reference's bits."""
+    p, xy, mask = data
+    fz = np.where(mask[:, None] >> np.arange(4) & 1, 2.0, 0.0)
+    args = _series_inputs(p, xy, fz)
+    assert np.array_equal(stability_margin_series(*args), _margin_series_reference(*args))
+
+
+def test_margin_series_seeded_segments_and_repeats():
+    """Seeded: 0-2 feet down over several scales, points exactly on a foot, on (rounded) segment
+    points and on a segment's line, repeated feet; and 3-4 feet in general position."""
+    rng = np.random.default_rng(20261221)
+    n = 4000
+    xy = rng.normal(size=(n, 4, 2)) * rng.choice([1e-3, 0.1, 10.0], size=(n, 1, 1))
+    p = rng.normal(scale=0.1, size=(n, 2))
+    w = rng.uniform(-0.5, 1.5, size=(n, 1))
+    on_line = rng.random(n) < 0.3
+    p[on_line] = (xy[:, 0] + w * (xy[:, 1] - xy[:, 0]))[on_line]
+    on_foot = rng.random(n) < 0.1
+    p[on_foot] = xy[on_foot, 1]
+    repeat = rng.random(n) < 0.2
+    xy[repeat, 1] = xy[repeat, 0]
+    fz = rng.choice([0.0, 3.0], size=(n, 4), p=[0.4, 0.6])
+    fz[: n // 2, 2:] = 0.0  # the first half: at most two feet (0 and 1) down
+    args = _series_inputs(p, xy, fz)
+    counts = np.bincount((fz >= SUPPORT_FORCE).sum(axis=1), minlength=5)
+    assert np.all(counts > 100)
+    assert np.array_equal(stability_margin_series(*args), _margin_series_reference(*args))
 
 
 # ------------------------------------------------------------------------ falls

@@ -138,6 +138,30 @@ def _convex_margin(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.where(np.all(line >= 0.0, axis=1), line.min(axis=1), -outside)
 
 
+def _pair_distance(p: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Distance (n,) [m] from points p (n, 2) [m] to the support polygon of each pair of points
+    q0, q1 (n, 2) [m]: ``-stability_margin(p[i], support_polygon([q0[i], q1[i]]))`` for every i,
+    bit for bit, without the per-row calls.
+
+    The ends are ordered as :func:`support_polygon` orders them (``np.unique``: lexicographic in x
+    then y), and the distance is :func:`_segment_distance`'s arithmetic, row by row; equal points
+    (m = 1) give the distance to the point.
+    """
+    swap = (q1[:, 0] < q0[:, 0]) | ((q1[:, 0] == q0[:, 0]) & (q1[:, 1] < q0[:, 1]))
+    a = np.where(swap[:, None], q1, q0)  # the lexicographically smaller end
+    b = np.where(swap[:, None], q0, q1)
+    ab = b - a  # (n, 2)
+    ap = p - a
+    denom = np.sum(ab * ab, axis=1)  # (n,)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(denom > 0, np.sum(ap * ab, axis=1) / np.where(denom > 0, denom, 1), 0)
+    s = np.clip(s, 0.0, 1.0)
+    closest = a + s[:, None] * ab
+    segment = np.linalg.norm(p - closest, axis=1)
+    same = (q0[:, 0] == q1[:, 0]) & (q0[:, 1] == q1[:, 1])  # one point: np.unique keeps one
+    return np.where(same, np.linalg.norm(p - a, axis=1), segment)
+
+
 def stability_margin_series(
     point: np.ndarray,
     contact_force: np.ndarray,
@@ -168,9 +192,11 @@ def stability_margin_series(
         if len(legs) == 0:
             out[rows] = -np.linalg.norm(c[rows] - p[rows, None, :], axis=2).min(axis=1)
             continue
-        if len(legs) <= 2:
-            for r, row in enumerate(rows):
-                out[row] = stability_margin(p[row], support_polygon(pts[r]))
+        if len(legs) == 1:  # the polygon is the point (as stability_margin with m = 1)
+            out[rows] = -np.linalg.norm(p[rows] - pts[:, 0], axis=1)
+            continue
+        if len(legs) == 2:
+            out[rows] = -_pair_distance(p[rows], pts[:, 0], pts[:, 1])
             continue
         # order each sample's points counter-clockwise about their mean
         centre = pts.mean(axis=1, keepdims=True)
