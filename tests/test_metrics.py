@@ -160,6 +160,26 @@ def test_degenerate_hulls():
     assert stability_margin(np.array([0.2, 1.3]), pt) == pytest.approx(-1.0)
 
 
+def test_nearly_collinear_feet_are_a_segment():
+    # Three feet whose orientation test says "left turn" but whose hull's shoelace area rounds to
+    # 0.0 (found by a seeded search): the hull is their segment, and every margin is finite
+    # (before, stability_margin refused the zero-area hull and a run's metrics raised).
+    feet = np.array([[0.09186217857197765, -0.1297377517589764],
+                     [0.23713374751193228, -0.1131532636593397],
+                     [0.13540179514030348, -0.12476718347703952]])  # fmt: skip
+    hull = support_polygon(feet)
+    assert hull.tolist() == [feet[0].tolist(), feet[1].tolist()]
+    p = np.array([[0.15, -0.12], [0.0, 0.0]])
+    margins = stability_margin(p, hull)
+    assert np.all(np.isfinite(margins)) and np.all(margins <= 0.0)
+    force = np.zeros((2, 4, 3))
+    force[:, :3, 2] = 5.0  # three feet down
+    point = np.zeros((2, 4, 3))
+    point[:, :3, :2] = feet
+    series = stability_margin_series(p, force, point)
+    np.testing.assert_array_equal(series, margins)
+
+
 def test_clockwise_polygon_refused():
     with pytest.raises(ValueError, match="counter-clockwise"):
         stability_margin(np.zeros(2), np.array([[0, 0], [0, 1], [1, 1], [1, 0]], dtype=float))

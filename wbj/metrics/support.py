@@ -13,7 +13,8 @@ def support_polygon(points_xy: np.ndarray) -> np.ndarray:
     Andrew's monotone chain with exact floating-point orientation tests (no tolerance: a
     tolerance on the cross product is not scale-invariant and can drop true vertices). Vertices
     start at the lowest-x (then lowest-y) point; collinear and repeated points are dropped, so
-    ``m <= k``. Degenerate inputs give a degenerate polygon:
+    ``m <= k``; nearly collinear points whose hull's area rounds to zero or below count as
+    collinear, so a hull of m >= 3 always has a positive area. Degenerate inputs give a degenerate polygon:
     all points equal → m = 1, all collinear → m = 2 (the segment's ends); :func:`stability_margin`
     treats those as having no interior.
 
@@ -41,7 +42,9 @@ def support_polygon(points_xy: np.ndarray) -> np.ndarray:
             upper.pop()
         upper.append(q)
     hull = np.array(lower[:-1] + upper[:-1])
-    if len(hull) < 3:  # all collinear: keep the two extreme points
+    # All collinear: keep the two extreme points. So also when the turns are exact but the hull's
+    # area rounds to <= 0 (nearly collinear points): the polygon has no interior either way.
+    if len(hull) < 3 or _signed_area(hull) <= 0.0:
         return np.array([pts[0], pts[-1]])
     return hull
 
