@@ -14,9 +14,9 @@ def support_polygon(points_xy: np.ndarray) -> np.ndarray:
     tolerance on the cross product is not scale-invariant and can drop true vertices). Vertices
     start at the lowest-x (then lowest-y) point; collinear and repeated points are dropped, so
     ``m <= k``; nearly collinear points whose hull's area rounds to zero or below count as
-    collinear, so a hull of m >= 3 always has a positive area. Degenerate inputs give a degenerate polygon:
-    all points equal → m = 1, all collinear → m = 2 (the segment's ends); :func:`stability_margin`
-    treats those as having no interior.
+    collinear, so a hull of m >= 3 always has a positive area. Degenerate inputs give a
+    degenerate polygon: all points equal → m = 1, all collinear → m = 2 (the segment's ends);
+    :func:`stability_margin` treats those as having no interior.
 
     Args:
         points_xy: horizontal contact points (x, y) [m], shape (k, 2), k >= 1.
@@ -50,15 +50,17 @@ def support_polygon(points_xy: np.ndarray) -> np.ndarray:
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points p (N, 2) to each segment a[j]–b[j] (m, 2): shape (N, m)."""
-    ab = b - a  # (m, 2)
-    ap = p[:, None, :] - a[None, :, :]  # (N, m, 2)
-    denom = np.sum(ab * ab, axis=1)  # (m,)
+    """Distance (N, m) from points p (N, 2) to segments a–b: (m, 2) each (every point to every
+    segment) or (N, m, 2) each (every point to its own m segments); a segment of equal ends is
+    its point."""
+    ab = b - a  # (m, 2) or (N, m, 2)
+    ap = p[:, None, :] - a  # (N, m, 2)
+    denom = np.sum(ab * ab, axis=-1)  # (m,) or (N, m)
     with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(denom > 0, np.sum(ap * ab[None], axis=2) / np.where(denom > 0, denom, 1), 0)
+        s = np.where(denom > 0, np.sum(ap * ab, axis=-1) / np.where(denom > 0, denom, 1), 0)
     s = np.clip(s, 0.0, 1.0)
-    closest = a[None] + s[..., None] * ab[None]
-    return np.linalg.norm(p[:, None, :] - closest, axis=2)
+    closest = a + s[..., None] * ab
+    return np.linalg.norm(p[:, None, :] - closest, axis=-1)
 
 
 def stability_margin(point: np.ndarray, polygon: np.ndarray) -> float | np.ndarray:
@@ -144,25 +146,12 @@ def _convex_margin(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
 def _pair_distance(p: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
     """Distance (n,) [m] from points p (n, 2) [m] to the support polygon of each pair of points
     q0, q1 (n, 2) [m]: ``-stability_margin(p[i], support_polygon([q0[i], q1[i]]))`` for every i,
-    bit for bit, without the per-row calls.
-
-    The ends are ordered as :func:`support_polygon` orders them (``np.unique``: lexicographic in x
-    then y), and the distance is :func:`_segment_distance`'s arithmetic, row by row; equal points
-    (m = 1) give the distance to the point.
-    """
+    in :func:`_segment_distance`'s arithmetic with the ends ordered as :func:`support_polygon`
+    orders them (``np.unique``: lexicographic in x then y; equal points give the point)."""
     swap = (q1[:, 0] < q0[:, 0]) | ((q1[:, 0] == q0[:, 0]) & (q1[:, 1] < q0[:, 1]))
     a = np.where(swap[:, None], q1, q0)  # the lexicographically smaller end
     b = np.where(swap[:, None], q0, q1)
-    ab = b - a  # (n, 2)
-    ap = p - a
-    denom = np.sum(ab * ab, axis=1)  # (n,)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(denom > 0, np.sum(ap * ab, axis=1) / np.where(denom > 0, denom, 1), 0)
-    s = np.clip(s, 0.0, 1.0)
-    closest = a + s[:, None] * ab
-    segment = np.linalg.norm(p - closest, axis=1)
-    same = (q0[:, 0] == q1[:, 0]) & (q0[:, 1] == q1[:, 1])  # one point: np.unique keeps one
-    return np.where(same, np.linalg.norm(p - a, axis=1), segment)
+    return _segment_distance(p, a[:, None], b[:, None])[:, 0]
 
 
 def stability_margin_series(
