@@ -563,6 +563,7 @@ class World:
         ``tau = K (q_cmd - q) + B (qd_cmd - qd+)`` [N m].
         """
         cid, robot = self._client, self._robot
+        dt = self.config.dt / self.config.servo_substeps  # [s] physics step
         q, qd = self._q, self._qd
         cached = self._mass_cache
         if cached is None or self._substep_count - cached[0] >= self.config.swing_inertia_period:
@@ -570,16 +571,14 @@ class World:
             q_pb[self._pb_joint] = q
             mass = np.array(pb.calculateMassMatrix(robot, q_pb.tolist(), physicsClientId=cid))
             # per leg: its (3, 3) block M and the implicit system's matrix M + dt B
-            dt = self.config.dt / self.config.servo_substeps  # [s] physics step
             legs = []
             for sl in _LEG_SLICES:
-                pbi = np.array(self._pb_joint)[np.arange(sl.start, sl.stop)] + 6  # 6 base dofs
+                pbi = np.array(self._pb_joint[sl]) + 6  # floating base: 6 base dofs first
                 m_leg = mass[np.ix_(pbi, pbi)]
                 legs.append((m_leg, m_leg + dt * np.diag(self._b[sl])))
             cached = self._mass_cache = (self._substep_count, legs)
         tau = tau.copy()
         g0 = self.config.gravity
-        dt = self.config.dt / self.config.servo_substeps  # [s] physics step
         for i, sl in enumerate(_LEG_SLICES):
             if self._foot_down[i]:
                 continue
