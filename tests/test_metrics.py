@@ -31,6 +31,8 @@ from wbj.metrics import (
 from wbj.metrics.support import SUPPORT_FORCE
 
 FAST = settings(max_examples=60, deadline=None, derandomize=True)
+MARGIN_RTOL = 1e-14  # [-] a few ulp: vectorised against per-row support margins
+MARGIN_ATOL = 1e-14  # [m] a few ulp of the tests' largest coordinates (10 m): zero margins
 finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 
 
@@ -177,7 +179,7 @@ def test_nearly_collinear_feet_are_a_segment():
     point = np.zeros((2, 4, 3))
     point[:, :3, :2] = feet
     series = stability_margin_series(p, force, point)
-    np.testing.assert_array_equal(series, margins)
+    _assert_same_margins(series, margins)
 
 
 def test_clockwise_polygon_refused():
@@ -228,6 +230,13 @@ def test_support_bad_inputs():
         stability_margin(np.array([np.nan, 0.0]), np.eye(3)[:, :2])
 
 
+def _assert_same_margins(got, want):
+    """The vectorised margins against the per-row path: the same arithmetic, so equal to a few
+    ulp on any x86-64 CPU (bitwise on the machine they were written on); two code paths, so
+    compared within that tolerance [m], not bit for bit."""
+    np.testing.assert_allclose(got, want, rtol=MARGIN_RTOL, atol=MARGIN_ATOL)
+
+
 def _margin_series_reference(p, force, point):
     """stability_margin_series row by row: the margin to the hull of the feet down, or, airborne,
     minus the distance to the nearest foot's ground point (its docstring)."""
@@ -266,11 +275,11 @@ lattice_point = st.integers(-7, 7).map(lambda v: 0.125 * v)
     arrays(float, (n, 4), elements=support_fz),
 )))  # fmt: skip
 def test_margin_series_matches_per_row_reference_on_lattice(data):
-    """0-4 feet down, repeated and collinear feet, points on vertices and edges: bit for bit."""
+    """0-4 feet down, repeated and collinear feet, points on vertices and edges."""
     args = _series_inputs(*data)
     got = stability_margin_series(*args)
     assert got.shape == (len(data[0]),)
-    assert np.array_equal(got, _margin_series_reference(*args))
+    _assert_same_margins(got, _margin_series_reference(*args))
 
 
 # Any coordinates [m], with a few shared values (repeated feet, equal x or y, signed zeros).
@@ -285,12 +294,12 @@ few_feet = st.sampled_from([m for m in range(16) if bin(m).count("1") <= 2])
     arrays(float, (n, 4, 2), elements=any_coordinate),
     arrays(np.int64, (n,), elements=few_feet),
 )))  # fmt: skip
-def test_margin_series_one_or_two_feet_matches_reference_bitwise(data):
-    """With one or two feet down (or none) any floats give the per-row reference's bits."""
+def test_margin_series_one_or_two_feet_matches_reference(data):
+    """With one or two feet down (or none) any floats give the per-row reference's margins."""
     p, xy, mask = data
     fz = np.where(mask[:, None] >> np.arange(4) & 1, 2.0, 0.0)
     args = _series_inputs(p, xy, fz)
-    assert np.array_equal(stability_margin_series(*args), _margin_series_reference(*args))
+    _assert_same_margins(stability_margin_series(*args), _margin_series_reference(*args))
 
 
 def test_margin_series_seeded_segments_and_repeats():
@@ -312,7 +321,7 @@ def test_margin_series_seeded_segments_and_repeats():
     args = _series_inputs(p, xy, fz)
     counts = np.bincount((fz >= SUPPORT_FORCE).sum(axis=1), minlength=5)
     assert np.all(counts > 100)
-    assert np.array_equal(stability_margin_series(*args), _margin_series_reference(*args))
+    _assert_same_margins(stability_margin_series(*args), _margin_series_reference(*args))
 
 
 # ------------------------------------------------------------------------ falls
