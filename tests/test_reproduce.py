@@ -86,10 +86,14 @@ def test_summary_has_every_run_and_the_recomputed_rms(quick):
 
 
 def test_figures_redrawn_from_the_saved_results_are_byte_identical(quick, tmp_path):
+    """``reproduce`` drew the figures in 2 forked processes; drawn again here in this one."""
     out, _ = quick
     views = {(n, c): load_view(out / "results", n, c) for n, c in PAIRS}
     assert all(v is not None and v.snapshot is not None for v in views.values())
-    paper_figures(views, tmp_path, None)
+    infos = paper_figures(views, tmp_path, None)
+    assert [i.name for i in infos] == [spec.name for spec in FIGURES]
+    with pytest.raises(ValueError, match="workers"):
+        paper_figures(views, tmp_path, None, workers=0)
     for spec in FIGURES:
         for fmt in ("png", "pdf"):
             name = f"{spec.name}.{fmt}"

@@ -196,7 +196,8 @@ def reproduce(
         cases: paper case numbers (1..4).
         controllers: controller names (default :data:`REPRODUCED`).
         out: output folder; writes ``out/results/`` and ``out/figures/``.
-        workers: LocalCluster worker processes (default: one per core, at most one per run).
+        workers: LocalCluster worker processes (default: one per core, at most one per run);
+            as many processes then draw the figures.
         quick: short test mode: shortened preparation, each case stopped after
             :data:`QUICK_CASE_TIME` [s]. Not the paper's results.
         gif: also write an animated GIF per run (``figures/case{N}_{controller}.gif``).
@@ -261,7 +262,10 @@ def reproduce(
         views[(n, c)] = view
         results[(n, c)] = view.result
     table = _write_summary(pairs, results, earlier, results_dir, quick, model, engine)
-    figures = paper_figures(views, figures_dir, results_dir, cases=cases)
+    # drawn in parallel here, in as many processes as the cluster had workers (its cores are
+    # free now), or one per core with an existing scheduler
+    drawing = workers if scheduler is None else (os.cpu_count() or 1)
+    figures = paper_figures(views, figures_dir, results_dir, cases=cases, workers=drawing)
     wall = time.perf_counter() - t0
 
     _print_table(table)

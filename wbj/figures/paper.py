@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import io
 import json
+import multiprocessing
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -131,25 +132,56 @@ def load_view(results_dir: str | os.PathLike[str], case: int, controller: str) -
     return RunView(result, commanded_path(case, result, case_time), image, when)
 
 
+_PENDING: list[tuple[FigureSpec, dict[str, RunView], Path, Path | None]] = []
+"""The figures :func:`paper_figures` is drawing, read by its forked processes (by index)."""
+
+
 def paper_figures(
     views: Mapping[tuple[int, str], RunView],
     figures_dir: str | os.PathLike[str],
     results_dir: str | os.PathLike[str] | None = None,
     cases: Sequence[int] | None = None,
+    workers: int = 1,
 ) -> list[FigureInfo]:
     """Draw every paper figure whose case has at least one run in ``views`` (keys ``(case,
     controller)``; restricted to ``cases`` if given). Columns in
-    :data:`wbj.cases.PAPER_CONTROLLERS` order."""
-    out = []
+    :data:`wbj.cases.PAPER_CONTROLLERS` order.
+
+    ``workers`` > 1 draws the figures in that many processes forked from this one (where the
+    platform forks; else one after the other): each figure is drawn alone, from the same data,
+    so the files are byte-identical either way. Returns the figures in :data:`FIGURES` order.
+    """
+    if isinstance(workers, bool) or workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers!r}")
+    pending = []
     for spec in FIGURES:
         if cases is not None and spec.case not in cases:
             continue
         runs = {c: views[(spec.case, c)] for c in PAPER_CONTROLLERS if (spec.case, c) in views}
         if spec.kind == "zmp":
             runs = {c: v for c, v in runs.items() if c in ZMP_ORDER}
-            if runs:
-                out.append(zmp_figure(spec.name, runs, spec.title, figures_dir, results_dir))
-        elif runs:
-            out.append(tracking_figure(spec.name, runs, spec.title, figures_dir, results_dir,
-                                       controllers=PAPER_CONTROLLERS))  # fmt: skip
-    return out
+        if runs:
+            pending.append((spec, runs, Path(figures_dir),
+                            None if results_dir is None else Path(results_dir)))  # fmt: skip
+    n = min(workers, len(pending))
+    if n <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_draw(*job) for job in pending]
+    _PENDING[:] = pending
+    try:
+        with multiprocessing.get_context("fork").Pool(n) as pool:
+            return pool.map(_draw_pending, range(len(pending)), chunksize=1)
+    finally:
+        _PENDING.clear()
+
+
+def _draw_pending(index: int) -> FigureInfo:
+    return _draw(*_PENDING[index])
+
+
+def _draw(spec: FigureSpec, runs: dict[str, RunView], figures_dir: Path,
+          results_dir: Path | None) -> FigureInfo:  # fmt: skip
+    """One paper figure drawn and written (its image files and plotted data)."""
+    if spec.kind == "zmp":
+        return zmp_figure(spec.name, runs, spec.title, figures_dir, results_dir)
+    return tracking_figure(spec.name, runs, spec.title, figures_dir, results_dir,
+                           controllers=PAPER_CONTROLLERS)  # fmt: skip
