@@ -1,0 +1,144 @@
+"""``python -m wbj.experiments.walk_cost``: where a walk's CPU goes, and what the walk table must
+cost at least.
+
+A benchmark, not a test. It walks a few walks of the table (``results/walk.*``) in this process,
+one after the other, with the physics engine's own step timed (``time.process_time`` around every
+``pybullet.stepSimulation``, ~0.3 µs each), and prints per walk: its CPU, its physics steps, the
+share in the engine's step, and the rest per step (our Python and the other PyBullet calls).
+
+Then the table's **floor**: its physics steps (from the committed ``results/walk.csv``: each
+walk's robot time plus the settle, the feedforward option's planning simulation counted at the
+ratio measured here) times the engine step's cost measured here, over ``--workers`` cores. That
+is the wall time the table would take if every line of Python around the engine cost nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from typing import NamedTuple
+
+import pandas as pd
+import pybullet
+
+from wbj.experiments import REPO_ROOT
+from wbj.locomotion.walk import SETTLE_TIME, walk
+from wbj.sim.config import DEFAULT_CONFIG
+
+__all__ = ["WALKS", "WalkCost", "main", "measure_walk", "table_floor"]
+
+WALKS: tuple[tuple[str, str, str], ...] = (
+    ("flat", "hybrid", "plain"),
+    ("rough", "hybrid", "plain"),
+    ("rough", "hybrid", "feedforward"),
+    ("rough", "hybrid", "potential"),
+    ("rough", "hqp", "plain"),
+)
+"""(terrain, controller, option) of the walks timed: the table's classes (rough: seed 1)."""
+
+
+class WalkCost(NamedTuple):
+    """One walk's CPU, split at the engine's step."""
+
+    terrain: str
+    controller: str
+    option: str
+    cpu_s: float  # [s] the walk's CPU (this process)
+    physics_steps: int  # pybullet.stepSimulation calls (planning worlds included)
+    engine_s: float  # [s] CPU inside pybullet.stepSimulation
+    robot_time_s: float  # [s] the walk time of its completed steps (walk.csv duration_s)
+
+    @property
+    def engine_per_step_us(self) -> float:
+        """[µs] CPU of one engine step."""
+        return 1e6 * self.engine_s / self.physics_steps
+
+    @property
+    def rest_per_step_us(self) -> float:
+        """[µs] CPU per physics step outside the engine's step."""
+        return 1e6 * (self.cpu_s - self.engine_s) / self.physics_steps
+
+
+@contextmanager
+def _engine_timer() -> Iterator[list[float]]:
+    """Time every ``pybullet.stepSimulation`` in this process: yields ``[seconds, calls]``."""
+    step = pybullet.stepSimulation
+    total = [0.0, 0.0]
+
+    def timed(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return step(*args, **kwargs)
+        finally:
+            total[0] += time.process_time() - start
+            total[1] += 1
+
+    pybullet.stepSimulation = timed
+    try:
+        yield total
+    finally:
+        pybullet.stepSimulation = step
+
+
+def measure_walk(terrain: str, controller: str, option: str, seed: int = 1,
+                 steps: int = 12) -> WalkCost:  # fmt: skip
+    """Walk one walk of the table here with the engine's step timed."""
+    with _engine_timer() as engine:
+        start = time.process_time()
+        result = walk(terrain=terrain, seed=seed, steps=steps, controller=controller,
+                      option=option)  # fmt: skip
+        cpu = time.process_time() - start
+    return WalkCost(terrain, controller, option, cpu, int(engine[1]), engine[0],
+                    float(result.measures.duration_s))  # fmt: skip
+
+
+class TableFloor(NamedTuple):
+    """The walk table's physics steps and the least wall time they take."""
+
+    physics_steps: float  # estimated from results/walk.csv
+    engine_cpu_s: float  # [s] those steps at the measured engine cost
+    workers: int
+    wall_s: float  # [s] engine_cpu_s / workers: the floor
+
+
+def table_floor(costs: Sequence[WalkCost], table: pd.DataFrame, workers: int = 2) -> TableFloor:
+    """The table's physics steps (each walk's ``duration_s`` plus :data:`SETTLE_TIME`, at
+    ``DEFAULT_CONFIG.dt``; the feedforward walks times the planned-plus-replayed ratio measured
+    in ``costs``) at the mean engine step cost of ``costs``, over ``workers`` cores."""
+    by = {(c.terrain, c.option): c for c in costs}
+    plain, fed = by[("rough", "plain")], by[("rough", "feedforward")]
+    replay = (fed.physics_steps / plain.physics_steps) * (
+        (plain.robot_time_s + SETTLE_TIME) / (fed.robot_time_s + SETTLE_TIME)
+    )
+    periods = (table["duration_s"] + SETTLE_TIME) / DEFAULT_CONFIG.dt
+    steps = float(periods.where(table["option"] != "feedforward", periods * replay).sum())
+    per_step = sum(c.engine_s for c in costs) / sum(c.physics_steps for c in costs)
+    engine = steps * per_step
+    return TableFloor(steps, engine, workers, engine / workers)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the walks' costs and the table's floor; returns 0."""
+    parser = argparse.ArgumentParser(prog="python -m wbj.experiments.walk_cost",
+                                     description=__doc__.splitlines()[0])  # fmt: skip
+    parser.add_argument("--workers", type=int, default=2, help="cores the table runs on")
+    args = parser.parse_args(argv)
+    costs = [measure_walk(*w) for w in WALKS]
+    print("| walk | CPU [s] | physics steps | in the engine's step | engine per step [µs] "
+          "| rest per step [µs] |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for c in costs:
+        print(f"| {c.terrain} {c.controller} {c.option} | {c.cpu_s:.2f} | {c.physics_steps} "
+              f"| {c.engine_s:.2f} s ({100 * c.engine_s / c.cpu_s:.0f} %) "
+              f"| {c.engine_per_step_us:.0f} | {c.rest_per_step_us:.0f} |")  # fmt: skip
+    floor = table_floor(costs, pd.read_csv(REPO_ROOT / "results" / "walk.csv"), args.workers)
+    print(f"walk table: ~{floor.physics_steps / 1e6:.2f} M physics steps; the engine's step "
+          f"alone {floor.engine_cpu_s:.0f} CPU-s, {floor.wall_s / 60:.1f} min on "
+          f"{floor.workers} cores")  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
