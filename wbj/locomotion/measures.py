@@ -8,7 +8,7 @@ import numpy as np
 
 from wbj.locomotion.log import WalkTrace
 from wbj.metrics.slip import stance_slip
-from wbj.metrics.support import stability_margin, support_polygon
+from wbj.metrics.support import SUPPORT_FORCE, stability_margin_series
 from wbj.model import LEGS
 
 __all__ = ["MARGIN_SAMPLE_PERIOD", "WalkMeasures", "measure"]
@@ -32,15 +32,21 @@ def static_margins(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(t, margin)`` [s, m]: the COM's ground point's signed distance to the support polygon of
     the feet the gait has down (their measured contact points), every ``period`` [s] of the first
-    ``end`` samples."""
+    ``end`` samples.
+
+    All samples at once by :func:`wbj.metrics.support.stability_margin_series`, each stance foot
+    given a normal force of :data:`~wbj.metrics.support.SUPPORT_FORCE` and each foot in the air
+    none, so that its "feet down" are the gait's stance. Per sample it evaluates every edge with
+    the arithmetic of :func:`~wbj.metrics.support.stability_margin` on
+    :func:`~wbj.metrics.support.support_polygon` (the per-row form this replaced): the same
+    margins, bit for bit, on the walks checked (tests/test_walk_period_fast.py)."""
     n = len(trace.t) if end is None else end
     dt = float(trace.t[1] - trace.t[0]) if len(trace.t) > 1 else period
     every = max(1, round(period / dt))
     idx = np.arange(0, n, every)
-    margins = np.empty(len(idx))
-    for j, k in enumerate(idx):
-        feet = trace.contact_point[k, trace.stance[k], :2]
-        margins[j] = stability_margin(trace.com[k, :2], support_polygon(feet))
+    force = np.zeros((len(idx), 4, 3))  # [N] the gait's stance as the feet down
+    force[:, :, 2] = np.where(trace.stance[idx], SUPPORT_FORCE, 0.0)
+    margins = stability_margin_series(trace.com[idx, :2], force, trace.contact_point[idx])
     return trace.t[idx], margins
 
 

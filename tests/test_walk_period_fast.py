@@ -1,0 +1,69 @@
+"""The cheaper forms of a walk's per-period and after-walk Python give the same bits as the forms
+they replaced: the walk's static margins (all samples at once, not row by row), and the input
+checks of :mod:`wbj.validation`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbj.locomotion.log import PHASES, WalkTrace
+from wbj.locomotion.measures import static_margins
+from wbj.locomotion.walk import walk
+from wbj.metrics.support import stability_margin, support_polygon
+
+DT = 0.001  # [s] the walk's control period
+
+
+def _per_row_margins(trace: WalkTrace, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """``static_margins`` as it was: one support polygon and one margin per sampled row."""
+    n = len(trace.t)
+    every = max(1, round(period / float(trace.t[1] - trace.t[0])))
+    idx = np.arange(0, n, every)
+    margins = np.empty(len(idx))
+    for j, k in enumerate(idx):
+        feet = trace.contact_point[k, trace.stance[k], :2]
+        margins[j] = stability_margin(trace.com[k, :2], support_polygon(feet))
+    return trace.t[idx], margins
+
+
+def _random_trace(n: int, seed: int) -> WalkTrace:
+    """``n`` samples of feet scattered about a stance rectangle, three or four of them down, and a
+    COM anywhere near the polygon (inside and outside)."""
+    rng = np.random.default_rng(seed)
+    corners = np.array([[0.1, 0.08], [0.1, -0.08], [-0.1, 0.08], [-0.1, -0.08]])  # [m] LEGS
+    feet = np.zeros((n, 4, 3))
+    feet[:, :, :2] = corners + rng.normal(0.0, 0.02, (n, 4, 2))
+    feet[:, :, 2] = rng.uniform(0.0, 0.025, (n, 4))
+    stance = np.ones((n, 4), dtype=bool)
+    up = rng.integers(-1, 4, n)  # -1: four feet down, else the leg in the air
+    stance[np.flatnonzero(up >= 0), up[up >= 0]] = False
+    com = np.zeros((n, 3))
+    com[:, :2] = rng.uniform(-0.15, 0.15, (n, 2))
+    return WalkTrace(
+        t=np.arange(n) * DT, com=com, com_ref=com.copy(), x_b=com.copy(),
+        R_b=np.repeat(np.eye(3)[None], n, 0), body_height=np.full(n, 0.14), contact_point=feet,
+        normal_force=np.full((n, 4), 6.7), stance=stance,
+        phase=np.full(n, PHASES.index("shift")), step=np.zeros(n, dtype=int),
+        non_foot_contact=np.zeros(n, dtype=bool),
+    )  # fmt: skip
+
+
+def test_static_margins_equal_the_per_row_polygon_margins_bit_for_bit_on_random_feet():
+    trace = _random_trace(4000, seed=7)
+    t_ref, ref = _per_row_margins(trace, DT)
+    t, got = static_margins(trace, period=DT)
+    assert np.array_equal(t, t_ref)
+    assert (ref < 0).any() and (ref > 0).any()  # both inside and outside were checked
+    assert got.tobytes() == ref.tobytes()
+
+
+def test_static_margins_equal_the_per_row_polygon_margins_bit_for_bit_on_a_rough_walk():
+    trace = walk("rough", seed=1, steps=2, controller="hybrid").trace
+    t_ref, ref = _per_row_margins(trace, DT)  # every sample, not only every 5 ms
+    t, got = static_margins(trace, period=DT)
+    assert np.array_equal(t, t_ref)
+    assert got.tobytes() == ref.tobytes()
+    # and the walk's own sampling (every 5 ms) is a subset of the same
+    t5, got5 = static_margins(trace)
+    assert got5.tobytes() == ref[:: round(0.005 / DT)].tobytes()
+    assert np.array_equal(t5, t_ref[:: round(0.005 / DT)])
