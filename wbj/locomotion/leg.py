@@ -25,6 +25,7 @@ from wbj.model import (
     KNEE_ORIGIN_UPPER,
     LEG_CYLINDERS,
     LEGS,
+    LegCylinder,
     leg_slice,
 )
 from wbj.rotations import rot_x, rot_y
@@ -125,6 +126,31 @@ def _heights(terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.array(flat).reshape(x.shape)
 
 
+class _CylinderSamples(NamedTuple):
+    """Where :func:`leg_clearance` samples one cylinder, computed once per cylinder."""
+
+    link: str  # "upper_leg" or "lower_leg"
+    axis: np.ndarray  # (n, 3) [m] points along the axis, every ~AXIS_SPACING, link frame
+    radius: float  # [m]
+    ring: np.ndarray  # (1 + _AROUND, 2) [m] the point and the circle of one radius around it
+
+
+def _cylinder_samples(shape: LegCylinder) -> _CylinderSamples:
+    a, b = np.array(shape.start), np.array(shape.end)
+    n = max(2, math.ceil(float(np.linalg.norm(b - a)) / AXIS_SPACING) + 1)
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    axis = a + s * (b - a)
+    ring = shape.radius * _RING
+    for arr in (axis, ring):
+        arr.setflags(write=False)
+    return _CylinderSamples(shape.link, axis, shape.radius, ring)
+
+
+_SAMPLES: dict[str, tuple[_CylinderSamples, ...]] = {
+    leg: tuple(_cylinder_samples(shape) for shape in LEG_CYLINDERS[leg]) for leg in LEGS
+}
+
+
 def leg_clearance(terrain, leg: str, q: np.ndarray, x_b: np.ndarray, R_b: np.ndarray) -> float:
     """[m] smallest height of ``leg``'s collision cylinders (surface, not axis) above the terrain
     under them, for joint angles ``q`` (3,) [rad] and body pose ``x_b`` (3,) [m], ``R_b`` (3, 3).
@@ -133,21 +159,18 @@ def leg_clearance(terrain, leg: str, q: np.ndarray, x_b: np.ndarray, R_b: np.nda
     the radius, less the highest terrain top within one radius of the point horizontally (the
     terrain at the point and at :data:`_AROUND` points on that circle). Conservative: the
     cylinder's cross-section reaches at most one radius below and beside its axis. Negative: the
-    cylinder would be inside the terrain.
+    cylinder would be inside the terrain. (The axis points and the circle are those of
+    :data:`_SAMPLES`, computed once per cylinder.)
     """
     x_b = np.asarray(x_b, dtype=float)
     R_b = np.asarray(R_b, dtype=float)
     frames = link_frames(leg, q)
     best = math.inf
-    for shape in LEG_CYLINDERS[leg]:
+    for shape in _SAMPLES[leg]:
         origin, rot = frames[shape.link]
-        a, b = np.array(shape.start), np.array(shape.end)
-        n = max(2, math.ceil(float(np.linalg.norm(b - a)) / AXIS_SPACING) + 1)
-        s = np.linspace(0.0, 1.0, n)[:, None]
-        points = x_b + (origin + (a + s * (b - a)) @ rot.T) @ R_b.T  # (n, 3) world
-        ring = shape.radius * _RING  # (K, 2)
-        xs = points[:, :1] + ring[None, :, 0]
-        ys = points[:, 1:2] + ring[None, :, 1]
+        points = x_b + (origin + shape.axis @ rot.T) @ R_b.T  # (n, 3) world
+        xs = points[:, :1] + shape.ring[None, :, 0]
+        ys = points[:, 1:2] + shape.ring[None, :, 1]
         tops = _heights(terrain, xs, ys).max(axis=1)
-        best = min(best, float(np.min(points[:, 2] - shape.radius - tops)))
+        best = min(best, float((points[:, 2] - shape.radius - tops).min()))
     return best

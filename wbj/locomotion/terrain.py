@@ -192,16 +192,24 @@ class BlockTerrain:
             return self._rows[ix][iy]
         return 0.0
 
+    @cached_property
+    def _padded(self) -> np.ndarray:
+        """(nx + 2, ny + 2) [m] :attr:`heights` inside a border of zeros (the plane), read-only."""
+        padded = np.pad(self.heights, 1)
+        padded.setflags(write=False)
+        return padded
+
     def heights_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """[m] :meth:`height_at` at every point of the arrays ``x``, ``y`` (one shape)."""
+        """[m] :meth:`height_at` at every point of the arrays ``x``, ``y`` (one shape): a point
+        off the grid has its cell index clipped into :attr:`_padded`'s border of zeros."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         ix = np.floor((x - self.x_start) / self.block_size).astype(int)
         iy = np.floor((y - self._y_start) / self.block_size).astype(int)
         nx, ny = self.shape
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        out = np.zeros(np.broadcast(x, y).shape)
-        out[inside] = self.heights[ix[inside], iy[inside]]
-        return out
+        # indices into _padded, off the grid clipped onto its border (np.clip's wrapper: ~4 us)
+        ix = np.minimum(np.maximum(ix + 1, 0), nx + 1)
+        iy = np.minimum(np.maximum(iy + 1, 0), ny + 1)
+        return np.array(self._padded[ix, iy], dtype=float)
 
     # ------------------------------------------------------------------ the engine's bodies
     def boxes(self) -> tuple[TerrainBox, ...]:
