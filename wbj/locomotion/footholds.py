@@ -162,6 +162,7 @@ class FootholdPlanner:
         self.max_pitch = max(MAX_PITCH, INCLINE_PITCH_SHARE * self.incline)  # [rad] pose_for's
         self._cob_from_com = -com_body(Q_NOMINAL)  # (3,) [m] body frame, nominal posture
         self._cache: dict[tuple[str, int], Foothold] = {}
+        self._goal_poses: dict[tuple[int, bool], tuple[np.ndarray, BodyPose]] = {}
 
     def nominal_xy(self, leg: str, index: int) -> np.ndarray:
         """(2,) [m] leg ``leg``'s ``index``-th point of the nominal pattern."""
@@ -260,6 +261,26 @@ class FootholdPlanner:
         support = feet[[j for j in range(4) if j != swing], :2]
         return com_target(support, feet[:, :2], self.com_margin), feet
 
+    def _goal_pose(self, n: int, landing: bool) -> tuple[np.ndarray, BodyPose]:
+        """``(com_xy, pose)``: step ``n``'s COM goal (2,) [m] (:meth:`_com_goal`) and the body
+        pose there (:meth:`pose_for`, the feet before the swing as ``before``) for the nominal
+        feet before the swing or, with ``landing``, with step ``n``'s swing foot already down
+        on its next nominal point. Both depend on ``n`` and ``landing`` alone (the planner's
+        terrain and numbers are fixed), so each is computed once and shared by the footholds
+        that stand under it (read-only arrays)."""
+        key = (n, landing)
+        if key not in self._goal_poses:
+            com_xy, before = self._com_goal(n)
+            feet = before.copy()
+            if landing:  # the swing foot is down after this step's swing
+                j = LEGS.index(CRAWL_SEQUENCE[n % 4])
+                feet[j] = self._nominal_feet(n + 1)[j]
+            pose = self.pose_for(feet, com_xy, before)
+            com_xy.setflags(write=False)
+            pose.R_b.setflags(write=False)
+            self._goal_poses[key] = (com_xy, pose)
+        return self._goal_poses[key]
+
     def _stance_bodies(self, leg: str, index: int) -> list[tuple[np.ndarray, np.ndarray]]:
         """The body poses ``(x_b, R_b)`` the ``index``-th foothold of ``leg`` stands under: at
         the COM goal of every step from the one that puts it down to the one that lifts it
@@ -267,11 +288,7 @@ class FootholdPlanner:
         landing = 4 * (index - 1) + CRAWL_SEQUENCE.index(leg)  # the step that puts it down
         poses = []
         for n in range(landing, landing + 5):
-            com_xy, before = self._com_goal(n)
-            feet = before.copy()
-            if n == landing:  # the foothold is down after this step's swing
-                feet[LEGS.index(leg)] = self._nominal_feet(n + 1)[LEGS.index(leg)]
-            pose = self.pose_for(feet, com_xy, before)
+            com_xy, pose = self._goal_pose(n, n == landing)
             for dx in (-BODY_SPREAD, 0.0, BODY_SPREAD):
                 com = np.array([com_xy[0] + dx, com_xy[1], pose.com_z])
                 poses.append((self.body_at(com, pose.R_b), pose.R_b))
