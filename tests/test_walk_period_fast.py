@@ -5,7 +5,9 @@ checks of :mod:`wbj.validation`."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from wbj import validation
 from wbj.locomotion.log import PHASES, WalkTrace
 from wbj.locomotion.measures import static_margins
 from wbj.locomotion.walk import walk
@@ -67,3 +69,33 @@ def test_static_margins_equal_the_per_row_polygon_margins_bit_for_bit_on_a_rough
     t5, got5 = static_margins(trace)
     assert got5.tobytes() == ref[:: round(0.005 / DT)].tobytes()
     assert np.array_equal(t5, t_ref[:: round(0.005 / DT)])
+
+
+def _old_rotation_ok(R: np.ndarray, tol: float) -> bool:
+    """The verdict of ``validation.rotation`` as it was (numpy's ``det``)."""
+    return not (np.abs(R.T @ R - np.eye(3)).max() > tol or np.linalg.det(R) < 0)
+
+
+def test_rotation_check_gives_the_old_verdict_and_returns_its_input():
+    rng = np.random.default_rng(3)
+    verdicts = []
+    for k in range(3000):
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))  # orthonormal, det +1 or -1
+        scale = (1e-8, 3e-7, 1e-6, 3e-6, 1e-3)[k % 5]
+        R = q + rng.normal(0.0, scale, (3, 3))  # some within the tolerance, some not
+        expected = _old_rotation_ok(R, 1e-6)
+        verdicts.append(expected)
+        if expected:
+            assert validation.rotation(R) is R  # a float array passes through unchanged
+        else:
+            with pytest.raises(ValueError, match="rotation matrix"):
+                validation.rotation(R)
+    assert any(verdicts) and not all(verdicts)  # both verdicts were met
+
+
+@pytest.mark.parametrize(
+    "bad", [np.full((3, 3), np.nan), np.eye(3)[:2], "R", np.diag([1.0, 1.0, -1.0])]
+)
+def test_rotation_check_still_refuses_what_it_refused(bad):
+    with pytest.raises(ValueError):
+        validation.rotation(bad)

@@ -17,17 +17,31 @@ def as_array(value, shape: tuple[int, ...], name: str) -> np.ndarray:
         raise ValueError(f"{name} must be a numeric array of shape {shape}") from None
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite, got {arr!r}")
     return arr
 
 
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+
+
 def rotation(value, name: str = "R_b", tol: float = 1e-6) -> np.ndarray:
-    """A (3, 3) rotation matrix (orthonormal, det +1 within ``tol``)."""
+    """A (3, 3) rotation matrix (orthonormal, det +1 within ``tol``).
+
+    The determinant's sign is taken in plain floats (numpy's ``det`` costs ~2 µs on a 3×3): it
+    is only looked at once every entry of ``RᵀR − I`` is within ``tol`` (≪ 1), where ``|det R|``
+    is within a few ``tol`` of 1, far from any rounding of its sign."""
     R = as_array(value, (3, 3), name)
-    if np.abs(R.T @ R - np.eye(3)).max() > tol or np.linalg.det(R) < 0:
+    if np.abs(R.T @ R - _EYE3).max() > tol or _det3(R.tolist()) < 0:
         raise ValueError(f"{name} must be a rotation matrix (orthonormal, det +1), got {R!r}")
     return R
+
+
+def _det3(m: list[list[float]]) -> float:
+    """The determinant of a 3×3 matrix given as three rows of floats (cofactors of row 0)."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
 
 
 def leg(value) -> str:
