@@ -365,6 +365,8 @@ class World:
         self._tau = np.zeros(model.N_JOINTS)
         self._contacts: tuple = ()
         self._classified: tuple[list, list] | None = None  # _classify()'s, for _contacts
+        # four bools, each foot on the ground: for the pd servo's implicit swing damping (the
+        # position servo's steps do not update it)
         self._foot_down = self._feet_touching(self._foot_centres(compute_fk=False))
         self._state: MeasuredState | None = None
         return self.state()
@@ -490,7 +492,10 @@ class World:
                 tau_sum = [a + b for a, b in zip(tau_sum, tau.tolist(), strict=True)]
             self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
             self._classified = None
-            self._foot_down = self._feet_down(0.0)
+            if position:  # classified now all the same (the state read shares it)
+                self._classify()
+            else:  # the feet down: only the pd servo's implicit swing damping asks
+                self._foot_down = self._feet_down(0.0)
         self._step_count += 1
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
