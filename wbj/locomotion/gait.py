@@ -412,10 +412,11 @@ class SwingPath:
         up = np.array([self.start[0], self.start[1], top])
         above = np.array([self.goal[0], self.goal[1], top])
         below = self.goal - np.array([0.0, 0.0, gait.overshoot])
+        # (start time [s], duration [s], start point, its move to the end point) per segment
         self._segments = (
-            (0.0, gait.lift_time, self.start, up),
-            (gait.lift_time, gait.move_time, up, above),
-            (gait.lift_time + gait.move_time, gait.lower_time, above, below),
+            (0.0, gait.lift_time, self.start, up - self.start),
+            (gait.lift_time, gait.move_time, up, above - up),
+            (gait.lift_time + gait.move_time, gait.lower_time, above, below - above),
         )
         self.end = below
         self.lower_start = gait.lift_time + gait.move_time  # [s] touchdown is armed from here
@@ -430,10 +431,10 @@ class SwingPath:
 
         After the lowering, the path goes on down at ``search_speed`` to ``search_depth`` below
         its end, then stops."""
-        for t0, length, a, b in self._segments:
+        for t0, length, a, move in self._segments:
             if t < t0 + length:
                 s, ds = minimum_jerk((t - t0) / length)
-                return np.concatenate([a + s * (b - a), ds / length * (b - a)])
+                return np.concatenate([a + s * move, ds / length * move])
         extra = (t - self.duration) * self.gait.search_speed
         if extra >= self.gait.search_depth:
             return np.concatenate([self.end - [0.0, 0.0, self.gait.search_depth], np.zeros(3)])

@@ -197,9 +197,12 @@ class StepOutcome(NamedTuple):
     early: bool = False  # touchdown found before the lowering (on a top face)
 
 
-def _blend(a: np.ndarray, b: np.ndarray, t: float, duration: float) -> np.ndarray:
+def _blend(a: np.ndarray, move: np.ndarray, t: float, duration: float) -> np.ndarray:
+    """(6,) [m, m/s] position and velocity ``t`` [s] into a minimum-jerk move from ``a`` (3,)
+    [m] by ``move`` (3,) [m] (the end minus the start, computed once per move) in ``duration``
+    [s]."""
     s, ds = minimum_jerk(t / duration)
-    return np.concatenate([a + s * (b - a), ds / duration * (b - a)])
+    return np.concatenate([a + s * move, ds / duration * move])
 
 
 class Walker:
@@ -350,13 +353,17 @@ class Walker:
             swing_potential = FlatRegionPotential(plan.support_xy, gait.margin)
         loads = np.array(state.contact_force[:, 2], dtype=float)  # [N] at the shift's start
         pitch_start = self.pitch
+        pitch_set = plan.pitch == pitch_start  # the tick has the pitch the rest of the shift holds
+        shift = plan.com_goal - plan.com_start  # [m]
         while True:
             t = k * dt
-            ref = _blend(plan.com_start, plan.com_goal, t, gait.shift_time)
-            if plan.pitch != pitch_start:  # the body's pitch follows the COM to its new pose
-                s_pitch = minimum_jerk(min(t / gait.shift_time, 1.0))[0]
+            ref = _blend(plan.com_start, shift, t, gait.shift_time)
+            if not pitch_set:  # the body's pitch follows the COM to its new pose
+                u = min(t / gait.shift_time, 1.0)
+                s_pitch = minimum_jerk(u)[0]
                 self.pitch = pitch_start + s_pitch * (plan.pitch - pitch_start)
                 tick.set_reference(pitch_rotation(self.pitch), Q_NOMINAL)
+                pitch_set = u == 1.0  # from here on the same pitch, bit for bit
             if option == "potential":
                 com = self.com(state)
                 if triangle_margin(com, plan.support_xy) >= gait.margin and t >= gait.shift_hold:
