@@ -99,3 +99,58 @@ def test_rotation_check_gives_the_old_verdict_and_returns_its_input():
 def test_rotation_check_still_refuses_what_it_refused(bad):
     with pytest.raises(ValueError):
         validation.rotation(bad)
+
+
+def _old_leg_clearance(terrain, leg, q, x_b, R_b) -> float:
+    """``leg_clearance`` as it was: each cylinder's points and terrain look-up on their own."""
+    import math
+
+    from wbj.locomotion.leg import _RING, AXIS_SPACING, link_frames
+    from wbj.model import LEG_CYLINDERS
+
+    frames = link_frames(leg, q)
+    best = math.inf
+    for shape in LEG_CYLINDERS[leg]:
+        origin, rot = frames[shape.link]
+        a, b = np.array(shape.start), np.array(shape.end)
+        n = max(2, math.ceil(float(np.linalg.norm(b - a)) / AXIS_SPACING) + 1)
+        s = np.linspace(0.0, 1.0, n)[:, None]
+        points = x_b + (origin + (a + s * (b - a)) @ rot.T) @ R_b.T
+        ring = shape.radius * _RING
+        xs = points[:, :1] + ring[None, :, 0]
+        ys = points[:, 1:2] + ring[None, :, 1]
+        tops = terrain.heights_at(xs, ys).max(axis=1)
+        best = min(best, float(np.min(points[:, 2] - shape.radius - tops)))
+    return best
+
+
+@pytest.mark.parametrize("kind", ["rough", "stairs", "flat"])
+def test_leg_clearance_equals_the_per_cylinder_form_bit_for_bit(kind):
+    from wbj.locomotion.body_pose import pitch_rotation
+    from wbj.locomotion.leg import leg_clearance
+    from wbj.locomotion.terrain import make_terrain
+    from wbj.model import LEGS, Q_NOMINAL, leg_slice
+
+    terrain = make_terrain(kind, 1)
+    rng = np.random.default_rng(11)
+    values = []
+    for k in range(400):
+        leg = LEGS[k % 4]
+        q = Q_NOMINAL[leg_slice(leg)] + rng.normal(0.0, 0.3, 3)
+        x_b = np.array([rng.uniform(0.0, 0.6), rng.uniform(-0.05, 0.05), rng.uniform(0.1, 0.2)])
+        R_b = pitch_rotation(rng.uniform(-0.3, 0.3))
+        got = leg_clearance(terrain, leg, q, x_b, R_b)
+        assert got.hex() == _old_leg_clearance(terrain, leg, q, x_b, R_b).hex()
+        values.append(got)
+    assert min(values) < 0 < max(values)  # legs in the terrain and above it
+
+
+def test_unmoved_is_numpy_allclose_with_its_tolerances():
+    from wbj.locomotion.footholds import _unmoved
+
+    rng = np.random.default_rng(5)
+    for _ in range(20000):
+        p = rng.uniform(-0.7, 0.7, 2)
+        q = p + rng.choice([0.0, 1e-13, 1e-12, 1e-9, 1e-6, 1e-3], 2) * rng.choice([-1, 1], 2)
+        q[rng.random(2) < 0.1] *= 1 + 1e-5  # at the relative tolerance
+        assert _unmoved(p, q) == np.allclose(p, q, atol=1e-12)

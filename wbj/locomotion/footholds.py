@@ -101,6 +101,14 @@ def _in_workspace(pose) -> bool:
     return pose.limit_margin >= LIMIT_MARGIN and pose.extension <= MAX_EXTENSION
 
 
+def _unmoved(p: np.ndarray, q: np.ndarray) -> bool:
+    """``np.allclose(p, q, atol=1e-12)`` (its default ``rtol`` 1e-5) for two finite (2,) points
+    [m], in plain floats: ``|p - q| <= atol + rtol |q|`` per coordinate, the same IEEE operations
+    in the same order (numpy's wrapper costs ~20 µs a call)."""
+    pairs = zip(p.tolist(), q.tolist(), strict=True)
+    return all(abs(a - b) <= 1e-12 + 1e-05 * abs(b) for a, b in pairs)
+
+
 class Foothold(NamedTuple):
     """A chosen foothold (world frame, SI units)."""
 
@@ -336,8 +344,7 @@ class FootholdPlanner:
         for ix in range(-_GRID_X, _GRID_X + 1):
             for iy in range(-_GRID_Y, _GRID_Y + 1):
                 p = nominal + _GRID_STEP * np.array([ix, iy])
-                q = self.on_block_top(p)
-                if np.allclose(p, q, atol=1e-12):
+                if _unmoved(p, self.on_block_top(p)):
                     out.append(p)
         first = self.on_block_top(nominal)
         out.sort(key=lambda p: float(np.linalg.norm(p - nominal)))

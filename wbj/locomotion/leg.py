@@ -165,12 +165,14 @@ def leg_clearance(terrain, leg: str, q: np.ndarray, x_b: np.ndarray, R_b: np.nda
     x_b = np.asarray(x_b, dtype=float)
     R_b = np.asarray(R_b, dtype=float)
     frames = link_frames(leg, q)
-    best = math.inf
+    bottoms, xs, ys = [], [], []  # per cylinder: its points' lowest rim height, the ring's x, y
     for shape in _SAMPLES[leg]:
         origin, rot = frames[shape.link]
         points = x_b + (origin + shape.axis @ rot.T) @ R_b.T  # (n, 3) world
-        xs = points[:, :1] + shape.ring[None, :, 0]
-        ys = points[:, 1:2] + shape.ring[None, :, 1]
-        tops = _heights(terrain, xs, ys).max(axis=1)
-        best = min(best, float((points[:, 2] - shape.radius - tops).min()))
-    return best
+        bottoms.append(points[:, 2] - shape.radius)
+        xs.append(points[:, :1] + shape.ring[None, :, 0])
+        ys.append(points[:, 1:2] + shape.ring[None, :, 1])
+    # the terrain under every cylinder's points in one look-up (point by point: no rounding
+    # depends on how the points are grouped)
+    tops = _heights(terrain, np.concatenate(xs), np.concatenate(ys)).max(axis=1)
+    return float((np.concatenate(bottoms) - tops).min())
