@@ -154,3 +154,61 @@ def test_unmoved_is_numpy_allclose_with_its_tolerances():
         q = p + rng.choice([0.0, 1e-13, 1e-12, 1e-9, 1e-6, 1e-3], 2) * rng.choice([-1, 1], 2)
         q[rng.random(2) < 0.1] *= 1 + 1e-5  # at the relative tolerance
         assert _unmoved(p, q) == np.allclose(p, q, atol=1e-12)
+
+
+def _old_closest_point_in_triangle(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """``closest_point_in_triangle`` as it was (the inside test on numpy scalars)."""
+    import math
+
+    sign = []
+    for i in range(3):
+        a, b = tri[i], tri[(i + 1) % 3]
+        sign.append((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]))
+    if min(sign) >= 0 or max(sign) <= 0:
+        return p.copy()
+    best, best_d = p, math.inf
+    for i in range(3):
+        a, b = tri[i], tri[(i + 1) % 3]
+        ab = b - a
+        s = float(np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
+        q = a + s * ab
+        d = float(np.linalg.norm(p - q))
+        if d < best_d:
+            best, best_d = q, d
+    return np.array(best, dtype=float)
+
+
+def _old_triangle_margin(point: np.ndarray, tri: np.ndarray) -> float:
+    """``triangle_margin`` as it was (on numpy scalars)."""
+    import math
+
+    px, py = float(point[0]), float(point[1])
+    u, v = tri[1] - tri[0], tri[2] - tri[0]
+    orientation = 1.0 if u[0] * v[1] - u[1] * v[0] > 0 else -1.0
+    best = math.inf
+    for i in range(3):
+        ax, ay = tri[i]
+        bx, by = tri[(i + 1) % 3]
+        length = math.hypot(bx - ax, by - ay)
+        d = orientation * ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) / length
+        best = min(best, d)
+    return best
+
+
+def test_triangle_point_and_margin_equal_their_numpy_scalar_forms_bit_for_bit():
+    from wbj.locomotion.gait import closest_point_in_triangle, triangle_margin
+
+    rng = np.random.default_rng(9)
+    inside = 0
+    for k in range(5000):
+        tri = rng.uniform(-0.15, 0.15, (3, 2))
+        if k % 7 == 0:  # a point on an edge's line, where the sign is decided by rounding
+            s = rng.random()
+            p = tri[0] + s * (tri[1] - tri[0])
+        else:
+            p = rng.uniform(-0.2, 0.2, 2)
+        got = closest_point_in_triangle(p, tri)
+        assert got.tobytes() == _old_closest_point_in_triangle(p, tri).tobytes()
+        assert float(triangle_margin(p, tri)).hex() == float(_old_triangle_margin(p, tri)).hex()
+        inside += bool(np.array_equal(got, p))
+    assert 0 < inside < 5000  # points inside and outside

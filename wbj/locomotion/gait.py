@@ -305,7 +305,7 @@ def gait_for_speed(
 # ---------------------------------------------------------------------------- COM placement
 def _check_triangle(triangle: np.ndarray) -> np.ndarray:
     tri = np.asarray(triangle, dtype=float)
-    if tri.shape != (3, 2) or not np.all(np.isfinite(tri)):
+    if tri.shape != (3, 2) or not np.isfinite(tri).all():
         raise ValueError(f"triangle must be a finite (3, 2) array [m], got shape {tri.shape}")
     return tri
 
@@ -343,12 +343,14 @@ def closest_point_in_triangle(point: np.ndarray, triangle: np.ndarray) -> np.nda
     """(2,) [m] the point of ``triangle`` (3, 2) [m] (edges and inside) nearest ``point`` (2,)."""
     tri = _check_triangle(triangle)
     p = np.asarray(point, dtype=float)
-    if p.shape != (2,) or not np.all(np.isfinite(p)):
+    if p.shape != (2,) or not np.isfinite(p).all():
         raise ValueError(f"point must be a finite (2,) array [m], got shape {p.shape}")
+    px, py = p.tolist()  # the inside test in floats (the same operations as on numpy scalars)
+    corners = tri.tolist()
     sign = []
     for i in range(3):
-        a, b = tri[i], tri[(i + 1) % 3]
-        sign.append((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]))
+        (ax, ay), (bx, by) = corners[i], corners[(i + 1) % 3]
+        sign.append((bx - ax) * (py - ay) - (by - ay) * (px - ax))
     if min(sign) >= 0 or max(sign) <= 0:  # inside (either orientation)
         return p.copy()
     best, best_d = p, math.inf
@@ -369,12 +371,13 @@ def triangle_margin(point: np.ndarray, triangle: np.ndarray) -> float:
     margin (:func:`wbj.metrics.support.stability_margin`); outside it is negative."""
     tri = _check_triangle(triangle)
     px, py = float(point[0]), float(point[1])
-    u, v = tri[1] - tri[0], tri[2] - tri[0]
-    orientation = 1.0 if u[0] * v[1] - u[1] * v[0] > 0 else -1.0
+    corners = tri.tolist()  # in floats: the same operations as on numpy scalars, cheaper
+    (x0, y0), (x1, y1), (x2, y2) = corners
+    orientation = 1.0 if (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) > 0 else -1.0
     best = math.inf
     for i in range(3):
-        ax, ay = tri[i]
-        bx, by = tri[(i + 1) % 3]
+        ax, ay = corners[i]
+        bx, by = corners[(i + 1) % 3]
         length = math.hypot(bx - ax, by - ay)
         d = orientation * ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) / length
         best = min(best, d)

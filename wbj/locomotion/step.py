@@ -249,8 +249,11 @@ class Walker:
 
     # ------------------------------------------------------------------ one period
     def com(self, state: MeasuredState) -> np.ndarray:
-        """(3,) [m] the measured COM of ``state`` (eq. 13)."""
-        return kinematics.world_points(state.x_b, state.R_b, state.q_a).com_world
+        """(3,) [m] the measured COM of ``state`` (eq. 13): ``x_b + R_b X_ML(q_a)``, the
+        arithmetic of :func:`wbj.kinematics.world_points` without its input checks and its
+        feet (the pose of a world's measured state is a valid one; the replay and the
+        potential option ask every period)."""
+        return state.x_b + state.R_b @ kinematics.com_body(state.q_a)
 
     def _latch(self, tick: Tick, state: MeasuredState) -> None:
         """The rotation reference (pitch :attr:`pitch`) and, at each phase, partial IK's COB
