@@ -212,3 +212,12 @@ def test_triangle_point_and_margin_equal_their_numpy_scalar_forms_bit_for_bit():
         assert float(triangle_margin(p, tri)).hex() == float(_old_triangle_margin(p, tri)).hex()
         inside += bool(np.array_equal(got, p))
     assert 0 < inside < 5000  # points inside and outside
+
+
+def test_clip01_is_numpy_clip_to_the_bit():
+    from wbj.locomotion.gait import _clip01
+
+    values = [-0.0, 0.0, np.nan, -np.inf, np.inf, 0.5, 1.0, -1.0, 2.0, 5e-324, 1 - 1e-16]
+    values += list(np.random.default_rng(2).normal(0.5, 1.0, 2000))
+    for x in values:
+        assert np.float64(_clip01(float(x))).tobytes() == np.clip(np.float64(x), 0.0, 1.0).tobytes()

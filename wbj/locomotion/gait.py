@@ -339,6 +339,16 @@ def inset_triangle(triangle: np.ndarray, margin: float) -> np.ndarray:
     return centre + (tri - centre) * ((r - margin) / r)
 
 
+def _clip01(x: float) -> float:
+    """``float(np.clip(x, 0.0, 1.0))`` without numpy's wrapper (~4 µs): ``x`` unless it lies
+    below 0 or above 1; a NaN and ``-0.0`` come back unchanged, as from numpy."""
+    if x < 0.0:
+        return 0.0
+    if x > 1.0:
+        return 1.0
+    return x
+
+
 def closest_point_in_triangle(point: np.ndarray, triangle: np.ndarray) -> np.ndarray:
     """(2,) [m] the point of ``triangle`` (3, 2) [m] (edges and inside) nearest ``point`` (2,)."""
     tri = _check_triangle(triangle)
@@ -357,7 +367,7 @@ def closest_point_in_triangle(point: np.ndarray, triangle: np.ndarray) -> np.nda
     for i in range(3):
         a, b = tri[i], tri[(i + 1) % 3]
         ab = b - a
-        s = float(np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
+        s = _clip01(float(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300)))
         q = a + s * ab
         d = float(np.linalg.norm(p - q))
         if d < best_d:

@@ -394,6 +394,7 @@ class Walker:
         path = SwingPath(plan.swing_start, plan.foothold.foot_centre, plan.swing_top, gait)
         touch = TouchdownDetector(gait.touchdown_force, gait.touchdown_samples)
         hold = np.concatenate([plan.com_goal, np.zeros(3)])
+        give_up = path.give_up_time  # [s]
         k = 0
         while True:
             t = k * dt
@@ -407,7 +408,7 @@ class Walker:
                 if touch.update(self.t, fz if armed else 0.0):
                     early = t < path.lower_start
                     break
-            if t > path.give_up_time:
+            if t > give_up:
                 fail = "no touchdown"
                 break
             ref = hold
