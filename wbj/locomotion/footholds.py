@@ -101,6 +101,14 @@ def _in_workspace(pose) -> bool:
     return pose.limit_margin >= LIMIT_MARGIN and pose.extension <= MAX_EXTENSION
 
 
+def _unmoved(p: np.ndarray, q: np.ndarray) -> bool:
+    """``np.allclose(p, q, atol=1e-12)`` (its default ``rtol`` 1e-5) for two finite (2,) points
+    [m], in plain floats: ``|p - q| <= atol + rtol |q|`` per coordinate, the same IEEE operations
+    in the same order (numpy's wrapper costs ~20 µs a call)."""
+    pairs = zip(p.tolist(), q.tolist(), strict=True)
+    return all(abs(a - b) <= 1e-12 + 1e-05 * abs(b) for a, b in pairs)
+
+
 class Foothold(NamedTuple):
     """A chosen foothold (world frame, SI units)."""
 
@@ -162,6 +170,7 @@ class FootholdPlanner:
         self.max_pitch = max(MAX_PITCH, INCLINE_PITCH_SHARE * self.incline)  # [rad] pose_for's
         self._cob_from_com = -com_body(Q_NOMINAL)  # (3,) [m] body frame, nominal posture
         self._cache: dict[tuple[str, int], Foothold] = {}
+        self._goal_poses: dict[tuple[int, bool], tuple[np.ndarray, BodyPose]] = {}
 
     def nominal_xy(self, leg: str, index: int) -> np.ndarray:
         """(2,) [m] leg ``leg``'s ``index``-th point of the nominal pattern."""
@@ -260,6 +269,26 @@ class FootholdPlanner:
         support = feet[[j for j in range(4) if j != swing], :2]
         return com_target(support, feet[:, :2], self.com_margin), feet
 
+    def _goal_pose(self, n: int, landing: bool) -> tuple[np.ndarray, BodyPose]:
+        """``(com_xy, pose)``: step ``n``'s COM goal (2,) [m] (:meth:`_com_goal`) and the body
+        pose there (:meth:`pose_for`, the feet before the swing as ``before``) for the nominal
+        feet before the swing or, with ``landing``, with step ``n``'s swing foot already down
+        on its next nominal point. Both depend on ``n`` and ``landing`` alone (the planner's
+        terrain and numbers are fixed), so each is computed once and shared by the footholds
+        that stand under it (read-only arrays)."""
+        key = (n, landing)
+        if key not in self._goal_poses:
+            com_xy, before = self._com_goal(n)
+            feet = before.copy()
+            if landing:  # the swing foot is down after this step's swing
+                j = LEGS.index(CRAWL_SEQUENCE[n % 4])
+                feet[j] = self._nominal_feet(n + 1)[j]
+            pose = self.pose_for(feet, com_xy, before)
+            com_xy.setflags(write=False)
+            pose.R_b.setflags(write=False)
+            self._goal_poses[key] = (com_xy, pose)
+        return self._goal_poses[key]
+
     def _stance_bodies(self, leg: str, index: int) -> list[tuple[np.ndarray, np.ndarray]]:
         """The body poses ``(x_b, R_b)`` the ``index``-th foothold of ``leg`` stands under: at
         the COM goal of every step from the one that puts it down to the one that lifts it
@@ -267,11 +296,7 @@ class FootholdPlanner:
         landing = 4 * (index - 1) + CRAWL_SEQUENCE.index(leg)  # the step that puts it down
         poses = []
         for n in range(landing, landing + 5):
-            com_xy, before = self._com_goal(n)
-            feet = before.copy()
-            if n == landing:  # the foothold is down after this step's swing
-                feet[LEGS.index(leg)] = self._nominal_feet(n + 1)[LEGS.index(leg)]
-            pose = self.pose_for(feet, com_xy, before)
+            com_xy, pose = self._goal_pose(n, n == landing)
             for dx in (-BODY_SPREAD, 0.0, BODY_SPREAD):
                 com = np.array([com_xy[0] + dx, com_xy[1], pose.com_z])
                 poses.append((self.body_at(com, pose.R_b), pose.R_b))
@@ -319,8 +344,7 @@ class FootholdPlanner:
         for ix in range(-_GRID_X, _GRID_X + 1):
             for iy in range(-_GRID_Y, _GRID_Y + 1):
                 p = nominal + _GRID_STEP * np.array([ix, iy])
-                q = self.on_block_top(p)
-                if np.allclose(p, q, atol=1e-12):
+                if _unmoved(p, self.on_block_top(p)):
                     out.append(p)
         first = self.on_block_top(nominal)
         out.sort(key=lambda p: float(np.linalg.norm(p - nominal)))

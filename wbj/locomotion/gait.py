@@ -305,7 +305,7 @@ def gait_for_speed(
 # ---------------------------------------------------------------------------- COM placement
 def _check_triangle(triangle: np.ndarray) -> np.ndarray:
     tri = np.asarray(triangle, dtype=float)
-    if tri.shape != (3, 2) or not np.all(np.isfinite(tri)):
+    if tri.shape != (3, 2) or not np.isfinite(tri).all():
         raise ValueError(f"triangle must be a finite (3, 2) array [m], got shape {tri.shape}")
     return tri
 
@@ -339,23 +339,35 @@ def inset_triangle(triangle: np.ndarray, margin: float) -> np.ndarray:
     return centre + (tri - centre) * ((r - margin) / r)
 
 
+def _clip01(x: float) -> float:
+    """``float(np.clip(x, 0.0, 1.0))`` without numpy's wrapper (~4 µs): ``x`` unless it lies
+    below 0 or above 1; a NaN and ``-0.0`` come back unchanged, as from numpy."""
+    if x < 0.0:
+        return 0.0
+    if x > 1.0:
+        return 1.0
+    return x
+
+
 def closest_point_in_triangle(point: np.ndarray, triangle: np.ndarray) -> np.ndarray:
     """(2,) [m] the point of ``triangle`` (3, 2) [m] (edges and inside) nearest ``point`` (2,)."""
     tri = _check_triangle(triangle)
     p = np.asarray(point, dtype=float)
-    if p.shape != (2,) or not np.all(np.isfinite(p)):
+    if p.shape != (2,) or not np.isfinite(p).all():
         raise ValueError(f"point must be a finite (2,) array [m], got shape {p.shape}")
+    px, py = p.tolist()  # the inside test in floats (the same operations as on numpy scalars)
+    corners = tri.tolist()
     sign = []
     for i in range(3):
-        a, b = tri[i], tri[(i + 1) % 3]
-        sign.append((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]))
+        (ax, ay), (bx, by) = corners[i], corners[(i + 1) % 3]
+        sign.append((bx - ax) * (py - ay) - (by - ay) * (px - ax))
     if min(sign) >= 0 or max(sign) <= 0:  # inside (either orientation)
         return p.copy()
     best, best_d = p, math.inf
     for i in range(3):
         a, b = tri[i], tri[(i + 1) % 3]
         ab = b - a
-        s = float(np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
+        s = _clip01(float(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300)))
         q = a + s * ab
         d = float(np.linalg.norm(p - q))
         if d < best_d:
@@ -369,12 +381,13 @@ def triangle_margin(point: np.ndarray, triangle: np.ndarray) -> float:
     margin (:func:`wbj.metrics.support.stability_margin`); outside it is negative."""
     tri = _check_triangle(triangle)
     px, py = float(point[0]), float(point[1])
-    u, v = tri[1] - tri[0], tri[2] - tri[0]
-    orientation = 1.0 if u[0] * v[1] - u[1] * v[0] > 0 else -1.0
+    corners = tri.tolist()  # in floats: the same operations as on numpy scalars, cheaper
+    (x0, y0), (x1, y1), (x2, y2) = corners
+    orientation = 1.0 if (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) > 0 else -1.0
     best = math.inf
     for i in range(3):
-        ax, ay = tri[i]
-        bx, by = tri[(i + 1) % 3]
+        ax, ay = corners[i]
+        bx, by = corners[(i + 1) % 3]
         length = math.hypot(bx - ax, by - ay)
         d = orientation * ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) / length
         best = min(best, d)
@@ -412,10 +425,11 @@ class SwingPath:
         up = np.array([self.start[0], self.start[1], top])
         above = np.array([self.goal[0], self.goal[1], top])
         below = self.goal - np.array([0.0, 0.0, gait.overshoot])
+        # (start time [s], duration [s], start point, its move to the end point) per segment
         self._segments = (
-            (0.0, gait.lift_time, self.start, up),
-            (gait.lift_time, gait.move_time, up, above),
-            (gait.lift_time + gait.move_time, gait.lower_time, above, below),
+            (0.0, gait.lift_time, self.start, up - self.start),
+            (gait.lift_time, gait.move_time, up, above - up),
+            (gait.lift_time + gait.move_time, gait.lower_time, above, below - above),
         )
         self.end = below
         self.lower_start = gait.lift_time + gait.move_time  # [s] touchdown is armed from here
@@ -430,10 +444,10 @@ class SwingPath:
 
         After the lowering, the path goes on down at ``search_speed`` to ``search_depth`` below
         its end, then stops."""
-        for t0, length, a, b in self._segments:
+        for t0, length, a, move in self._segments:
             if t < t0 + length:
                 s, ds = minimum_jerk((t - t0) / length)
-                return np.concatenate([a + s * (b - a), ds / length * (b - a)])
+                return np.concatenate([a + s * move, ds / length * move])
         extra = (t - self.duration) * self.gait.search_speed
         if extra >= self.gait.search_depth:
             return np.concatenate([self.end - [0.0, 0.0, self.gait.search_depth], np.zeros(3)])

@@ -197,9 +197,12 @@ class StepOutcome(NamedTuple):
     early: bool = False  # touchdown found before the lowering (on a top face)
 
 
-def _blend(a: np.ndarray, b: np.ndarray, t: float, duration: float) -> np.ndarray:
+def _blend(a: np.ndarray, move: np.ndarray, t: float, duration: float) -> np.ndarray:
+    """(6,) [m, m/s] position and velocity ``t`` [s] into a minimum-jerk move from ``a`` (3,)
+    [m] by ``move`` (3,) [m] (the end minus the start, computed once per move) in ``duration``
+    [s]."""
     s, ds = minimum_jerk(t / duration)
-    return np.concatenate([a + s * (b - a), ds / duration * (b - a)])
+    return np.concatenate([a + s * move, ds / duration * move])
 
 
 class Walker:
@@ -246,8 +249,11 @@ class Walker:
 
     # ------------------------------------------------------------------ one period
     def com(self, state: MeasuredState) -> np.ndarray:
-        """(3,) [m] the measured COM of ``state`` (eq. 13)."""
-        return kinematics.world_points(state.x_b, state.R_b, state.q_a).com_world
+        """(3,) [m] the measured COM of ``state`` (eq. 13): ``x_b + R_b X_ML(q_a)``, the
+        arithmetic of :func:`wbj.kinematics.world_points` without its input checks and its
+        feet (the pose of a world's measured state is a valid one; the replay and the
+        potential option ask every period)."""
+        return state.x_b + state.R_b @ kinematics.com_body(state.q_a)
 
     def _latch(self, tick: Tick, state: MeasuredState) -> None:
         """The rotation reference (pitch :attr:`pitch`) and, at each phase, partial IK's COB
@@ -350,13 +356,17 @@ class Walker:
             swing_potential = FlatRegionPotential(plan.support_xy, gait.margin)
         loads = np.array(state.contact_force[:, 2], dtype=float)  # [N] at the shift's start
         pitch_start = self.pitch
+        pitch_set = plan.pitch == pitch_start  # the tick has the pitch the rest of the shift holds
+        shift = plan.com_goal - plan.com_start  # [m]
         while True:
             t = k * dt
-            ref = _blend(plan.com_start, plan.com_goal, t, gait.shift_time)
-            if plan.pitch != pitch_start:  # the body's pitch follows the COM to its new pose
-                s_pitch = minimum_jerk(min(t / gait.shift_time, 1.0))[0]
+            ref = _blend(plan.com_start, shift, t, gait.shift_time)
+            if not pitch_set:  # the body's pitch follows the COM to its new pose
+                u = min(t / gait.shift_time, 1.0)
+                s_pitch = minimum_jerk(u)[0]
                 self.pitch = pitch_start + s_pitch * (plan.pitch - pitch_start)
                 tick.set_reference(pitch_rotation(self.pitch), Q_NOMINAL)
+                pitch_set = u == 1.0  # from here on the same pitch, bit for bit
             if option == "potential":
                 com = self.com(state)
                 if triangle_margin(com, plan.support_xy) >= gait.margin and t >= gait.shift_hold:
@@ -384,6 +394,7 @@ class Walker:
         path = SwingPath(plan.swing_start, plan.foothold.foot_centre, plan.swing_top, gait)
         touch = TouchdownDetector(gait.touchdown_force, gait.touchdown_samples)
         hold = np.concatenate([plan.com_goal, np.zeros(3)])
+        give_up = path.give_up_time  # [s]
         k = 0
         while True:
             t = k * dt
@@ -397,7 +408,7 @@ class Walker:
                 if touch.update(self.t, fz if armed else 0.0):
                     early = t < path.lower_start
                     break
-            if t > path.give_up_time:
+            if t > give_up:
                 fail = "no touchdown"
                 break
             ref = hold
