@@ -14,6 +14,10 @@ from wbj.locomotion.walk import walk
 from wbj.metrics.support import stability_margin, support_polygon
 
 DT = 0.001  # [s] the walk's control period
+# The vectorised margins against the per-row ones: two code paths, and CI runs on other x86-64
+# CPUs, so within a few ulps (as tests/test_metrics.py); on this machine they are bitwise equal
+MARGIN_RTOL = 1e-14  # [-]
+MARGIN_ATOL = 1e-14  # [m]
 
 
 def _per_row_margins(trace: WalkTrace, period: float) -> tuple[np.ndarray, np.ndarray]:
@@ -50,25 +54,26 @@ def _random_trace(n: int, seed: int) -> WalkTrace:
     )  # fmt: skip
 
 
-def test_static_margins_equal_the_per_row_polygon_margins_bit_for_bit_on_random_feet():
+def test_static_margins_equal_the_per_row_polygon_margins_on_random_feet():
     trace = _random_trace(4000, seed=7)
     t_ref, ref = _per_row_margins(trace, DT)
     t, got = static_margins(trace, period=DT)
     assert np.array_equal(t, t_ref)
     assert (ref < 0).any() and (ref > 0).any()  # both inside and outside were checked
-    assert got.tobytes() == ref.tobytes()
+    np.testing.assert_allclose(got, ref, rtol=MARGIN_RTOL, atol=MARGIN_ATOL)
 
 
-def test_static_margins_equal_the_per_row_polygon_margins_bit_for_bit_on_a_rough_walk():
+def test_static_margins_equal_the_per_row_polygon_margins_on_a_rough_walk():
     trace = walk("rough", seed=1, steps=2, controller="hybrid").trace
     t_ref, ref = _per_row_margins(trace, DT)  # every sample, not only every 5 ms
     t, got = static_margins(trace, period=DT)
     assert np.array_equal(t, t_ref)
-    assert got.tobytes() == ref.tobytes()
-    # and the walk's own sampling (every 5 ms) is a subset of the same
+    np.testing.assert_allclose(got, ref, rtol=MARGIN_RTOL, atol=MARGIN_ATOL)
+    # and the walk's own sampling (every 5 ms) is a subset of the same (one code path: bitwise)
     t5, got5 = static_margins(trace)
-    assert got5.tobytes() == ref[:: round(0.005 / DT)].tobytes()
-    assert np.array_equal(t5, t_ref[:: round(0.005 / DT)])
+    every = round(0.005 / DT)
+    assert got5.tobytes() == got[::every].tobytes()
+    assert np.array_equal(t5, t_ref[::every])
 
 
 def _old_rotation_ok(R: np.ndarray, tol: float) -> bool:
