@@ -10,6 +10,12 @@ Then the table's **floor**: its physics steps (from the committed ``results/walk
 walk's robot time plus the settle, the feedforward option's planning simulation counted at the
 ratio measured here) times the engine step's cost measured here, over ``--workers`` cores. That
 is the wall time the table would take if every line of Python around the engine cost nothing.
+
+And the floor of a period written natively around PyBullet: a settled robot on the rough
+terrain, its control periods reduced to PyBullet's own calls (:meth:`wbj.sim.World.bare_period`:
+the servo command, the step, the reads a measured state needs), timed split at the step. What
+those calls cost besides the step is what even a compiled control loop would still pay through
+PyBullet's Python interface; the table at that cost is printed beside the floor.
 """
 
 from __future__ import annotations
@@ -24,10 +30,16 @@ import pandas as pd
 import pybullet
 
 from wbj.experiments import REPO_ROOT
+from wbj.locomotion.terrain import make_terrain
 from wbj.locomotion.walk import SETTLE_TIME, walk
+from wbj.model import Q_NOMINAL
+from wbj.sim import World
 from wbj.sim.config import DEFAULT_CONFIG
 
-__all__ = ["WALKS", "WalkCost", "main", "measure_walk", "table_floor"]
+__all__ = ["WALKS", "ApiFloor", "WalkCost", "main", "measure_api_floor", "measure_walk",
+           "table_floor"]  # fmt: skip
+
+API_PERIODS = 4000  # [-] bare periods timed by measure_api_floor
 
 WALKS: tuple[tuple[str, str, str], ...] = (
     ("flat", "hybrid", "plain"),
@@ -94,6 +106,41 @@ def measure_walk(terrain: str, controller: str, option: str, seed: int = 1,
                     float(result.measures.duration_s))  # fmt: skip
 
 
+class ApiFloor(NamedTuple):
+    """A control period reduced to PyBullet's own calls (:meth:`wbj.sim.World.bare_period`)."""
+
+    periods: int
+    engine_s: float  # [s] CPU inside pybullet.stepSimulation
+    calls_s: float  # [s] CPU in the period's other PyBullet calls
+
+    @property
+    def engine_per_step_us(self) -> float:
+        """[µs] CPU of one engine step."""
+        return 1e6 * self.engine_s / self.periods
+
+    @property
+    def calls_per_step_us(self) -> float:
+        """[µs] CPU of a period's other PyBullet calls: a native loop's least rest per step."""
+        return 1e6 * self.calls_s / self.periods
+
+
+def measure_api_floor(seed: int = 1, periods: int = API_PERIODS) -> ApiFloor:
+    """Time ``periods`` bare periods of the robot settled on rough terrain ``seed``, holding
+    the nominal posture."""
+    if periods < 1:
+        raise ValueError(f"periods must be >= 1, got {periods}")
+    with World(DEFAULT_CONFIG, terrain=make_terrain("rough", seed)) as world:
+        world.reset(Q_NOMINAL)
+        q_hold = world.settle(SETTLE_TIME).q_a.tolist()
+        zero = [0.0] * len(q_hold)
+        with _engine_timer() as engine:
+            start = time.process_time()
+            for _ in range(periods):
+                world.bare_period(q_hold, zero)
+            cpu = time.process_time() - start
+    return ApiFloor(periods, engine[0], cpu - engine[0])
+
+
 class TableFloor(NamedTuple):
     """The walk table's physics steps and the least wall time they take."""
 
@@ -137,6 +184,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"walk table: ~{floor.physics_steps / 1e6:.2f} M physics steps; the engine's step "
           f"alone {floor.engine_cpu_s:.0f} CPU-s, {floor.wall_s / 60:.1f} min on "
           f"{floor.workers} cores")  # fmt: skip
+    api = measure_api_floor()
+    native = floor.wall_s * (1.0 + api.calls_per_step_us / api.engine_per_step_us)
+    print(
+        f"a period of PyBullet calls alone (rough seed 1, standing): engine "
+        f"{api.engine_per_step_us:.0f} µs, its other calls {api.calls_per_step_us:.1f} µs per "
+        f"step; the table at that rest: {native / 60:.1f} min on {floor.workers} cores"
+    )
     return 0
 
 

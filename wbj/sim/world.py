@@ -449,6 +449,34 @@ class World:
         timed against (:func:`wbj.timing.measure_period`)."""
         pb.stepSimulation(physicsClientId=self._client)
 
+    def bare_period(self, q_cmd: list[float], qd_cmd: list[float]) -> None:
+        """One control period's PyBullet calls alone, with none of the Python around them: the
+        position servo's command ``q_cmd``, ``qd_cmd`` (12 floats each, [rad], [rad/s]), the
+        engine step, and the reads a measured state needs (joint states, contact points, the
+        feet's link states, the base's pose and velocity), their results dropped. The floor a
+        period written natively around PyBullet would reach (:mod:`wbj.experiments.walk_cost`).
+
+        The physics advances exactly as under :meth:`step` with the same command (the position
+        servo without a delay), but the world's clock and measured state do not: use a world
+        for this alone. ``ValueError`` unless ``config.servo`` is ``"position"`` with no delay."""
+        if not self._position_servo or self._delay:
+            raise ValueError("bare_period needs the position servo without a delay")
+        cid, robot, joints = self._client, self._robot, self._pb_joint
+        pb.setJointMotorControlArray(
+            robot, joints, pb.POSITION_CONTROL, targetPositions=q_cmd, targetVelocities=qd_cmd,
+            positionGains=self._position_gains, velocityGains=self._velocity_gains,
+            forces=self._tau_max_list, physicsClientId=cid,
+        )  # fmt: skip
+        for _ in range(self.config.servo_substeps):
+            pb.stepSimulation(physicsClientId=cid)
+            pb.getJointStates(robot, joints, physicsClientId=cid)
+            pb.getContactPoints(bodyA=robot, physicsClientId=cid)
+        pb.getLinkStates(robot, self._foot_link, computeForwardKinematics=False,
+                         physicsClientId=cid)  # fmt: skip
+        pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
+        pb.getBaseVelocity(robot, physicsClientId=cid)
+        self._state = None
+
     def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
         """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity
         (default: the last commanded posture, or the reset posture). Returns the final state."""
