@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -192,3 +193,15 @@ def test_time_scaled_runs_the_same_path_factor_times_faster():
     assert time_scaled(case, 1.0) is case
     with pytest.raises(ValueError, match="time_scale"):
         time_scaled(case, 0.0)
+
+
+def test_every_committed_study_spec_loads():
+    """The specs under studies/ are accepted (a bad one would be refused before any run)."""
+    root = Path(__file__).resolve().parents[1] / "studies"
+    specs = sorted(root.glob("*.toml"))
+    assert any(p.name == "period.toml" for p in specs)
+    for path in specs:
+        assert load_study(path).runs, path.name
+    period = load_study(root / "period.toml")
+    assert sorted({r.sim_config().dt for r in period.runs}) == [0.0005, 0.001, 0.002]
+    assert len(period.runs) == 4 * 3 * 3

@@ -389,7 +389,9 @@ def _spread_note(spreads, checks, results_dir: Path) -> str:
         note += (
             " The ensemble's own default-robot margin differs by more than 0.01 from this run's "
             f"for {', '.join(moved)} (the ensemble's rows give each run's own-window RMS, not "
-            "the common window's; a larger gap means the ensemble is stale: regenerate it)."
+            "the common window's; a larger gap means the ensemble is stale, or was made on "
+            "another CPU, whose round-off moves these runs (REPRODUCTION.md §4.6): regenerate "
+            "it here to compare like with like)."
         )
     return note + "\n\n"
 

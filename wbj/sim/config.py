@@ -65,7 +65,9 @@ class SimConfig:
     """
 
     # --- integration ---------------------------------------------------------------------
-    dt: float = 1e-3  # [s] physics and control period; the paper's controller runs at 1 kHz
+    # [s] physics and control period: chosen, the paper gives no rate (studies/period.toml runs
+    # every case at 0.5 and 2 ms; REPRODUCTION.md section 2)
+    dt: float = 1e-3
     solver_iterations: int = 50  # [-] PyBullet's default LCP iterations; converges for 4 contacts
 
     # --- gravity -------------------------------------------------------------------------
