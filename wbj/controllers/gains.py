@@ -26,7 +26,8 @@ class ControllerGains:
     K_com: float = 2.0  # [1/s] COM position feedback
     K_swing: float = 2.0  # [1/s] swing-foot position feedback
     K_rot: float = 2.0  # [1/s] body-orientation feedback of partial IK
-    k_center: float = 5.0  # [1/s] workspace centering, q'_ref = -k (q_a - q_0)
+    # [1/s] workspace centering, q'_ref = -k (q_a - q_0); chosen (studies/centering_gain.toml)
+    k_center: float = 5.0
     lam: float = 1e-2  # [m/rad] largest damping of the task pseudo-inverses J^T (J J^T + l^2 I)^-1
     sigma_sing: float = 1e-2  # [m/rad] damping starts as J's smallest singular value drops below
     d_lim: float = 0.15  # [rad] width of the zone next to a joint limit where its task is active

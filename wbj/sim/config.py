@@ -68,7 +68,9 @@ class SimConfig:
     # [s] physics and control period: chosen, the paper gives no rate (studies/period.toml runs
     # every case at 0.5 and 2 ms; REPRODUCTION.md section 2)
     dt: float = 1e-3
-    solver_iterations: int = 50  # [-] PyBullet's default LCP iterations; converges for 4 contacts
+    # [-] PyBullet's default LCP iterations: 50 and 100 agree within 0.04 mm on the paper cases
+    # (studies/solver.toml)
+    solver_iterations: int = 50
 
     # --- gravity -------------------------------------------------------------------------
     gravity: float = 9.81  # [m/s^2] standard gravity, along -z of the world
