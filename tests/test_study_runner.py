@@ -14,8 +14,9 @@ import pytest
 
 from wbj.experiments.study import Run, Store, Study, register_case, run_study
 from wbj.experiments.study import keys as keys_module
+from wbj.experiments.study import runner as runner_module
 from wbj.experiments.study.kinds import CASES, KINDS, Kind, register_kind
-from wbj.experiments.study.runner import _tasks, study_keys
+from wbj.experiments.study.runner import _merge_singles, _tasks, singles_per_task, study_keys
 
 SHORT = {"settle_time": 0.1, "shift_time": 0.2, "shift_hold": 0.02, "lift_time": 0.1,
          "lift_hold": 0.02, "max_case_time": 0.05}  # fmt: skip
@@ -225,3 +226,51 @@ def test_a_study_stopped_by_ctrl_c_resumes_from_the_command_line(tmp_path):
     assert len(table) == 8 and table.key.is_unique and computed + cached == 8
     if done <= set(table.key):  # the code unchanged in between (a shared tree may change it)
         assert cached == len(done)
+
+
+def test_independent_runs_are_merged_into_tasks_of_neighbours_in_cost():
+    """One-run tasks of a kind go together, up to the size asked, longest first; a kind with a
+    shared preparation keeps its own batches."""
+    study = tiny_study(4)  # 8 runs
+    tasks = _tasks(dict(zip(study_keys(study), study.runs, strict=True)), None)
+    assert [len(t.runs) for t, _ in tasks] == [1] * 8
+    merged = _merge_singles(tasks, 3)
+    assert [len(t.runs) for t, _ in merged] == [3, 3, 2]
+    assert all(t.independent for t, _ in merged)
+    assert sorted(k for t, _ in merged for k in t.keys) == sorted(t.keys[0] for t, _ in tasks)
+    costs = [c for _, c in merged]
+    assert costs == sorted(costs, reverse=True)
+    assert _merge_singles(tasks, 1) == tasks
+    assert singles_per_task(8, 2) == 1 and singles_per_task(24, 2) == 3
+    assert singles_per_task(24, 1) == 6 and singles_per_task(10_000, 2) == 8
+
+
+def test_merged_runs_give_the_results_of_runs_alone(cluster, tmp_path, frozen_code,
+                                                     monkeypatch):  # fmt: skip
+    """Runs sent three to a task (one child each task) give bitwise the numbers they give one
+    to a task: the same code path, and nothing of one run reaches the next."""
+    study = tiny_study(3)
+    alone = run_study(study, tmp_path / "a", scheduler=cluster.scheduler_address,
+                      progress=False)  # fmt: skip
+    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers: 3)
+    merged = run_study(study, tmp_path / "b", scheduler=cluster.scheduler_address,
+                       progress=False)  # fmt: skip
+    assert merged.failed == 0 and merged.computed == 6
+    for name in ("rms_m", "max_stance_slip_m", "body_rotation_rms_rad", "min_com_margin_m"):
+        assert list(alone.frame[name]) == list(merged.frame[name]), name
+
+
+def test_a_hung_run_among_merged_runs_takes_only_itself_down(cluster, tmp_path, monkeypatch):
+    """A task of three independent runs, one of which never returns: the task's child is
+    killed at its limit, each run goes again alone, and only the hung one is a timeout."""
+    monkeypatch.setitem(CASES, "hangs", "signal:pause")
+    register_case("hangs", "signal:pause")  # a factory that blocks until a signal comes
+    runs = (*tiny_study(1).runs, Run(target="hangs", controller="hybrid", protocol=SHORT))
+    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers: 3)
+    report = run_study(Study(runs, time_limit_s=4.0), tmp_path,
+                       scheduler=cluster.scheduler_address, progress=False)  # fmt: skip
+    assert (report.computed, report.failed) == (3, 1)
+    frame = report.frame.set_index("case")
+    assert frame.loc["hangs", "error"].startswith("TimeoutError: time limit 4 s passed")
+    assert frame.loc["case3", "error"].isna().all()
+    assert (frame.loc["case3", "rms_m"] > 0).all()

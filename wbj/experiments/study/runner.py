@@ -5,10 +5,13 @@ already holds, and sends the others to a ``dask.distributed`` cluster: by defaul
 ``LocalCluster`` on 127.0.0.1 with one single-threaded worker process per core; with
 ``scheduler=ADDRESS`` an existing cluster, through the same code (only the client differs).
 
-In a worker, each task (one run, or several runs sharing a preparation) runs in a child process
-forked from the worker (:func:`_isolated`), after the worker has imported and warmed the kind
-once: a run that raises, passes its time limit (the child is killed) or crashes the engine
-becomes a record with its ``error``, and the worker goes on. A worker that dies (killed, out of
+In a worker, each task (one run, several runs sharing a preparation, or several independent runs
+of one kind sent together to save the per-task cost: :func:`singles_per_task`) runs in a child
+process forked from the worker (:func:`_isolated`), after the worker has imported and warmed the
+kind once: a run that raises, passes its time limit (the child is killed) or crashes the engine
+becomes a record with its ``error``, and the worker goes on; when the child of independent runs
+dies or passes the task's limit, each of its runs is run again alone, so that only the bad one
+gets the error. A worker that dies (killed, out of
 memory) loses nothing: Dask gives its tasks to another worker, and only the client writes
 records, once per key. The client writes each record whole as it arrives and rewrites
 ``runs.parquet`` every :data:`TABLE_EVERY` seconds and at the end, so an interrupted study keeps
@@ -41,6 +44,8 @@ from wbj.experiments.study.store import Record, Store
 __all__ = ["StudyReport", "cluster", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
+TASKS_PER_WORKER = 4  # [-] independent runs are merged into tasks while each worker gets this many
+MAX_SINGLES_PER_TASK = 8  # [-] most independent runs in one task
 QUIET_DASK = {
     "distributed.worker.profile.enabled": False,  # the 100 Hz stack sampler of every worker
     "distributed.admin.system-monitor.interval": "2s",  # 500 ms by default
@@ -83,12 +88,14 @@ class StudyReport(NamedTuple):
 
 # ---------------------------------------------------------------------------- worker side
 class Task(NamedTuple):
-    """What a worker gets: runs of one kind (several when they share a preparation)."""
+    """What a worker gets: runs of one kind (several when they share a preparation, or when
+    independent runs are sent together)."""
 
     runs: tuple[Run, ...]
     keys: tuple[str, ...]
     registry: Registry
     time_limit_s: float | None  # [s] per run
+    independent: bool = False  # runs merged only to share a task: each stands alone on failure
 
 
 class Done(NamedTuple):
@@ -154,9 +161,9 @@ def _die_with_parent() -> None:
         pass
 
 
-def _isolated(compute: Callable[[], list], n: int, limit_s: float | None) -> list:
+def _isolated(compute: Callable[[], list], limit_s: float | None) -> list | str:
     """``compute()`` in a forked child, its pickled value read back; past ``limit_s`` the child
-    is killed. A failure gives ``n`` error entries instead."""
+    is killed. A child that dies or is killed gives the error's text instead."""
     if not hasattr(os, "fork"):  # pragma: no cover - no fork: in the worker, no time limit
         return compute()
     read_fd, write_fd = os.pipe()
@@ -179,7 +186,7 @@ def _isolated(compute: Callable[[], list], n: int, limit_s: float | None) -> lis
         while True:
             wait = None if limit_s is None else limit_s - (time.monotonic() - start)
             if wait is not None and wait <= 0:
-                error = f"TimeoutError: time limit {limit_s:g} s passed; the run was stopped"
+                error = _timeout_text(limit_s)
                 os.kill(pid, signal.SIGKILL)
                 break
             ready, _, _ = select.select([read_fd], [], [], wait)
@@ -195,8 +202,33 @@ def _isolated(compute: Callable[[], list], n: int, limit_s: float | None) -> lis
         how = f"signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status) else f"status {status}"
         error = f"ChildProcessError: the run's process died ({how})"
     if error is not None:
-        return [(error, time.monotonic() - start, math.nan)] * n
+        return error
     return pickle.loads(b"".join(chunks))
+
+
+def _timeout_text(limit_s: float) -> str:
+    return f"TimeoutError: time limit {limit_s:g} s passed; the run was stopped"
+
+
+def _run_isolated(name: str, task: Task) -> list[tuple[Outcome | str, float, float]]:
+    """The task's runs in a forked child (their outcomes or errors, wall and CPU times [s]).
+    Independent runs: a child that dies or passes the task's limit (each run's times the runs)
+    has each run run again alone; a run that finished past its own limit is its timeout."""
+    limit = task.time_limit_s
+    start = time.monotonic()
+    value = _isolated(lambda: _compute(name, task.runs),
+                      None if limit is None else limit * len(task.runs))  # fmt: skip
+    if not isinstance(value, str):
+        if task.independent and limit is not None:
+            value = [(_timeout_text(limit), s, c) if isinstance(o, Outcome) and s > limit
+                     else (o, s, c) for o, s, c in value]  # fmt: skip
+        return value
+    if not task.independent or len(task.runs) == 1:
+        return [(value, time.monotonic() - start, math.nan)] * len(task.runs)
+    alone = []
+    for run, key in zip(task.runs, task.keys, strict=True):
+        alone += _run_isolated(name, task._replace(runs=(run,), keys=(key,), independent=False))
+    return alone
 
 
 def execute(task: Task) -> TaskResult:
@@ -209,8 +241,7 @@ def execute(task: Task) -> TaskResult:
     if kind.warm is not None and kind.warm not in _WARMED:
         resolve(kind.warm)()
         _WARMED.add(kind.warm)
-    limit = None if task.time_limit_s is None else task.time_limit_s * len(task.runs)
-    values = _isolated(lambda: _compute(name, task.runs), len(task.runs), limit)
+    values = _run_isolated(name, task)
     done = []
     for key, (value, seconds, cpu) in zip(task.keys, values, strict=True):
         if isinstance(value, Outcome):
@@ -257,6 +288,49 @@ def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task,
         cost = sum(float(cost_fn(run)) for _, run in batch)
         task = Task(tuple(r for _, r in batch), tuple(k for k, _ in batch), registry, time_limit_s)
         out.append((task, cost))
+    return sorted(out, key=lambda tc: -tc[1])
+
+
+def singles_per_task(singles: int, workers: int) -> int:
+    """How many independent runs go in one task: as many as leave each of ``workers`` at least
+    :data:`TASKS_PER_WORKER` tasks of the ``singles`` runs, at most :data:`MAX_SINGLES_PER_TASK`.
+    A task costs its worker a fork and the runner a round trip through Dask (together ~35 ms of
+    CPU, ~5 % of a case-1 run: ``python -m wbj.experiments.study.bench``); tasks of a few runs
+    pay it once for all of them, and enough tasks per worker keep the workers' loads even."""
+    return max(1, min(MAX_SINGLES_PER_TASK, singles // (TASKS_PER_WORKER * max(workers, 1))))
+
+
+def _mergeable(task: Task) -> bool:
+    """A one-run task of a kind without shared preparation."""
+    return len(task.runs) == 1 and KINDS[task.runs[0].kind].share is None
+
+
+def _merge_singles(tasks: list[tuple[Task, float]], per_task: int) -> list[tuple[Task, float]]:
+    """``tasks`` (longest first) with their one-run tasks of a kind merged into independent
+    tasks of up to ``per_task`` runs, neighbours in cost; longest first again."""
+    if per_task <= 1:
+        return tasks
+    out: list[tuple[Task, float]] = []
+    open_: dict[str, list[tuple[Task, float]]] = {}
+
+    def close(kind: str) -> None:
+        group = open_.pop(kind)
+        first = group[0][0]
+        merged = first._replace(runs=tuple(t.runs[0] for t, _ in group),
+                                keys=tuple(t.keys[0] for t, _ in group),
+                                independent=len(group) > 1)  # fmt: skip
+        out.append((merged, sum(c for _, c in group)))
+
+    for task, cost in tasks:
+        if not _mergeable(task):
+            out.append((task, cost))
+            continue
+        kind = task.runs[0].kind
+        open_.setdefault(kind, []).append((task, cost))
+        if len(open_[kind]) == per_task:
+            close(kind)
+    for kind in list(open_):
+        close(kind)
     return sorted(out, key=lambda tc: -tc[1])
 
 
@@ -370,6 +444,8 @@ def run_study(
             todo_runs = [r for task, _ in tasks for r in task.runs]
             with cluster(scheduler, workers, todo_runs) as client:
                 n_workers = len(client.scheduler_info()["workers"])
+                singles = sum(1 for t, _ in tasks if _mergeable(t))
+                tasks = _merge_singles(tasks, singles_per_task(singles, n_workers))
                 loop_start = time.perf_counter()
                 futures = {}
                 for i, (task, cost) in enumerate(tasks):
