@@ -330,7 +330,12 @@ def test_the_planned_distance_of_a_walk_from_a_stand():
     # goal comes before any foothold; a foothold moved changes the goals after it lands
     nominal = lambda leg, k: rect[model.LEGS.index(leg)] + [k * 0.1, 0.0]  # noqa: E731
     for n in (1, 2, 5, 16):
-        assert planned_distance(n, 0.1, m, rect, nominal) == planned_distance(n, 0.1, m, rect)
+        # the pattern given (rect + k stride) and the one stepped (each foot + stride, step by
+        # step) are two sums of the same numbers: equal to a few ulps of the 0.4 m, not bitwise
+        # (1 ulp apart at 16 steps on an AVX2 machine)
+        assert planned_distance(n, 0.1, m, rect, nominal) == pytest.approx(
+            planned_distance(n, 0.1, m, rect), rel=0.0, abs=1e-15
+        )
     behind = lambda leg, k: nominal(leg, k) - [0.03, 0.0]  # noqa: E731
     assert planned_distance(1, 0.1, m, rect, behind) == planned_distance(1, 0.1, m, rect)
     assert planned_distance(16, 0.1, m, rect, behind) < planned_distance(16, 0.1, m, rect)
