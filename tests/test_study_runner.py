@@ -234,15 +234,20 @@ def test_independent_runs_are_merged_into_tasks_of_neighbours_in_cost():
     study = tiny_study(4)  # 8 runs
     tasks = _tasks(dict(zip(study_keys(study), study.runs, strict=True)), None)
     assert [len(t.runs) for t, _ in tasks] == [1] * 8
-    merged = _merge_singles(tasks, 3)
-    assert [len(t.runs) for t, _ in merged] == [3, 3, 2]
+    merged = _merge_singles(tasks, 1)  # one worker: 8 runs, two per task leaves it four tasks
+    assert [len(t.runs) for t, _ in merged] == [2, 2, 2, 2]
     assert all(t.independent for t, _ in merged)
     assert sorted(k for t, _ in merged for k in t.keys) == sorted(t.keys[0] for t, _ in tasks)
     costs = [c for _, c in merged]
     assert costs == sorted(costs, reverse=True)
-    assert _merge_singles(tasks, 1) == tasks
-    assert singles_per_task(8, 2) == 1 and singles_per_task(24, 2) == 3
-    assert singles_per_task(24, 1) == 6 and singles_per_task(10_000, 2) == 8
+    assert _merge_singles(tasks, 2) == tasks  # two workers: one run per task leaves them four
+    assert singles_per_task(8, 2, 8) == 1 and singles_per_task(24, 2, 8) == 3
+    assert singles_per_task(24, 1, 8) == 6 and singles_per_task(10_000, 2, 8) == 8
+    assert singles_per_task(10_000, 2, 1) == 1  # a kind that runs alone (walks)
+    walks = Study(tuple(Run(kind="walk", target="flat", controller="hybrid", seed=k,
+                            options={"steps": 1}) for k in range(40)))  # fmt: skip
+    walk_tasks = _tasks(dict(zip(study_keys(walks), walks.runs, strict=True)), None)
+    assert _merge_singles(walk_tasks, 1) == walk_tasks
 
 
 def test_merged_runs_give_the_results_of_runs_alone(cluster, tmp_path, frozen_code,
@@ -252,7 +257,7 @@ def test_merged_runs_give_the_results_of_runs_alone(cluster, tmp_path, frozen_co
     study = tiny_study(3)
     alone = run_study(study, tmp_path / "a", scheduler=cluster.scheduler_address,
                       progress=False)  # fmt: skip
-    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers: 3)
+    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers, most: 3)
     merged = run_study(study, tmp_path / "b", scheduler=cluster.scheduler_address,
                        progress=False)  # fmt: skip
     assert merged.failed == 0 and merged.computed == 6
@@ -266,7 +271,7 @@ def test_a_hung_run_among_merged_runs_takes_only_itself_down(cluster, tmp_path, 
     monkeypatch.setitem(CASES, "hangs", "signal:pause")
     register_case("hangs", "signal:pause")  # a factory that blocks until a signal comes
     runs = (*tiny_study(1).runs, Run(target="hangs", controller="hybrid", protocol=SHORT))
-    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers: 3)
+    monkeypatch.setattr(runner_module, "singles_per_task", lambda singles, workers, most: 3)
     report = run_study(Study(runs, time_limit_s=4.0), tmp_path,
                        scheduler=cluster.scheduler_address, progress=False)  # fmt: skip
     assert (report.computed, report.failed) == (3, 1)

@@ -12,6 +12,10 @@ prints for each:
 * CPU, which a loaded machine does not inflate: the runs' own CPU time (in their forked
   children) against every other CPU second the runner spends: the client and scheduler process,
   the worker processes (their own threads and, beyond the runs, their children: fork, pickling).
+
+Last, the speed-up from the fewest to the most workers, and the same at equal CPU per run (the
+rates scaled by each measurement's CPU per run), since the machine's own speed can change
+between the two measurements.
 """
 
 from __future__ import annotations
@@ -95,14 +99,19 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     study = Study(tuple(Run(target=args.case, controller="hybrid", seed=k)
                         for k in range(args.runs)), name="bench")  # fmt: skip
-    rates = {}
+    rates, cpu = {}, {}
     for n in args.workers:
         line = _measure(study, n)
         rates[n] = float(line.split("runs_per_s=")[1].split()[0])
+        cpu[n] = float(line.split("mean_run_cpu_s=")[1].split()[0])
         print(line, flush=True)
     if len(rates) > 1:
         lo, hi = min(rates), max(rates)
-        print(f"speed-up {lo}->{hi} workers: {rates[hi] / rates[lo]:.2f}x")
+        # this machine's speed drifts by up to 2.5x within minutes: the rate the runs would have
+        # had at the first measurement's CPU per run separates the runner's scaling from it
+        same = rates[hi] * cpu[hi] / (rates[lo] * cpu[lo])
+        print(f"speed-up {lo}->{hi} workers: {rates[hi] / rates[lo]:.2f}x "
+              f"({same:.2f}x at equal CPU per run)")  # fmt: skip
     return 0
 
 

@@ -17,6 +17,10 @@ Shared preparation. A kind may name ``share`` (``run -> hashable``: runs with eq
 a preparation, e.g. one robot and one case) and ``run_many`` (``runs -> list[Outcome]``); the
 runner then sends such runs to one worker in one task (at most ``batch`` runs), so that the kind
 can prepare once and :meth:`wbj.sim.World.snapshot` / ``restore`` the prepared state for each.
+
+Merged runs. A kind without shared preparation may allow ``merge`` > 1: the runner then sends up
+to that many of its runs in one task, independent of each other, to pay a task's fork and Dask
+round trip once for them (``"case"``: 8; a walk, seconds long, goes alone).
 """
 
 from __future__ import annotations
@@ -60,6 +64,7 @@ class Kind:
     share: str | None = None  # share(Run) -> hashable: equal values may run in one task
     run_many: str | None = None  # run_many(list[Run]) -> list[Outcome] (with share)
     batch: int = 8  # [-] most runs of one task when shared
+    merge: int = 1  # [-] most independent runs sent in one task (runner.singles_per_task)
 
 
 def resolve(target: str) -> Callable:
@@ -91,6 +96,7 @@ KINDS: dict[str, Kind] = {
         check="wbj.experiments.study.case_kind:check",
         warm="wbj.experiments.study.case_kind:warm",
         cost="wbj.experiments.study.case_kind:cost",
+        merge=8,  # a case run (~1 s) is short beside a task's own cost (~35 ms of CPU)
     ),
     "walk": Kind(
         "walk",

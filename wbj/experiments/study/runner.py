@@ -45,7 +45,6 @@ __all__ = ["StudyReport", "cluster", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
 TASKS_PER_WORKER = 4  # [-] independent runs are merged into tasks while each worker gets this many
-MAX_SINGLES_PER_TASK = 8  # [-] most independent runs in one task
 QUIET_DASK = {
     "distributed.worker.profile.enabled": False,  # the 100 Hz stack sampler of every worker
     "distributed.admin.system-monitor.interval": "2s",  # 500 ms by default
@@ -291,13 +290,14 @@ def _tasks(runs: dict[str, Run], time_limit_s: float | None) -> list[tuple[Task,
     return sorted(out, key=lambda tc: -tc[1])
 
 
-def singles_per_task(singles: int, workers: int) -> int:
-    """How many independent runs go in one task: as many as leave each of ``workers`` at least
-    :data:`TASKS_PER_WORKER` tasks of the ``singles`` runs, at most :data:`MAX_SINGLES_PER_TASK`.
-    A task costs its worker a fork and the runner a round trip through Dask (together ~35 ms of
-    CPU, ~5 % of a case-1 run: ``python -m wbj.experiments.study.bench``); tasks of a few runs
-    pay it once for all of them, and enough tasks per worker keep the workers' loads even."""
-    return max(1, min(MAX_SINGLES_PER_TASK, singles // (TASKS_PER_WORKER * max(workers, 1))))
+def singles_per_task(singles: int, workers: int, most: int) -> int:
+    """How many independent runs of a kind go in one task: as many as leave each of ``workers``
+    at least :data:`TASKS_PER_WORKER` tasks of the kind's ``singles`` runs, at most ``most`` (the
+    kind's ``merge``). A task costs its worker a fork and the runner a round trip through Dask
+    (together ~35 ms of CPU, ~5 % of a case-1 run: ``python -m wbj.experiments.study.bench``);
+    tasks of a few runs pay it once for all of them, and enough tasks per worker keep the
+    workers' loads even."""
+    return max(1, min(most, singles // (TASKS_PER_WORKER * max(workers, 1))))
 
 
 def _mergeable(task: Task) -> bool:
@@ -305,10 +305,16 @@ def _mergeable(task: Task) -> bool:
     return len(task.runs) == 1 and KINDS[task.runs[0].kind].share is None
 
 
-def _merge_singles(tasks: list[tuple[Task, float]], per_task: int) -> list[tuple[Task, float]]:
-    """``tasks`` (longest first) with their one-run tasks of a kind merged into independent
-    tasks of up to ``per_task`` runs, neighbours in cost; longest first again."""
-    if per_task <= 1:
+def _merge_singles(tasks: list[tuple[Task, float]], workers: int) -> list[tuple[Task, float]]:
+    """``tasks`` (longest first) with the one-run tasks of each kind that allows it merged into
+    independent tasks of :func:`singles_per_task` runs, neighbours in cost; longest first again."""
+    counts: dict[str, int] = defaultdict(int)
+    for task, _ in tasks:
+        if _mergeable(task):
+            counts[task.runs[0].kind] += 1
+    per_task = {kind: singles_per_task(n, workers, KINDS[kind].merge)
+                for kind, n in counts.items()}  # fmt: skip
+    if all(k <= 1 for k in per_task.values()):
         return tasks
     out: list[tuple[Task, float]] = []
     open_: dict[str, list[tuple[Task, float]]] = {}
@@ -327,7 +333,7 @@ def _merge_singles(tasks: list[tuple[Task, float]], per_task: int) -> list[tuple
             continue
         kind = task.runs[0].kind
         open_.setdefault(kind, []).append((task, cost))
-        if len(open_[kind]) == per_task:
+        if len(open_[kind]) == per_task[kind]:
             close(kind)
     for kind in list(open_):
         close(kind)
@@ -444,8 +450,7 @@ def run_study(
             todo_runs = [r for task, _ in tasks for r in task.runs]
             with cluster(scheduler, workers, todo_runs) as client:
                 n_workers = len(client.scheduler_info()["workers"])
-                singles = sum(1 for t, _ in tasks if _mergeable(t))
-                tasks = _merge_singles(tasks, singles_per_task(singles, n_workers))
+                tasks = _merge_singles(tasks, n_workers)
                 loop_start = time.perf_counter()
                 futures = {}
                 for i, (task, cost) in enumerate(tasks):
