@@ -462,11 +462,7 @@ class World:
         if not self._position_servo or self._delay:
             raise ValueError("bare_period needs the position servo without a delay")
         cid, robot, joints = self._client, self._robot, self._pb_joint
-        pb.setJointMotorControlArray(
-            robot, joints, pb.POSITION_CONTROL, targetPositions=q_cmd, targetVelocities=qd_cmd,
-            positionGains=self._position_gains, velocityGains=self._velocity_gains,
-            forces=self._tau_max_list, physicsClientId=cid,
-        )  # fmt: skip
+        self._position_targets(q_cmd, qd_cmd)
         for _ in range(self.config.servo_substeps):
             pb.stepSimulation(physicsClientId=cid)
             pb.getJointStates(robot, joints, physicsClientId=cid)
@@ -494,12 +490,7 @@ class World:
         position = self._position_servo
         tau_sum = [0.0] * model.N_JOINTS  # [N m] summed over the physics steps, in floats
         if position and not self._delay:  # the motor's targets hold for the whole period
-            pb.setJointMotorControlArray(
-                robot, joints, pb.POSITION_CONTROL, targetPositions=q_cmd.tolist(),
-                targetVelocities=qd_cmd.tolist(), positionGains=self._position_gains,
-                velocityGains=self._velocity_gains, forces=self._tau_max_list,
-                physicsClientId=cid,
-            )  # fmt: skip
+            self._position_targets(q_cmd.tolist(), qd_cmd.tolist())
         for _ in range(n_sub):
             if position and self._delay:
                 self._delayed_servo(q_cmd, qd_cmd)
@@ -529,6 +520,16 @@ class World:
         self._q_hold = q_cmd
         self._tau = np.array(tau_sum) / n_sub  # mean torque over the period (impulse / dt)
         self._state = None
+
+    def _position_targets(self, q_cmd: list[float], qd_cmd: list[float]) -> None:
+        """The undelayed position servo's targets (12 floats each, [rad], [rad/s]), held by the
+        motors until the next command."""
+        pb.setJointMotorControlArray(
+            self._robot, self._pb_joint, pb.POSITION_CONTROL, targetPositions=q_cmd,
+            targetVelocities=qd_cmd, positionGains=self._position_gains,
+            velocityGains=self._velocity_gains, forces=self._tau_max_list,
+            physicsClientId=self._client,
+        )  # fmt: skip
 
     def _classify(self) -> tuple[list[tuple[float, float, float]], list[int | None]]:
         """The foot centres (four ``(x, y, z)`` [m], ``LEGS`` order) and, per contact of the last

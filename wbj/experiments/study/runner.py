@@ -11,11 +11,10 @@ process forked from the worker (:func:`_isolated`), after the worker has importe
 kind once: a run that raises, passes its time limit (the child is killed) or crashes the engine
 becomes a record with its ``error``, and the worker goes on; when the child of independent runs
 dies or passes the task's limit, each of its runs is run again alone, so that only the bad one
-gets the error. A worker that dies (killed, out of
-memory) loses nothing: Dask gives its tasks to another worker, and only the client writes
-records, once per key. The client writes each record whole as it arrives and rewrites
-``runs.parquet`` every :data:`TABLE_EVERY` seconds and at the end, so an interrupted study keeps
-every finished run and resumes from there.
+gets the error. A worker that dies (killed, out of memory) loses nothing: Dask gives its tasks
+to another worker, and only the client writes records, once per key. The client writes each
+record whole as it arrives and rewrites ``runs.parquet`` every :data:`TABLE_EVERY` seconds and
+at the end, so an interrupted study keeps every finished run and resumes from there.
 """
 
 from __future__ import annotations
@@ -210,9 +209,10 @@ def _timeout_text(limit_s: float) -> str:
 
 
 def _run_isolated(name: str, task: Task) -> list[tuple[Outcome | str, float, float]]:
-    """The task's runs in a forked child (their outcomes or errors, wall and CPU times [s]).
-    Independent runs: a child that dies or passes the task's limit (each run's times the runs)
-    has each run run again alone; a run that finished past its own limit is its timeout."""
+    """The task's runs in a forked child (their outcomes or errors, wall and CPU times [s]),
+    within the per-run limit times the number of runs. Independent runs: if that child dies or
+    passes the limit, each run is run again alone, with its own limit; a run that finished past
+    its own limit inside the task is recorded as its timeout, as it would be alone."""
     limit = task.time_limit_s
     start = time.monotonic()
     value = _isolated(lambda: _compute(name, task.runs),
