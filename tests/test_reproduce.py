@@ -163,3 +163,22 @@ def test_the_ensemble_is_read_from_out_or_else_from_the_checkout(tmp_path):
     (tmp_path / "ensemble.csv").write_text("key,default,spread\n")
     assert rep._ensemble_dir(tmp_path) == tmp_path
     assert (REPO_ROOT / "results" / "ensemble.csv").exists()
+
+
+def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
+    """The full paper runs here give every verdict of the committed `results/claims.csv`.
+
+    Bitwise on the machine that made it; on another CPU the runs move by round-off
+    (REPRODUCTION.md section 4.6), which every verdict must survive, and which must move each
+    margin by less than half of what the ensemble of plausible robots moves it (its spread)."""
+    from wbj.experiments import REPO_ROOT
+
+    rep.reproduce(out=tmp_path, workers=2, progress=False)
+    here = pd.read_csv(tmp_path / "results" / "claims.csv").set_index("claim_id")
+    committed = pd.read_csv(REPO_ROOT / "results" / "claims.csv").set_index("claim_id")
+    assert list(here.index) == list(committed.index)
+    assert here["verdict"].to_dict() == committed["verdict"].to_dict()
+    for claim, row in committed.iterrows():
+        if math.isfinite(row["margin"]) and math.isfinite(row["spread"]):
+            moved = abs(here.loc[claim, "margin"] - row["margin"])
+            assert moved <= 0.5 * row["spread"], (claim, moved, row["spread"])
