@@ -8,7 +8,10 @@ files whole.
 from __future__ import annotations
 
 import math
+import os
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -165,16 +168,12 @@ def test_the_ensemble_is_read_from_out_or_else_from_the_checkout(tmp_path):
     assert (REPO_ROOT / "results" / "ensemble.csv").exists()
 
 
-def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
-    """The full paper runs here give every verdict of the committed `results/claims.csv`.
-
-    Bitwise on the machine that made it; on another CPU the runs move by round-off
-    (REPRODUCTION.md section 4.6), which every verdict must survive, and which must move each
-    margin by less than half of what the ensemble of plausible robots moves it (its spread)."""
+def _assert_committed_verdicts(claims_csv) -> None:
+    """``claims_csv`` gives every verdict of the committed ``results/claims.csv``, each margin
+    moved by less than half of its ensemble spread."""
     from wbj.experiments import REPO_ROOT
 
-    rep.reproduce(out=tmp_path, workers=2, progress=False)
-    here = pd.read_csv(tmp_path / "results" / "claims.csv").set_index("claim_id")
+    here = pd.read_csv(claims_csv).set_index("claim_id")
     committed = pd.read_csv(REPO_ROOT / "results" / "claims.csv").set_index("claim_id")
     assert list(here.index) == list(committed.index)
     assert here["verdict"].to_dict() == committed["verdict"].to_dict()
@@ -182,3 +181,31 @@ def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
         if math.isfinite(row["margin"]) and math.isfinite(row["spread"]):
             moved = abs(here.loc[claim, "margin"] - row["margin"])
             assert moved <= 0.5 * row["spread"], (claim, moved, row["spread"])
+
+
+def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
+    """The full paper runs here give every verdict of the committed `results/claims.csv`.
+
+    Bitwise on the machine that made it; on another CPU the runs move by round-off
+    (REPRODUCTION.md section 4.6), which every verdict must survive, and which must move each
+    margin by less than half of what the ensemble of plausible robots moves it (its spread)."""
+    rep.reproduce(out=tmp_path, workers=2, progress=False)
+    _assert_committed_verdicts(tmp_path / "results" / "claims.csv")
+
+
+# glibc's libm picks FMA versions of sin, cos, exp, pow, atan2... on a CPU with FMA; they differ
+# from the plain ones in the last bit for ~0.07 % of arguments (REPRODUCTION.md section 4.6)
+PLAIN_LIBM = "glibc.cpu.hwcaps=-AVX2,-FMA"
+
+
+def test_the_committed_verdicts_survive_the_other_libm(tmp_path):
+    """The full paper runs with glibc's libm held to its non-FMA code (as on a CPU without FMA)
+    give every committed verdict too. There every one of the 12 runs moves by round-off (the
+    PyBullet step, the generated C and the references all call libm); on a CPU without FMA, or
+    off glibc, this is the first test again."""
+    env = dict(os.environ)
+    env["GLIBC_TUNABLES"] = ":".join(filter(None, (env.get("GLIBC_TUNABLES"), PLAIN_LIBM)))
+    subprocess.run([sys.executable, "-m", "wbj", "reproduce", "--out", str(tmp_path),
+                    "--workers", "2", "--no-progress"], env=env, check=True,
+                   capture_output=True)  # fmt: skip
+    _assert_committed_verdicts(tmp_path / "results" / "claims.csv")
