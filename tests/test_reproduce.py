@@ -194,7 +194,7 @@ def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
 
 
 # glibc's libm picks FMA versions of sin, cos, exp, pow, atan2... on a CPU with FMA; they differ
-# from the plain ones in the last bit for ~0.07 % of arguments (REPRODUCTION.md section 4.6)
+# from the plain ones in the last bit for up to 0.07 % of arguments (REPRODUCTION.md section 4.6)
 PLAIN_LIBM = "glibc.cpu.hwcaps=-AVX2,-FMA"
 
 
