@@ -125,18 +125,23 @@ def test_a_robot_that_does_nothing_the_paper_says_reproduces_nothing_in_full():
 # (case, words of the claim, change to the paper runs, expected verdict)
 BREAKS = [
     ("1", "hybrid very good", {(1, "hybrid"): dict(rms=3 * MM, fell=True)}, "partly"),
-    ("1", "hybrid very good", {(1, "hybrid"): dict(rms=4.5 * MM, fell=True)}, "partly"),
+    ("1", "hybrid very good", {(1, "hybrid"): dict(rms=4.5 * MM, fell=True)}, "not reproduced"),
     ("1", "hybrid very good", {(1, "hybrid"): dict(rms=7 * MM)}, "not reproduced"),
     ("1", "reasonably good", {(1, "partial-ik"): dict(rms=4 * MM, fell=True)}, "partly"),
     ("1", "reasonably good", {(1, "centering"): dict(rms=6 * MM, slip=0.2 * MM)}, "not reproduced"),
     ("2", "cannot follow", {(2, "hybrid"): dict(rms=4 * MM, fell=True)}, "partly"),
     ("2", "cannot follow", {(2, "partial-ik"): dict(rms=5 * MM)}, "not reproduced"),
     ("2", "cannot follow", {(2, "partial-ik"): dict(rms=8 * MM, rot=0.1)}, "reproduced"),
-    ("2", "flips over", {(2, "centering"): dict(rms=9 * MM, fell=True, rot=0.07)}, "partly"),
-    ("2", "flips over", {(2, "centering"): dict(rms=9 * MM, rot=0.3)}, "not reproduced"),
+    (
+        "2",
+        "flips over",
+        {(2, "centering"): dict(rms=9 * MM, fell=True, rot=0.07)},
+        "not reproduced",
+    ),  # a fall, but the ranking fails
+    ("2", "flips over", {(2, "centering"): dict(rms=9 * MM, rot=0.3)}, "partly"),  # no fall
     ("2", "only one", {(2, "centering"): dict(rms=9 * MM)}, "partly"),
     ("2", "only one", {(2, "hybrid"): dict(rms=10 * MM, fell=True)}, "not reproduced"),
-    ("2", "ZMP", {(2, "hybrid"): dict(rms=4 * MM, zmp=25 * MM)}, "partly"),
+    ("2", "ZMP", {(2, "hybrid"): dict(rms=4 * MM, zmp=25 * MM)}, "not reproduced"),
     ("2", "ZMP", {(2, "hybrid"): dict(rms=4 * MM, rot=0.05, zmp=15 * MM)}, "reproduced"),
     (
         "3",
@@ -173,28 +178,34 @@ BREAKS = [
         {(4, c): dict(rms=5 * MM, limits=0.0) for c in CONTROLLERS},
         "not reproduced",
     ),
-    ("all", "least error", {(2, "hybrid"): dict(rms=10 * MM, rot=0.05, zmp=10 * MM)}, "partly"),
+    # one case lost on every sample refutes "on all four tests"
+    (
+        "all",
+        "least error",
+        {(2, "hybrid"): dict(rms=10 * MM, rot=0.05, zmp=10 * MM)},
+        "not reproduced",
+    ),
     (
         "all",
         "least error",
         {(n, "hybrid"): dict(rms=20 * MM) for n in (1, 2, 3, 4)},
         "not reproduced",
     ),
-    ("all", "body rotation", {(1, "hybrid"): dict(rms=3 * MM, rot=0.5)}, "partly"),
+    ("all", "body rotation", {(1, "hybrid"): dict(rms=3 * MM, rot=0.5)}, "not reproduced"),
     (
         "all",
         "body rotation",
         {(n, "hybrid"): dict(rms=3 * MM, rot=0.9) for n in (1, 2, 3, 4)},
         "not reproduced",
     ),
-    ("all", "stance-foot slip", {(4, "hybrid"): dict(rms=5 * MM, slip=9 * MM)}, "partly"),
+    ("all", "stance-foot slip", {(4, "hybrid"): dict(rms=5 * MM, slip=9 * MM)}, "not reproduced"),
     (
         "all",
         "stance-foot slip",
         {(n, "hybrid"): dict(rms=3 * MM, slip=9 * MM) for n in (1, 2, 3, 4)},
         "not reproduced",
     ),
-    ("all", "involvement", {(3, "hybrid"): dict(rms=4 * MM, inv=0.9)}, "partly"),
+    ("all", "involvement", {(3, "hybrid"): dict(rms=4 * MM, inv=0.9)}, "not reproduced"),
     (
         "all",
         "involvement",
@@ -270,36 +281,38 @@ H = 2.0**-8  # [m] 3.9 mm: binary-exact, so that 1.5 H and the RMS of a constant
 @pytest.mark.parametrize(
     ("case", "words", "change", "expected"),
     [
-        # "exceeds 1.5x" is strict: exactly 1.5x the hybrid's RMS is not enough
+        # "exceeds 1.5x" is strict: exactly 1.5x the hybrid's RMS is a tie, too close to call
         ("2", "cannot follow", {(2, "partial-ik"): dict(rms=1.5 * H), (2, "hybrid"): dict(rms=H)},
-         "not reproduced"),
+         "indistinguishable"),
         ("3", "joint limits are reached",
          {(3, "partial-ik"): dict(rms=1.5 * H, limits=0.3), (3, "hybrid"): dict(rms=H)},
-         "not reproduced"),
+         "indistinguishable"),
         ("2", "ZMP", {(2, "centering"): dict(rms=9 * MM, fell=True, rot=0.3, zmp=1.5 * H),
-                      (2, "hybrid"): dict(rms=4 * MM, rot=0.05, zmp=H)}, "partly"),
+                      (2, "hybrid"): dict(rms=4 * MM, rot=0.05, zmp=H)}, "indistinguishable"),
         ("2", "ZMP", {(2, "centering"): dict(rms=9 * MM, fell=True, rot=0.3, zmp=H),
                       (2, "hybrid"): dict(rms=4 * MM, rot=0.05, zmp=H)}, "not reproduced"),
-        # "more body rotation than the others" is strict
+        # "more body rotation than the others" is strict: a tie, with the fall, is undecided
         ("2", "flips over", {(2, "centering"): dict(rms=9 * MM, fell=True, rot=0.1, zmp=30 * MM)},
-         "partly"),
+         "indistinguishable"),
         # "slip exceeds the hybrid's" is strict; "least slip" allows a tie
         ("3", "topples", {(3, "centering"): dict(rms=7 * MM, fell=True, slip=0.4 * MM)},
-         "not reproduced"),
+         "indistinguishable"),
         ("3", "minimises twisting", {(3, "partial-ik"): dict(rms=9 * MM, slip=0.4 * MM,
                                                             limits=0.3)}, "reproduced"),
         ("1", "reasonably good", {(1, "centering"): dict(rms=6 * MM, slip=0.5 * MM)},
-         "not reproduced"),
+         "indistinguishable"),
         ("1", "reasonably good", {(1, "centering"): dict(rms=3 * MM, slip=3 * MM)},
+         "indistinguishable"),
+        ("1", "reasonably good", {(1, "centering"): dict(rms=3 * MM - H / 64, slip=3 * MM)},
          "not reproduced"),
         # "a good part of the time" is more than 10 % for every controller
         ("4", "joint limits", {(4, "hybrid"): dict(rms=5 * MM, limits=0.1)}, "partly"),
-        # case 1's "partly": within 1.5x of the best
-        ("1", "hybrid very good", {(1, "hybrid"): dict(rms=6 * MM)}, "partly"),
+        # case 1: the hybrid above the best of the others is a loss, whatever its ratio
+        ("1", "hybrid very good", {(1, "hybrid"): dict(rms=6 * MM)}, "not reproduced"),
         ("1", "hybrid very good", {(1, "partial-ik"): dict(rms=H),
-                                   (1, "hybrid"): dict(rms=1.5 * H, fell=True)}, "partly"),
+                                   (1, "hybrid"): dict(rms=1.5 * H, fell=True)}, "not reproduced"),
         ("1", "hybrid very good", {(1, "partial-ik"): dict(rms=H),
-                                   (1, "hybrid"): dict(rms=1.5000001 * H)}, "not reproduced"),
+                                   (1, "hybrid"): dict(rms=H, fell=True)}, "partly"),
     ],
 )  # fmt: skip
 def test_each_rule_at_its_boundary(case, words, change, expected):
@@ -357,51 +370,61 @@ def test_numbers_in_the_measured_text():
     assert limits.measured == "partial-ik 50 %, centering 50 %, hybrid 100 %"
     overall = [c for c in checks if c.case == "all"]
     assert [c.measured.split(";")[0] for c in overall] == [
-        "lowest in cases [1, 2, 3, 4] of [1, 2, 3, 4]"
-    ] * 3 + ["lowest in cases [3, 4] of [3, 4]"]
+        "reproduced in cases [1, 2, 3, 4]"
+    ] * 3 + ["reproduced in cases [3, 4]"]
     assert all("; hybrid completes [1, 2, 3, 4]; case 1: margin" in c.measured for c in overall[:3])
     runs = {k: _run(*k, rms=5 * MM, rot=0.2 if k[1] == "hybrid" else 0.1) for k in runs}
     rot = next(c for c in report.claim_checks(runs) if c.case == "all" and "rotation" in c.claim)
-    assert rot.measured.startswith("lowest in cases none of [1, 2, 3, 4]")
+    assert rot.measured.startswith("not reproduced in cases [1, 2, 3, 4]")
+    assert rot.verdict == "not reproduced"
 
 
 # The claims table's fixed columns: what a reader of results/claims.md sees beside the numbers.
 TABLE = [
     ("1", "hybrid very good, lowest RMS of the three (Fig. 1: 0.00311 m)",
-     "hybrid completes and has the lowest RMS over the window all three cover", "fig1_case1"),
+     "ranking: the hybrid's RMS is the lowest of the three over the window all three cover; "
+     "condition: the hybrid completes", "fig1_case1"),
     ("1", "partial IK reasonably good; the centering appears to interfere",
-     "partial IK completes; centering's RMS (common window) and slip exceed the hybrid's",
-     "fig1_case1"),
+     "ranking: centering's RMS (common window) and slip exceed the hybrid's; condition: partial "
+     "IK completes", "fig1_case1"),
     ("2", "partial IK cannot follow at the speed given",
-     "partial IK falls or its RMS exceeds 1.5× the hybrid's, while the hybrid completes",
+     "ranking: partial IK's RMS exceeds 1.5× the hybrid's; condition: the hybrid completes",
      "fig2_case2"),
     ("2", "centering rotates forward and flips over",
-     "centering falls, with more body rotation than the others", "fig2_case2"),
+     "ranking: centering's body rotation exceeds the other two's; condition: centering falls",
+     "fig2_case2"),
     ("2", "hybrid is the only one that follows even somewhat closely",
-     "hybrid completes while the other two fall", "fig2_case2"),
+     "ranking: the hybrid's RMS is below the other two's; condition: the hybrid completes while "
+     "the other two fall", "fig2_case2"),
     ("2", "ZMP strays far from the COM projection with centering, stays close with hybrid",
-     "largest ZMP–COM distance (before any fall): centering > hybrid", "fig3_zmp_case2"),
+     "ranking: centering's largest ZMP–COM distance (before any fall) exceeds 1.5× the hybrid's; "
+     "no condition", "fig3_zmp_case2"),
     ("3", "partial IK poor because joint limits are reached",
-     "partial IK's RMS exceeds 1.5× the hybrid's and some joint enters its limit zone",
-     "fig4_case3"),
+     "ranking: partial IK's RMS exceeds 1.5× the hybrid's; condition: some joint of partial IK "
+     "enters its limit zone", "fig4_case3"),
     ("3", "centering: rapid twisting, loses footing and topples",
-     "centering falls; its stance slip exceeds the hybrid's", "fig4_case3"),
+     "ranking: centering's stance slip exceeds the hybrid's; condition: centering falls",
+     "fig4_case3"),
     ("3", "hybrid minimises twisting and tracks reasonably",
-     "hybrid completes with the least slip of the three", "fig4_case3"),
+     "ranking: the hybrid's slip is the least of the three; condition: the hybrid completes",
+     "fig4_case3"),
     ("4", "joint limits play a large role",
-     "every controller spends time in some joint's limit zone (holds by construction: the case "
-     "is sized beyond the leg's reach, and the preparation already leaves the FR hip roll "
-     "0.13 rad from its limit)", "fig5_case4"),
+     "condition: every controller spends over 10 % of the case in some joint's limit zone "
+     "('partly': some controller enters one; holds by construction: the case is sized beyond the "
+     "leg's reach, and the preparation already leaves the FR hip roll 0.13 rad from its limit)",
+     "fig5_case4"),
     ("all", "hybrid least error on all four tests",
-     "hybrid's rms is the lowest of the three, case by case (RMS over the window all three cover)",
-     "results/summary.md"),
+     "case by case: ranking: the hybrid's rms is the lowest of the three (RMS over the window all "
+     "three cover); condition: the hybrid completes the case", "results/summary.md"),
     ("all", "hybrid minimises body rotation",
-     "hybrid's body_rotation is the lowest of the three, case by case", "results/summary.md"),
+     "case by case: ranking: the hybrid's body_rotation is the lowest of the three; condition: "
+     "the hybrid completes the case", "results/summary.md"),
     ("all", "hybrid minimises twisting of the stance legs (stance-foot slip)",
-     "hybrid's slip is the lowest of the three, case by case", "results/summary.md"),
+     "case by case: ranking: the hybrid's slip is the lowest of the three; condition: the hybrid "
+     "completes the case", "results/summary.md"),
     ("all", "hybrid minimises whole-body involvement in a swing-leg task",
-     "hybrid's involvement is the lowest of the three, case by case (swing-leg cases 3-4)",
-     "results/summary.md"),
+     "case by case: ranking: the hybrid's involvement is the lowest of the three; condition: the "
+     "hybrid completes the case (swing-leg cases 3-4)", "results/summary.md"),
 ]  # fmt: skip
 
 
@@ -416,13 +439,12 @@ def test_the_claims_table_text():
     assert "; centering RMS 6.0 mm, completed; hybrid" in first.measured
 
 
-# ------------------------------------------------------------------ margins and spreads (issue 18)
+# ------------------------------------------------------------------ the sign rule (issue 26)
 def test_margins_are_the_ranking_differences_in_the_claims_unit():
     runs = paper_runs()
     m = report.claim_margins(runs)
     checks = {c.claim_id: c for c in report.claim_checks(runs)}
     assert list(checks) == list(report.CLAIM_IDS)
-    # case 1: best other RMS minus the hybrid's, in mm (paper scenario: 4.0 and 3.0 mm... )
     p, c, h = runs[(1, "partial-ik")], runs[(1, "centering")], runs[(1, "hybrid")]
     assert m["c1-hybrid-lowest-rms"] == pytest.approx(1000 * (min(p.rms, c.rms) - h.rms))
     assert checks["c1-hybrid-lowest-rms"].unit == "mm"
@@ -431,41 +453,139 @@ def test_margins_are_the_ranking_differences_in_the_claims_unit():
     # a claim over every case: its margin is the smallest of its cases'
     per_case = [m[f"all-least-slip:{n}"] for n in (1, 2, 3, 4)]
     assert m["all-least-slip"] == min(per_case)
-    assert all(math.isnan(c.spread) for c in checks.values())  # no ensemble given
+    # no ensemble: the evidence is the one robot, low = high = margin
+    for check in checks.values():
+        assert check.n_samples == 1
+        if not math.isnan(check.margin):
+            assert check.margin_low == check.margin_high == check.margin
+    assert checks["c2-zmp-strays"].condition == ""
+    assert checks["c2-centering-flips"].condition == "holds"
 
 
-def test_a_margin_inside_the_spread_is_indistinguishable():
-    """Corrected rule (issue 18): where the ranking decides the verdict and |margin| <= spread,
-    the verdict is "indistinguishable"; a spread below |margin| keeps the rule's verdict; a
-    claim whose verdict the ranking does not decide keeps it whatever the spread."""
+def _ensemble(runs_per_sample):
+    """The ``ensemble`` argument of claim_checks from a list of other robots' runs."""
+    evidence = [report.claim_evidence(r) for r in runs_per_sample]
+    return {k: [e[k] for e in evidence] for k in evidence[0]}
+
+
+def _with(runs, change):
+    out = dict(runs)
+    for (n, c), kw in change.items():
+        keep = {"limits": 0.5} if n == 4 else {}
+        keep.update(kw)
+        out[(n, c)] = _run(n, c, **keep)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("others", "expected", "condition"),
+    [
+        # every sample on the paper's side: reproduced
+        ([{(1, "hybrid"): dict(rms=3.5 * MM)}], "reproduced", "holds"),
+        # one sample on the other side: the ranking straddles zero
+        ([{(1, "hybrid"): dict(rms=4.5 * MM)}], "indistinguishable", "holds"),
+        # a sample where the hybrid falls (ranking still the paper's): the condition is mixed
+        ([{(1, "hybrid"): dict(rms=3 * MM, fell=True)}], "indistinguishable", "mixed"),
+    ],
+)  # fmt: skip
+def test_the_sign_rule_over_the_ensemble(others, expected, condition):
     runs = paper_runs()
-    m = report.claim_margins(runs)
-    key = "c1-hybrid-lowest-rms"
-    wide = {key: abs(m[key]) * 1.01}
-    narrow = {key: abs(m[key]) * 0.99}
-    assert _by_id(report.claim_checks(runs, wide))[key].verdict == "indistinguishable"
-    assert _by_id(report.claim_checks(runs, narrow))[key].verdict == "reproduced"
-    # the ZMP claim holds by its 1.5x threshold; a huge spread makes it indistinguishable, but
-    # the case-2 flip claim (centering must fall: here it does not) stays "not reproduced"
-    runs[(2, "centering")] = _run(2, "centering", rms=9 * MM, rot=0.3)
-    huge = dict.fromkeys(m, 1e9)
-    checks = _by_id(report.claim_checks(runs, huge))
-    assert checks["c2-zmp-strays"].verdict == "indistinguishable"
-    assert checks["c2-centering-flips"].verdict == "not reproduced"
-    assert checks["c4-joint-limits"].verdict == "reproduced"  # ranks nothing
+    ensemble = _ensemble([_with(runs, change) for change in others])
+    check = _by_id(report.claim_checks(runs, ensemble))["c1-hybrid-lowest-rms"]
+    assert (check.verdict, check.condition, check.n_samples) == (expected, condition, 2)
+    margins = [report.claim_margins(runs)["c1-hybrid-lowest-rms"],
+               *(e.margin for e in ensemble["c1-hybrid-lowest-rms"])]  # fmt: skip
+    assert (check.margin_low, check.margin_high) == (min(margins), max(margins))
 
 
-def test_an_overall_claim_counts_only_the_cases_its_margin_survives():
+def test_the_sign_rule_branches():
+    E = report.Evidence
+    v = report.sign_verdict
+    assert v([E(1.0, True), E(2.0, True)]).verdict == "reproduced"
+    assert v([E(1.0, None), E(2.0, None)]).verdict == "reproduced"  # no event
+    assert v([E(1.0, False), E(2.0, False)]).verdict == "partly"
+    assert v([E(-1.0, True), E(-2.0, True)]).verdict == "not reproduced"  # robust loss
+    assert v([E(-1.0, False), E(1.0, False)]).verdict == "not reproduced"  # fails, not robust
+    assert v([E(-1.0, True), E(1.0, True)]).verdict == "indistinguishable"  # straddles
+    assert v([E(1.0, True), E(1.0, False)]).verdict == "indistinguishable"  # mixed condition
+    assert v([E(0.0, True)]).verdict == "indistinguishable"  # a strict tie
+    assert v([E(0.0, True)], strict=False).verdict == "reproduced"  # a "lowest" tie
+    assert v([E(-1.0, True), E(0.5, True)]).margin_low == -1.0
+    with pytest.raises(ValueError, match="not a number"):
+        v([E(math.nan, True)])
+    with pytest.raises(ValueError, match="no evidence"):
+        v([])
+    with pytest.raises(ValueError, match="every robot or on none"):
+        v([E(1.0, True), E(1.0, None)])
+
+
+def test_a_favourable_change_is_not_uncertainty():
+    """Issue 26, point 2: a robot that makes the paper's side stronger leaves the verdict."""
     runs = paper_runs()
-    m = report.claim_margins(runs)
+    stronger = _with(runs, {(1, "hybrid"): dict(rms=0.5 * MM)})
+    check = _by_id(report.claim_checks(runs, _ensemble([stronger])))["c1-hybrid-lowest-rms"]
+    assert check.verdict == "reproduced" and check.margin_high > check.margin
+
+
+def test_an_overall_claim_is_lost_by_one_robust_loss_beside_a_tie():
+    runs = paper_runs()
     key = "all-least-error"
-    spreads = {f"{key}:{n}": 0.0 for n in (1, 2, 3, 4)}
-    assert _by_id(report.claim_checks(runs, spreads))[key].verdict == "reproduced"
-    spreads[f"{key}:2"] = abs(m[f"{key}:2"]) + 1.0  # case 2 too close to call
-    check = _by_id(report.claim_checks(runs, spreads))[key]
-    assert check.verdict == "partly" and "too close to call in [2]" in check.measured
-    every = {f"{key}:{n}": abs(m[f"{key}:{n}"]) + 1.0 for n in (1, 2, 3, 4)}
-    assert _by_id(report.claim_checks(runs, every))[key].verdict == "indistinguishable"
+    assert _by_id(report.claim_checks(runs))[key].verdict == "reproduced"
+    # case 2 straddles zero over the samples: too close to call
+    tie = _with(runs, {(2, "hybrid"): dict(rms=8.5 * MM, rot=0.05, zmp=10 * MM)})
+    check = _by_id(report.claim_checks(runs, _ensemble([tie])))[key]
+    assert check.verdict == "indistinguishable" and "too close to call in cases [2]" in (
+        check.measured
+    )
+    # and case 3 lost on every sample: a loss beside a tie refutes the claim
+    lost = {(3, "hybrid"): dict(rms=9.5 * MM, slip=0.4 * MM, rot=0.005, inv=0.05)}
+    check = _by_id(report.claim_checks(_with(runs, lost), _ensemble([_with(tie, lost)])))[key]
+    assert check.verdict == "not reproduced" and "not reproduced in cases [3]" in check.measured
+    assert check.margin_high < 0
+    # the hybrid falling in one case (ranking kept): partly
+    fell = _with(runs, {(4, "hybrid"): dict(rms=5 * MM, fell=True)})
+    assert _by_id(report.claim_checks(fell, _ensemble([fell])))[key].verdict == "partly"
+
+
+def test_an_event_that_never_happens_cannot_be_indistinguishable():
+    """Issue 26, point 3: centering never falls in case 3 on any robot; the ranking straddles:
+    not reproduced (the condition fails and the ranking does not hold robustly)."""
+    runs = _with(paper_runs(), {(3, "centering"): dict(rms=7 * MM, slip=5 * MM)})
+    other = _with(runs, {(3, "centering"): dict(rms=7 * MM, slip=0.1 * MM)})
+    check = _by_id(report.claim_checks(runs, _ensemble([other])))["c3-centering-topples"]
+    assert (check.verdict, check.condition) == ("not reproduced", "fails")
+    robust = _with(runs, {(3, "centering"): dict(rms=7 * MM, slip=9 * MM)})
+    check = _by_id(report.claim_checks(runs, _ensemble([robust])))["c3-centering-topples"]
+    assert (check.verdict, check.condition) == ("partly", "fails")
+
+
+def test_the_joint_limit_claim_over_the_ensemble():
+    runs = paper_runs()
+    some = _with(runs, {(4, "hybrid"): dict(rms=5 * MM, limits=0.05)})
+    none = _with(runs, {(4, c): dict(rms=5 * MM, limits=0.0) for c in CONTROLLERS})
+    checks = [_by_id(report.claim_checks(runs, _ensemble(o)))["c4-joint-limits"]
+              for o in ([runs], [some], [none])]  # fmt: skip
+    assert [(c.verdict, c.condition) for c in checks] == [
+        ("reproduced", "holds"),
+        ("partly", "mixed"),
+        ("indistinguishable", "mixed"),
+    ]
+
+
+def test_a_bad_ensemble_is_refused():
+    runs = paper_runs()
+    ensemble = _ensemble([runs])
+    with pytest.raises(ValueError, match="lacks the keys"):
+        report.claim_checks(runs, {k: v for k, v in ensemble.items() if k != "c2-zmp-strays"})
+    with pytest.raises(ValueError, match="one entry per sample"):
+        report.claim_checks(runs, {**ensemble, "c2-zmp-strays": ensemble["c2-zmp-strays"] * 2})
+
+
+def test_the_claims_table_has_the_contract_columns():
+    table = report.claims_table(report.claim_checks(paper_runs()))
+    contract = ["case", "claim_id", "claim", "rule", "measured", "margin", "margin_low",
+                "margin_high", "condition", "verdict", "figure"]  # fmt: skip
+    assert list(table.columns)[: len(contract)] == contract
 
 
 def _by_id(checks):

@@ -19,6 +19,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+REPLICA_SCALE = 1e-9  # [rad] standard deviation of a replica's start perturbation, per joint
+REPLICA_SEED = 20070410  # the replicas' seed root (the paper's conference month); replica k adds k
+
 
 @dataclass(frozen=True)
 class Protocol:
@@ -38,6 +43,10 @@ class Protocol:
     # (wbj.simulation.reanchored_command; off only to measure the squeeze it removes).
     anti_windup: bool = True
     reanchor: bool = True
+    # Round-off as uncertainty (issue 26): replica k > 0 starts the run from joint angles moved by
+    # replica_offset(k), a seeded ~1e-9 rad per joint, physically negligible, so that a run that
+    # is chaotic shows its spread; replica 0 is the unperturbed run, bit for bit.
+    replica: int = 0
 
     def __post_init__(self) -> None:
         for name in ("settle_time", "shift_time", "shift_hold", "lift_time", "lift_hold"):
@@ -48,9 +57,23 @@ class Protocol:
             raise ValueError("shift_time and lift_time must be > 0 [s]")
         if self.max_case_time is not None and not self.max_case_time > 0:
             raise ValueError(f"max_case_time must be > 0 [s] or None, got {self.max_case_time}")
+        if isinstance(self.replica, bool) or not isinstance(self.replica, int | np.integer):
+            raise ValueError(f"replica must be an integer >= 0, got {self.replica!r}")
+        if self.replica < 0:
+            raise ValueError(f"replica must be an integer >= 0, got {self.replica}")
 
 
 DEFAULT_PROTOCOL = Protocol()
+
+
+def replica_offset(replica: int, n_joints: int = 12) -> np.ndarray:
+    """(n_joints,) [rad] the start perturbation of ``replica``: zeros for replica 0, else
+    :data:`REPLICA_SCALE` times seeded standard normal draws (the same for the same replica on
+    every machine: numpy's PCG64 and its normal sampler are platform-independent)."""
+    if replica == 0:
+        return np.zeros(n_joints)
+    rng = np.random.default_rng([REPLICA_SEED, int(replica)])
+    return REPLICA_SCALE * rng.standard_normal(n_joints)
 
 
 def minimum_jerk(s: float) -> tuple[float, float]:

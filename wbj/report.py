@@ -5,21 +5,40 @@ Each claim of ``paper/equations.md`` (section V) becomes a check on the saved re
 ``reproduced``, ``partly``, ``not reproduced`` or ``indistinguishable``. The rules are
 deliberately plain; the narrative of why a claim fails lives in ``REPRODUCTION.md``.
 
-Uncertainty (issue 18). A claim that ranks controllers has a **margin**: the default robot's
-difference between the controllers that its rule compares, in the claim's own unit (mm or rad;
-positive where the paper's ranking holds), :func:`claim_margins`. Its **spread** is the largest
-change of that margin over an ensemble of plausible robots around the default
-(:mod:`wbj.experiments.ensemble`, ``results/ensemble.csv``). Where the ranking decides the
-verdict (the verdict would differ with the ranking the other way) and ``|margin| <= spread``,
-some plausible robot ranks the controllers the other way, or too close to call: the verdict is
-``indistinguishable``. A claim over every case is decided case by case this way. Without an
-ensemble the spread is unknown (NaN) and the verdict is the rule's alone.
+A rule has two parts (:func:`claim_evidence`, one robot's runs):
+
+* a **ranking** of controllers, measured by its **margin**: the difference between the
+  controllers it compares, in the claim's unit (mm or rad), positive where the paper's ranking
+  holds ("lowest" rules give a tie to the hybrid: there a margin of 0 holds);
+* an **event** (a fall, a completion, a joint in its limit zone), true or false; some rules
+  have none.
+
+The sign rule (issue 26). The evidence is the default robot's runs plus, where given, every
+robot and replica of the ensemble (:mod:`wbj.experiments.ensemble`: plausible robots around the
+default, each run again from starts perturbed by ~1e-9 rad, so that round-off is counted as the
+uncertainty it is), every margin over the same window. ``margin_low`` and ``margin_high`` are
+the least and greatest margin over that evidence; the ranking is **robust** on the paper's side
+where ``margin_low > 0`` (``>= 0`` for a "lowest" rule) and on the other side where
+``margin_high < 0``; otherwise it straddles zero. The event, evaluated on every sample, gives
+the ``condition``: ``holds`` (on every sample), ``fails`` (on none), ``mixed``, or empty (no
+event). Then (:func:`sign_verdict`):
+
+* **reproduced**: robust on the paper's side, and the condition holds or is empty;
+* **partly**: robust on the paper's side, but the condition fails;
+* **not reproduced**: robust on the other side; or the condition fails and the ranking does not
+  hold robustly;
+* **indistinguishable**: otherwise (the ranking straddles zero, or the condition is mixed).
+
+A claim over every case is decided case by case (:func:`combine_cases`): a robust loss in any
+case makes it **not reproduced**; "reproduced" in every case makes it **reproduced**; otherwise
+it is **indistinguishable** if some case is, and **partly** if not. Without an ensemble the
+evidence is the default robot alone, one sample, and the verdict is that sample's.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -35,20 +54,34 @@ from wbj.results import SimResult
 Runs = Mapping[tuple[int, str], "SimResult | RunMetrics"]
 FIGURE = {1: "fig1_case1", 2: "fig2_case2", 3: "fig4_case3", 4: "fig5_case4"}
 
+REPRODUCED, PARTLY, NOT_REPRODUCED = "reproduced", "partly", "not reproduced"
+INDISTINGUISHABLE = "indistinguishable"
+HOLDS, FAILS, MIXED = "holds", "fails", "mixed"
+
 
 class ClaimCheck(NamedTuple):
-    """One claim of the paper and what the simulation shows."""
+    """One claim of the paper and what the simulation shows (a row of ``results/claims.csv``)."""
 
-    claim_id: str  # stable identifier (CLAIM_IDS)
     case: str  # "1".."4" or "all"
+    claim_id: str  # stable identifier (CLAIM_IDS)
     claim: str  # the paper's words (equations.md)
-    rule: str  # how wbj decides
+    rule: str  # how wbj decides: the ranking and the condition
     measured: str  # the numbers the rule used
+    margin: float  # [unit] the default robot's ranking margin; NaN: the claim ranks nothing
+    margin_low: float  # [unit] the least margin over the evidence (default, robots, replicas)
+    margin_high: float  # [unit] the greatest margin over the evidence
+    condition: str  # the event part over the evidence: holds | fails | mixed | "" (none)
     verdict: str  # reproduced | partly | not reproduced | indistinguishable
-    margin: float  # [unit] the default robot's ranking difference; NaN: the claim ranks nothing
-    spread: float  # [unit] its largest change over the ensemble; NaN: no ensemble or no ranking
-    unit: str  # "mm", "rad" or "" (no ranking)
     figure: str  # where to look
+    unit: str  # "mm", "rad" or "" (no ranking)
+    n_samples: int  # runs of the robot the evidence counts: the default, each robot, replica
+
+
+class Evidence(NamedTuple):
+    """One robot's evidence on one claim (or one case of a claim over every case)."""
+
+    margin: float  # [unit] positive where the paper's ranking holds; NaN: no ranking
+    event: bool | None  # the rule's event on this robot; None: the rule has none
 
 
 CLAIM_IDS: tuple[str, ...] = (
@@ -59,7 +92,6 @@ CLAIM_IDS: tuple[str, ...] = (
 )  # fmt: skip
 """The claims' stable identifiers, in table order (issue 17 refers to them)."""
 
-INDISTINGUISHABLE = "indistinguishable"
 _OVERALL = (
     ("all-least-error", "rms", "least error on all four tests", (1, 2, 3, 4)),
     ("all-least-rotation", "body_rotation", "minimises body rotation", (1, 2, 3, 4)),
@@ -69,6 +101,71 @@ _OVERALL = (
      "minimises whole-body involvement in a swing-leg task", (3, 4)),
 )  # fmt: skip
 _UNIT = {"rms": "mm", "slip": "mm", "body_rotation": "rad", "involvement": "rad"}
+LIMIT_SHARE = 0.1  # [-] "a large role": each controller over 10 % of the case in a limit zone
+
+
+class _Rule(NamedTuple):
+    case: str
+    claim: str  # the paper's words
+    rule: str  # the ranking and the condition, in words
+    unit: str
+    figure: str
+    strict: bool  # False: a "lowest" rule, a tie (margin 0) counts for the hybrid
+
+
+_RULES: dict[str, _Rule] = {
+    "c1-hybrid-lowest-rms": _Rule(
+        "1", "hybrid very good, lowest RMS of the three (Fig. 1: 0.00311 m)",
+        "ranking: the hybrid's RMS is the lowest of the three over the window all three cover; "
+        "condition: the hybrid completes", "mm", FIGURE[1], False),
+    "c1-centering-interferes": _Rule(
+        "1", "partial IK reasonably good; the centering appears to interfere",
+        "ranking: centering's RMS (common window) and slip exceed the hybrid's; condition: "
+        "partial IK completes", "mm", FIGURE[1], True),
+    "c2-partial-ik-cannot-follow": _Rule(
+        "2", "partial IK cannot follow at the speed given",
+        "ranking: partial IK's RMS exceeds 1.5× the hybrid's; condition: the hybrid completes",
+        "mm", FIGURE[2], True),
+    "c2-centering-flips": _Rule(
+        "2", "centering rotates forward and flips over",
+        "ranking: centering's body rotation exceeds the other two's; condition: centering falls",
+        "rad", FIGURE[2], True),
+    "c2-hybrid-only-follows": _Rule(
+        "2", "hybrid is the only one that follows even somewhat closely",
+        "ranking: the hybrid's RMS is below the other two's; condition: the hybrid completes "
+        "while the other two fall", "mm", FIGURE[2], True),
+    "c2-zmp-strays": _Rule(
+        "2", "ZMP strays far from the COM projection with centering, stays close with hybrid",
+        "ranking: centering's largest ZMP–COM distance (before any fall) exceeds 1.5× the "
+        "hybrid's; no condition", "mm", "fig3_zmp_case2", True),
+    "c3-partial-ik-limits": _Rule(
+        "3", "partial IK poor because joint limits are reached",
+        "ranking: partial IK's RMS exceeds 1.5× the hybrid's; condition: some joint of partial "
+        "IK enters its limit zone", "mm", FIGURE[3], True),
+    "c3-centering-topples": _Rule(
+        "3", "centering: rapid twisting, loses footing and topples",
+        "ranking: centering's stance slip exceeds the hybrid's; condition: centering falls",
+        "mm", FIGURE[3], True),
+    "c3-hybrid-least-twist": _Rule(
+        "3", "hybrid minimises twisting and tracks reasonably",
+        "ranking: the hybrid's slip is the least of the three; condition: the hybrid completes",
+        "mm", FIGURE[3], False),
+    "c4-joint-limits": _Rule(
+        "4", "joint limits play a large role",
+        "condition: every controller spends over 10 % of the case in some joint's limit zone "
+        "('partly': some controller enters one; holds by construction: the case is sized beyond "
+        "the leg's reach, and the preparation already leaves the FR hip roll 0.13 rad from its "
+        "limit)", "", FIGURE[4], True),
+    **{claim_id: _Rule(
+        "all", f"hybrid {words}",
+        f"case by case: ranking: the hybrid's {metric} is the lowest of the three"
+        + (" (RMS over the window all three cover)" if metric == "rms" else "")
+        + "; condition: the hybrid completes the case"
+        + (" (swing-leg cases 3-4)" if metric == "involvement" else ""),
+        _UNIT[metric], "results/summary.md", False)
+       for claim_id, metric, words, _ in _OVERALL},
+}  # fmt: skip
+"""Each claim's words, rule, unit, figure and tie convention."""
 
 
 def load_runs(results_dir: Path) -> dict[tuple[int, str], SimResult]:
@@ -103,33 +200,34 @@ def rms_until(r: SimResult, t_end: float) -> float:
     return rms_error(r.desired[:k], r.actual[:k])
 
 
-def _ranked(named: Mapping[str, SimResult]) -> tuple[dict[str, float], float]:
-    """Each run's RMS over the common window, and that window's end [s]. Runs known by their
-    scalars only (a study's rows, :class:`RunMetrics`) give their own RMS, and ``nan``."""
-    if not all(isinstance(v, SimResult) for v in named.values()):
-        return {k: v.rms for k, v in named.items()}, math.nan
-    t_end = common_window(*named.values())
-    return {k: rms_until(v, t_end) for k, v in named.items()}, t_end
-
-
 class RunMetrics(NamedTuple):
-    """The scalars of a run that :func:`claim_margins` reads (SI units), e.g. from a study's
-    row; the RMS is then the run's own window's, not the common window's."""
+    """The scalars of a run that :func:`claim_evidence` reads (SI units), e.g. from a study's
+    row. ``rms_common`` is the RMS over the window every controller of the case covers (as
+    :func:`common_window`), which the robot's rows must have computed together."""
 
-    rms: float  # [m]
+    rms: float  # [m] over the run's own window
     fell: bool
     slip: float  # [m]
     body_rotation: float  # [rad]
     involvement: float  # [rad]
     max_zmp_com_distance: float  # [m]
+    rms_common: float  # [m] over the case's common window
+    near_limits: float  # [-] share of the window within d_lim of a joint limit
 
 
-def _limits(r: SimResult) -> float:
+def _ranked(named: Mapping[str, SimResult | RunMetrics]) -> tuple[dict[str, float], float]:
+    """Each run's RMS over the common window, and that window's end [s] (``nan`` for runs
+    known by their scalars, :class:`RunMetrics`, which carry their common-window RMS)."""
+    if not all(isinstance(v, SimResult) for v in named.values()):
+        return {k: v.rms_common for k, v in named.items()}, math.nan
+    t_end = common_window(*named.values())
+    return {k: rms_until(v, t_end) for k, v in named.items()}, t_end
+
+
+def _limits(r: SimResult | RunMetrics) -> float:
+    if isinstance(r, RunMetrics):
+        return r.near_limits
     return joint_limit_activity(r.q_a[: r.end_index], DEFAULT_GAINS.d_lim)[0]
-
-
-def _verdict(full: bool, part: bool) -> str:
-    return "reproduced" if full else ("partly" if part else "not reproduced")
 
 
 def _scale(unit: str) -> float:
@@ -148,33 +246,51 @@ def _overall_value(runs: Runs, n: int, k: str, metric: str) -> float:
     return _ranked({c: runs[(n, c)] for c in PAPER_CONTROLLERS})[0][k]  # common window
 
 
-def claim_margins(runs: Runs) -> dict[str, float]:
-    """Every ranking claim's margin on ``runs`` (all 12 needed), in the claim's unit (mm, rad),
-    positive where the paper's ranking holds. Keys: the claim ids of :data:`CLAIM_IDS` (those
-    that rank), and ``"<id>:<case>"`` per case of a claim over every case (its own key is the
-    smallest of these). The same function serves the ensemble (:mod:`wbj.experiments.ensemble`).
-    """
+def limit_level(runs: Runs) -> int:
+    """Case 4's joint-limit claim on one robot: 2 where every controller spends over
+    :data:`LIMIT_SHARE` of the case in some joint's limit zone, 1 where some controller enters
+    one, 0 where none does."""
+    acts = [_limits(runs[(4, c)]) for c in PAPER_CONTROLLERS]
+    return 2 if all(v > LIMIT_SHARE for v in acts) else (1 if any(v > 0 for v in acts) else 0)
+
+
+def claim_evidence(runs: Runs) -> dict[str, Evidence]:
+    """Every claim's :class:`Evidence` on one robot's ``runs`` (all 12 needed): keys the claim
+    ids of :data:`CLAIM_IDS`, and ``"<id>:<case>"`` per case of a claim over every case (its own
+    key then holds the smallest margin of its cases and whether the hybrid completes them all).
+    ``c4-joint-limits`` ranks nothing: its event is the robot's :func:`limit_level` (0, 1, 2).
+    The same function serves the ensemble (:mod:`wbj.experiments.ensemble`) and the claim map."""
     _check_complete(runs)
 
-    def r(n: int, c: str) -> SimResult:
+    def r(n: int, c: str) -> SimResult | RunMetrics:
         return runs[(n, c)]
 
     mm = 1000.0
-    out: dict[str, float] = {}
+    out: dict[str, Evidence] = {}
     rms1, _ = _ranked({k: r(1, k) for k in PAPER_CONTROLLERS})
+    p, c, h = r(1, "partial-ik"), r(1, "centering"), r(1, "hybrid")
     best_other = min(rms1["partial-ik"], rms1["centering"])
-    out["c1-hybrid-lowest-rms"] = mm * (best_other - rms1["hybrid"])
-    slip_gap = r(1, "centering").slip - r(1, "hybrid").slip
-    out["c1-centering-interferes"] = mm * min(rms1["centering"] - rms1["hybrid"], slip_gap)
+    out["c1-hybrid-lowest-rms"] = Evidence(mm * (best_other - rms1["hybrid"]), not h.fell)
+    slip_gap = c.slip - h.slip
+    out["c1-centering-interferes"] = Evidence(
+        mm * min(rms1["centering"] - rms1["hybrid"], slip_gap), not p.fell
+    )
     p, c, h = r(2, "partial-ik"), r(2, "centering"), r(2, "hybrid")
-    out["c2-partial-ik-cannot-follow"] = mm * (p.rms - 1.5 * h.rms)
-    out["c2-centering-flips"] = c.body_rotation - max(p.body_rotation, h.body_rotation)
-    out["c2-hybrid-only-follows"] = mm * (min(p.rms, c.rms) - h.rms)
-    out["c2-zmp-strays"] = mm * (c.max_zmp_com_distance - 1.5 * h.max_zmp_com_distance)
+    out["c2-partial-ik-cannot-follow"] = Evidence(mm * (p.rms - 1.5 * h.rms), not h.fell)
+    out["c2-centering-flips"] = Evidence(
+        c.body_rotation - max(p.body_rotation, h.body_rotation), bool(c.fell)
+    )
+    out["c2-hybrid-only-follows"] = Evidence(
+        mm * (min(p.rms, c.rms) - h.rms), bool(not h.fell and p.fell and c.fell)
+    )
+    out["c2-zmp-strays"] = Evidence(
+        mm * (c.max_zmp_com_distance - 1.5 * h.max_zmp_com_distance), None
+    )
     p, c, h = r(3, "partial-ik"), r(3, "centering"), r(3, "hybrid")
-    out["c3-partial-ik-limits"] = mm * (p.rms - 1.5 * h.rms)
-    out["c3-centering-topples"] = mm * (c.slip - h.slip)
-    out["c3-hybrid-least-twist"] = mm * (min(p.slip, c.slip) - h.slip)
+    out["c3-partial-ik-limits"] = Evidence(mm * (p.rms - 1.5 * h.rms), _limits(p) > 0)
+    out["c3-centering-topples"] = Evidence(mm * (c.slip - h.slip), bool(c.fell))
+    out["c3-hybrid-least-twist"] = Evidence(mm * (min(p.slip, c.slip) - h.slip), not h.fell)
+    out["c4-joint-limits"] = Evidence(math.nan, limit_level(runs))  # type: ignore[arg-type]
     for claim_id, metric, _, cases in _OVERALL:
         scale = _scale(_UNIT[metric])
         per_case = []
@@ -182,167 +298,218 @@ def claim_margins(runs: Runs) -> dict[str, float]:
             others = min(_overall_value(runs, n, k, metric) for k in PAPER_CONTROLLERS
                          if k != "hybrid")  # fmt: skip
             value = scale * (others - _overall_value(runs, n, "hybrid", metric))
-            out[f"{claim_id}:{n}"] = value
-            per_case.append(value)
-        out[claim_id] = min(per_case)
+            out[f"{claim_id}:{n}"] = Evidence(value, not r(n, "hybrid").fell)
+            per_case.append(out[f"{claim_id}:{n}"])
+        out[claim_id] = Evidence(min(e.margin for e in per_case), all(e.event for e in per_case))
     return out
 
 
-def _decide(verdict_of, margin: float, spread: float, strict: bool) -> str:
-    """The rule's verdict (``verdict_of(ranks)``, ``ranks = margin > 0``, or ``>= 0`` where the
-    rule is not ``strict``: "lowest" rules give a tie to the hybrid), or
-    :data:`INDISTINGUISHABLE` where the ranking decides it (the verdict with the ranking the
-    other way differs) and ``|margin| <= spread``."""
-    ranks = margin > 0 if strict else margin >= 0
-    base = verdict_of(ranks)
-    if math.isnan(spread) or verdict_of(not ranks) == base or abs(margin) > spread:
-        return base
-    return INDISTINGUISHABLE
+def claim_margins(runs: Runs) -> dict[str, float]:
+    """Every ranking claim's margin on ``runs`` (:func:`claim_evidence`'s, ranking keys only)."""
+    return {k: e.margin for k, e in claim_evidence(runs).items() if not math.isnan(e.margin)}
 
 
-def _pm(margin: float, spread: float, unit: str) -> str:
+class SignVerdict(NamedTuple):
+    """A ranking rule decided over its evidence by the sign rule (module docstring)."""
+
+    verdict: str
+    margin_low: float  # [unit]
+    margin_high: float  # [unit]
+    condition: str  # holds | fails | mixed | ""
+
+
+def condition_of(events: Sequence[bool | None]) -> str:
+    """``holds`` where every event is true, ``fails`` where none is, ``mixed`` otherwise, and
+    ``""`` where the rule has no event (every entry ``None``). ``ValueError`` on a mix of
+    events and ``None``s, or no evidence."""
+    if not events:
+        raise ValueError("no evidence: a claim needs at least one robot's runs")
+    known = [e for e in events if e is not None]
+    if not known:
+        return ""
+    if len(known) != len(events):
+        raise ValueError("a rule's event must be known on every robot or on none")
+    return HOLDS if all(known) else (FAILS if not any(known) else MIXED)
+
+
+def sign_verdict(evidence: Sequence[Evidence], strict: bool = True) -> SignVerdict:
+    """The sign rule over ``evidence`` (one :class:`Evidence` per robot or replica, the
+    default's included, all on the same window). ``strict=False``: a "lowest" rule, where a
+    margin of 0 is on the paper's side. ``ValueError`` on a NaN margin or no evidence."""
+    margins = [float(e.margin) for e in evidence]
+    condition = condition_of([e.event for e in evidence])
+    if any(math.isnan(m) for m in margins):
+        raise ValueError("a ranking's margin is not a number on some robot")
+    low, high = min(margins), max(margins)
+    paper_side = low > 0 if strict else low >= 0
+    if paper_side and condition in (HOLDS, ""):
+        verdict = REPRODUCED
+    elif paper_side and condition == FAILS:
+        verdict = PARTLY
+    elif high < 0 or condition == FAILS:
+        verdict = NOT_REPRODUCED
+    else:
+        verdict = INDISTINGUISHABLE
+    return SignVerdict(verdict, low, high, condition)
+
+
+def combine_cases(per_case: Sequence[SignVerdict]) -> str:
+    """A claim over every case from its cases' verdicts: a robust loss (``margin_high < 0``) in
+    any case: not reproduced; reproduced in every case: reproduced; otherwise indistinguishable
+    if some case is, and partly if not."""
+    if any(v.margin_high < 0 for v in per_case):
+        return NOT_REPRODUCED
+    if all(v.verdict == REPRODUCED for v in per_case):
+        return REPRODUCED
+    return INDISTINGUISHABLE if any(v.verdict == INDISTINGUISHABLE for v in per_case) else PARTLY
+
+
+def limits_verdict(levels: Sequence[int]) -> SignVerdict:
+    """Case 4's joint-limit claim over the evidence (each robot's :func:`limit_level`):
+    reproduced where every robot's is 2, partly where every one's is 1 or 2 but not all 2, not
+    reproduced where every one's is 0, indistinguishable otherwise."""
+    condition = condition_of([level == 2 for level in levels])
+    if all(level == 2 for level in levels):
+        verdict = REPRODUCED
+    elif all(level >= 1 for level in levels):
+        verdict = PARTLY
+    elif all(level == 0 for level in levels):
+        verdict = NOT_REPRODUCED
+    else:
+        verdict = INDISTINGUISHABLE
+    return SignVerdict(verdict, math.nan, math.nan, condition)
+
+
+Ensemble = Mapping[str, Sequence[Evidence]]
+"""The evidence of other robots and replicas: per key of :func:`claim_evidence`, one
+:class:`Evidence` per sample, every key's list in the same sample order."""
+
+
+def _pm(v: SignVerdict, unit: str) -> str:
     digits = 2 if unit == "mm" else 3
-    s = "unknown" if math.isnan(spread) else f"{spread:.{digits}f} {unit}"
-    return f"margin {margin:+.{digits}f} {unit}, spread {s}"
+    out = f"margin {v.margin_low:+.{digits}f}…{v.margin_high:+.{digits}f} {unit}"
+    return out + (f", condition {v.condition}" if v.condition else "")
 
 
-def claim_checks(runs: Runs, spreads: Mapping[str, float] | None = None) -> list[ClaimCheck]:
-    """Every claim of the paper checked on ``runs[(case, controller)]`` (all 12 needed), with the
-    margins of :func:`claim_margins` and, from ``spreads`` (key as the margins'; the ensemble's,
-    :func:`wbj.experiments.ensemble.spreads`), their spreads."""
+def claim_checks(runs: Runs, ensemble: Ensemble | None = None) -> list[ClaimCheck]:
+    """Every claim of the paper checked on ``runs[(case, controller)]`` (all 12 needed), by the
+    sign rule over the default robot's evidence (:func:`claim_evidence`) and, where given, the
+    ``ensemble``'s (:func:`wbj.experiments.ensemble.load_ensemble`): one row per claim, in
+    :data:`CLAIM_IDS` order."""
     _check_complete(runs)
-    margins = claim_margins(runs)
-    spreads = dict(spreads or {})
-    out: list[ClaimCheck] = []
+    own = claim_evidence(runs)
+    others: dict[str, list] = {k: list(v) for k, v in (ensemble or {}).items()}
+    lengths = {len(v) for v in others.values()}
+    if len(lengths) > 1:
+        raise ValueError("every key of the ensemble needs one entry per sample")
+    if others and set(others) != set(own):
+        missing = sorted(set(own) - set(others))
+        raise ValueError(f"the ensemble lacks the keys {missing}" if missing else
+                         f"unknown ensemble keys {sorted(set(others) - set(own))}")  # fmt: skip
+    n = 1 + (lengths.pop() if lengths else 0)
+
+    def evidence(key: str) -> list[Evidence]:
+        return [own[key], *others.get(key, [])]
 
     def r(n: int, c: str) -> SimResult:
         return runs[(n, c)]
 
-    def spread(key: str) -> float:
-        return float(spreads.get(key, math.nan))
+    measured = _measured(runs)
+    out: list[ClaimCheck] = []
+    for claim_id in CLAIM_IDS:
+        rule = _RULES[claim_id]
+        if claim_id == "c4-joint-limits":
+            levels = [int(e.event) for e in evidence(claim_id)]
+            v = limits_verdict(levels)
+            text = measured[claim_id]
+            if n > 1:
+                text += f"; on {n} robots and replicas: condition {v.condition}"
+            out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text, math.nan,
+                                  math.nan, math.nan, v.condition, v.verdict, rule.figure,
+                                  rule.unit, n))  # fmt: skip
+            continue
+        if rule.case != "all":
+            v = sign_verdict(evidence(claim_id), rule.strict)
+            text = measured[claim_id] + (f"; on {n} robots and replicas: {_pm(v, rule.unit)}"
+                                         if n > 1 else "")  # fmt: skip
+            out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text,
+                                  own[claim_id].margin, v.margin_low, v.margin_high, v.condition,
+                                  v.verdict, rule.figure, rule.unit, n))  # fmt: skip
+            continue
+        cases = next(c for i, _, _, c in _OVERALL if i == claim_id)
+        per = {k: sign_verdict(evidence(f"{claim_id}:{k}"), rule.strict) for k in cases}
+        worst = [
+            min(e.margin for e in column)
+            for column in zip(*(evidence(f"{claim_id}:{k}") for k in cases), strict=True)
+        ]
+        completes = [k for k in cases if not r(k, "hybrid").fell]
+        by_verdict = {
+            verdict: [k for k in cases if per[k].verdict == verdict]
+            for verdict in (REPRODUCED, PARTLY, NOT_REPRODUCED, INDISTINGUISHABLE)
+        }
+        text = "; ".join(f"{label} in cases {by_verdict[verdict]}"
+                         for label, verdict in (("reproduced", REPRODUCED), ("partly", PARTLY),
+                                                ("not reproduced", NOT_REPRODUCED),
+                                                ("too close to call", INDISTINGUISHABLE))
+                         if by_verdict[verdict])  # fmt: skip
+        text += f"; hybrid completes {completes}; " + "; ".join(
+            f"case {k}: {_pm(v, rule.unit)}" for k, v in per.items()
+        )
+        conditions = {v.condition for v in per.values()}
+        condition = conditions.pop() if len(conditions) == 1 else MIXED
+        out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text,
+                              own[claim_id].margin, min(worst), max(worst), condition,
+                              combine_cases(list(per.values())), rule.figure, rule.unit,
+                              n))  # fmt: skip
+    return out
 
-    def ranked(claim_id, case, claim, rule, measured, verdict_of, unit, figure,
-               strict=True) -> None:  # fmt: skip
-        m, s = margins[claim_id], spread(claim_id)
-        out.append(ClaimCheck(claim_id, case, claim, rule, measured,
-                              _decide(verdict_of, m, s, strict), m, s, unit, figure))  # fmt: skip
 
-    # Case 1 ------------------------------------------------------------------------------
+def _measured(runs: Runs) -> dict[str, str]:
+    """The default robot's numbers that each rule reads, in words (the ``measured`` column)."""
+
+    def r(n: int, c: str) -> SimResult:
+        return runs[(n, c)]
+
+    out: dict[str, str] = {}
     p, c, h = r(1, "partial-ik"), r(1, "centering"), r(1, "hybrid")
     rms1, t1 = _ranked({"partial-ik": p, "centering": c, "hybrid": h})
     paper = ", ".join(f"{_mm(v)}" for v in PAPER_FIG1_RMS)
-    ranked(
-        "c1-hybrid-lowest-rms", "1",
-        "hybrid very good, lowest RMS of the three (Fig. 1: 0.00311 m)",
-        "hybrid completes and has the lowest RMS over the window all three cover",
+    out["c1-hybrid-lowest-rms"] = (
         f"partial IK {_run(p)}; centering {_run(c)}; hybrid {_run(h)}; over 0–{t1:.2f} s: "
         + ", ".join(f"{k} {_mm(v)}" for k, v in rms1.items())
-        + f" (paper's Fig. 1, same order: {paper})",
-        lambda ranks: _verdict(not h.fell and ranks,
-                               rms1["hybrid"] <= min(rms1["partial-ik"], rms1["centering"]) * 1.5),
-        "mm", FIGURE[1], strict=False,
-    )  # fmt: skip
-    ranked(
-        "c1-centering-interferes", "1",
-        "partial IK reasonably good; the centering appears to interfere",
-        "partial IK completes; centering's RMS (common window) and slip exceed the hybrid's",
-        f"slip: partial IK {_mm(p.slip)}, centering {_mm(c.slip)}, hybrid {_mm(h.slip)}",
-        lambda ranks: _verdict(not p.fell and ranks, ranks), "mm", FIGURE[1],
-    )  # fmt: skip
-    # Case 2 ------------------------------------------------------------------------------
+        + f" (paper's Fig. 1, same order: {paper})"
+    )
+    out["c1-centering-interferes"] = (
+        f"partial IK {'fell' if p.fell else 'completed'}; slip: partial IK {_mm(p.slip)}, "
+        f"centering {_mm(c.slip)}, hybrid {_mm(h.slip)}"
+    )
     p, c, h = r(2, "partial-ik"), r(2, "centering"), r(2, "hybrid")
-    ranked(
-        "c2-partial-ik-cannot-follow", "2", "partial IK cannot follow at the speed given",
-        "partial IK falls or its RMS exceeds 1.5× the hybrid's, while the hybrid completes",
-        f"partial IK {_run(p)}; hybrid {_run(h)}",
-        lambda ranks: _verdict((p.fell or ranks) and not h.fell, ranks), "mm", FIGURE[2],
-    )  # fmt: skip
-    ranked(
-        "c2-centering-flips", "2", "centering rotates forward and flips over",
-        "centering falls, with more body rotation than the others",
+    out["c2-partial-ik-cannot-follow"] = f"partial IK {_run(p)}; hybrid {_run(h)}"
+    out["c2-centering-flips"] = (
         f"centering {_run(c)}, body rotation {c.body_rotation:.3f} rad "
-        f"(partial IK {p.body_rotation:.3f}, hybrid {h.body_rotation:.3f})",
-        lambda ranks: _verdict(c.fell and ranks, c.fell), "rad", FIGURE[2],
-    )  # fmt: skip
-    ranked(
-        "c2-hybrid-only-follows", "2", "hybrid is the only one that follows even somewhat closely",
-        "hybrid completes while the other two fall",
-        f"hybrid {_run(h)}",
-        lambda ranks: _verdict(not h.fell and p.fell and c.fell, ranks), "mm", FIGURE[2],
-    )  # fmt: skip
-    ranked(
-        "c2-zmp-strays", "2",
-        "ZMP strays far from the COM projection with centering, stays close with hybrid",
-        "largest ZMP–COM distance (before any fall): centering > hybrid",
-        f"centering {_mm(c.max_zmp_com_distance)}, hybrid {_mm(h.max_zmp_com_distance)}",
-        lambda ranks: _verdict(ranks, c.max_zmp_com_distance > h.max_zmp_com_distance),
-        "mm", "fig3_zmp_case2",
-    )  # fmt: skip
-    # Case 3 ------------------------------------------------------------------------------
+        f"(partial IK {p.body_rotation:.3f}, hybrid {h.body_rotation:.3f})"
+    )
+    out["c2-hybrid-only-follows"] = f"hybrid {_run(h)}; partial IK {_run(p)}; centering {_run(c)}"
+    out["c2-zmp-strays"] = (
+        f"centering {_mm(c.max_zmp_com_distance)}, hybrid {_mm(h.max_zmp_com_distance)}"
+    )
     p, c, h = r(3, "partial-ik"), r(3, "centering"), r(3, "hybrid")
-    ranked(
-        "c3-partial-ik-limits", "3", "partial IK poor because joint limits are reached",
-        "partial IK's RMS exceeds 1.5× the hybrid's and some joint enters its limit zone",
-        f"partial IK {_run(p)}, time near a limit {100 * _limits(p):.0f} %; hybrid {_run(h)}",
-        lambda ranks: _verdict(ranks and _limits(p) > 0, ranks), "mm", FIGURE[3],
-    )  # fmt: skip
-    ranked(
-        "c3-centering-topples", "3", "centering: rapid twisting, loses footing and topples",
-        "centering falls; its stance slip exceeds the hybrid's",
-        f"centering {_run(c)}, slip {_mm(c.slip)} (hybrid {_mm(h.slip)})",
-        lambda ranks: _verdict(c.fell and ranks, ranks), "mm", FIGURE[3],
-    )  # fmt: skip
-    ranked(
-        "c3-hybrid-least-twist", "3", "hybrid minimises twisting and tracks reasonably",
-        "hybrid completes with the least slip of the three",
-        f"hybrid {_run(h)}, slip {_mm(h.slip)}",
-        lambda ranks: _verdict(not h.fell and ranks, ranks), "mm", FIGURE[3], strict=False,
-    )  # fmt: skip
-    # Case 4 ------------------------------------------------------------------------------
-    acts = {name: _limits(r(4, name)) for name in PAPER_CONTROLLERS}
-    out.append(ClaimCheck(
-        "c4-joint-limits", "4", "joint limits play a large role",
-        "every controller spends time in some joint's limit zone (holds by construction: the "
-        "case is sized beyond the leg's reach, and the preparation already leaves the FR hip "
-        "roll 0.13 rad from its limit)",
-        ", ".join(f"{k} {100 * v:.0f} %" for k, v in acts.items()),
-        _verdict(all(v > 0.1 for v in acts.values()), any(v > 0 for v in acts.values())),
-        math.nan, math.nan, "", FIGURE[4],
-    ))  # fmt: skip
-    # Overall, case by case ----------------------------------------------------------------
-    for claim_id, metric, words, cases in _OVERALL:
-        unit = _UNIT[metric]
-        completes = [n for n in cases if not r(n, "hybrid").fell]
-        per = {n: (margins[f"{claim_id}:{n}"], spread(f"{claim_id}:{n}")) for n in cases}
-        wins = [n for n, (m, s) in per.items() if m >= 0 and not (m <= s)]  # robust, or no spread
-        losses = [n for n, (m, s) in per.items() if m < 0 and not (-m <= s)]
-        ties = [n for n in cases if n not in wins and n not in losses]
-        if len(wins) == len(cases) and len(completes) == len(cases):
-            verdict = "reproduced"
-        elif wins:
-            verdict = "partly"
-        elif ties:
-            verdict = INDISTINGUISHABLE
-        else:
-            verdict = "not reproduced"
-        worst = min(cases, key=lambda n: per[n][0])
-        detail = "; ".join(f"case {n}: {_pm(m, s, unit)}" for n, (m, s) in per.items())
-        out.append(ClaimCheck(
-            claim_id, "all", f"hybrid {words}",
-            f"hybrid's {metric} is the lowest of the three, case by case"
-            + (" (RMS over the window all three cover)" if metric == "rms" else "")
-            + (" (swing-leg cases 3-4)" if metric == "involvement" else ""),
-            f"lowest in cases {wins or 'none'} of {list(cases)}"
-            + (f", too close to call in {ties}" if ties else "")
-            + f"; hybrid completes {completes}; {detail}",
-            verdict, per[worst][0], per[worst][1], unit, "results/summary.md",
-        ))  # fmt: skip
+    out["c3-partial-ik-limits"] = (
+        f"partial IK {_run(p)}, time near a limit {100 * _limits(p):.0f} %; hybrid {_run(h)}"
+    )
+    out["c3-centering-topples"] = f"centering {_run(c)}, slip {_mm(c.slip)} (hybrid {_mm(h.slip)})"
+    out["c3-hybrid-least-twist"] = (
+        f"hybrid {_run(h)}, slip {_mm(h.slip)} (partial IK {_mm(p.slip)}, centering {_mm(c.slip)})"
+    )
+    out["c4-joint-limits"] = ", ".join(
+        f"{k} {100 * _limits(r(4, k)):.0f} %" for k in PAPER_CONTROLLERS
+    )
     return out
 
 
 def claims_table(checks: list[ClaimCheck]) -> pd.DataFrame:
-    """The checks as a table."""
-    return pd.DataFrame([c._asdict() for c in checks])
+    """The checks as a table (the columns of ``results/claims.csv``)."""
+    return pd.DataFrame([c._asdict() for c in checks], columns=list(ClaimCheck._fields))
 
 
 def _cell(value: float, unit: str) -> str:
@@ -352,15 +519,17 @@ def _cell(value: float, unit: str) -> str:
 
 
 def claims_markdown(checks: list[ClaimCheck]) -> str:
-    """The checks as a Markdown table (margin and spread beside each verdict)."""
+    """The checks as a Markdown table (the margin, its range over the evidence and the
+    condition beside each verdict)."""
     lines = [
-        "| id | case | the paper | rule | measured | verdict | margin | spread | figure |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| id | case | the paper | rule | measured | verdict | margin | low | high | condition "
+        "| figure |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in checks:
-        spread = _cell(c.spread, c.unit).lstrip("+")
         lines.append(
             f"| {c.claim_id} | {c.case} | {c.claim} | {c.rule} | {c.measured} | **{c.verdict}** "
-            f"| {_cell(c.margin, c.unit)} | {spread} | {c.figure} |"
+            f"| {_cell(c.margin, c.unit)} | {_cell(c.margin_low, c.unit)} "
+            f"| {_cell(c.margin_high, c.unit)} | {c.condition or '—'} | {c.figure} |"
         )
     return "\n".join(lines) + "\n"

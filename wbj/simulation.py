@@ -29,7 +29,7 @@ from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
 from wbj.metrics.falls import MAX_TILT, MIN_BODY_HEIGHT
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, N_JOINTS, Q_NOMINAL
-from wbj.protocol import DEFAULT_PROTOCOL, Protocol, minimum_jerk
+from wbj.protocol import DEFAULT_PROTOCOL, Protocol, minimum_jerk, replica_offset
 from wbj.results import SimResult
 from wbj.sim import World, make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
@@ -335,7 +335,10 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     Returns the servo drive with its current command, the robot ready for the case at t = 0.
     """
     dt = world.config.dt
-    world.reset(Q_NOMINAL)
+    if protocol.replica:  # a replica starts from joint angles moved by ~1e-9 rad (issue 26)
+        world.reset(Q_NOMINAL + replica_offset(protocol.replica, len(Q_NOMINAL)))
+    else:
+        world.reset(Q_NOMINAL)
     state = world.settle(protocol.settle_time)
     drive = Drive(world, Q_NOMINAL, protocol.anti_windup, protocol.reanchor)
     swing = case.swing_leg

@@ -28,7 +28,7 @@ from wbj.sim.mujoco_params import (
     contact_solref,
     servo_solref,
 )
-from wbj.sim.state import MeasuredState
+from wbj.sim.state import MeasuredState, touches
 from wbj.sim.world import Terrain, TerrainBox, World, WorldSnapshot
 
 _INTEGRATOR = {
@@ -487,7 +487,11 @@ class MujocoWorld:
                 leg = self._foot_geom_to_leg.get(g2 if ground_first else g1)
                 other = g1 if ground_first else g2
                 if leg is None or other not in self._ground_geoms:
-                    non_foot = True  # body, upper leg, shin, or the robot on itself
+                    # body, upper leg, shin, or the robot on itself: a fall where it touches
+                    if not non_foot:
+                        valid = self._contacts_valid and adrs[i] >= 0
+                        fn = float(self._contact_force(i, adrs[i])[0]) if valid else 0.0
+                        non_foot = touches(dists[i], fn)
                     continue
                 if not self._contacts_valid or adrs[i] < 0:
                     continue

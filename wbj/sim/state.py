@@ -7,6 +7,15 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def touches(distance: float, normal_force: float) -> bool:
+    """Whether a contact point the engine reports is a real contact: the surfaces touch or
+    penetrate (``distance <= 0`` [m]) or the contact carries a normal force (``> 0`` [N]). Both
+    engines report points inside a contact margin (PyBullet's collision margin, MuJoCo's geom
+    margin) before the surfaces meet; such a near miss is not a contact, and a non-foot one is
+    not a fall (issue 26). Every engine's non-foot test is this one."""
+    return distance <= 0.0 or normal_force > 0.0
+
+
 @dataclass(frozen=True)
 class MeasuredState:
     """Everything the simulation measures after a control period. SI units, world axes.
@@ -28,6 +37,7 @@ class MeasuredState:
     contact_point: np.ndarray  # (4, 3) [m] ground contact point; airborne: foot centre projected
     in_contact: np.ndarray  # (4,) bool, foot pressed on the ground (normal force > 0)
     non_foot_contact: bool  # a link other than a foot touches the ground, or the robot itself
+    # (a contact point that touches: :func:`touches`)
     body_height: float  # [m] body origin above the ground directly below it
 
     def __post_init__(self) -> None:

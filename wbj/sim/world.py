@@ -21,7 +21,7 @@ import pybullet as pb
 from wbj import model
 from wbj.io import write_text
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
-from wbj.sim.state import MeasuredState
+from wbj.sim.state import MeasuredState, touches
 
 _LEG_SLICES = tuple(model.leg_slice(leg) for leg in model.LEGS)
 _FOOT_POINT = np.array([model.FOOT_POINT_LOWER[leg] for leg in model.LEGS])  # (4, 3) [m]
@@ -681,7 +681,7 @@ class World:
         non_foot = False
         for c, leg in zip(self._contacts, legs, strict=True):
             if leg is None:  # body, upper leg, shin, or the robot on itself
-                if c[9] > 0.0 or c[8] < 0.0:
+                if not non_foot and touches(c[8], c[9]):  # not a near miss inside the margin
                     non_foot = True
             else:
                 per_leg[leg].append(c)
