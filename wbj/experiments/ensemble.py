@@ -1,20 +1,25 @@
-"""``python -m wbj.experiments.ensemble``: the spread of every ranking claim's margin over an
-ensemble of plausible robots (issue 18), the one command that regenerates it.
+"""``python -m wbj.experiments.ensemble``: every claim's evidence over an ensemble of plausible
+robots and their replicas (issues 18 and 26), the one command that regenerates it.
 
-1. Runs ``studies/ensemble.toml`` on the study engine (:func:`wbj.experiments.study.run_study`,
-   store ``results/ensemble/``): the paper's four cases with its three controllers on every robot
-   of :data:`wbj.sim.config.ENSEMBLE` (96 runs; a second invocation computes only what is
-   missing).
-2. For each robot, every claim's margin (:func:`wbj.report.claim_margins`, in the claim's unit)
-   from the study's rows; each run's RMS is its own window's (the rows keep no time series), so
-   the margins can differ from ``results/claims.csv``'s where a run fell early.
-3. The spread of each margin: its largest change from the default robot's (``stiff``, in the same
-   study) over the other robots. Writes ``results/ensemble.csv`` (one row per margin key: the
-   default's margin, each robot's, the spread and the robot that sets it) and
+1. Runs ``studies/ensemble.toml`` (or ``studies/ensemble_mujoco.toml``, ``--engine mujoco``) on
+   the study engine (:func:`wbj.experiments.study.run_study`, store ``results/ensemble/`` or
+   ``results/mujoco/ensemble/``): the paper's four cases with its three controllers on every
+   robot of :data:`wbj.sim.config.ENSEMBLE`, each robot once as it is (replica 0, bit for bit
+   the run ``reproduce`` makes) and again from starts perturbed by ~1e-9 rad per joint
+   (replicas 1, 2, ..., :attr:`wbj.protocol.Protocol.replica`): on a contact-rich run round-off
+   alone moves the RMS by several per cent, so a verdict read from one run is a sample.
+2. The runs are of the ``"ranked-case"`` kind (:data:`KIND`): the twelve runs of one robot and
+   replica go to one task and are simulated fresh, exactly as ``reproduce`` simulates them
+   (:func:`wbj.simulation.run`), and each row carries its case's common-window RMS
+   (:func:`wbj.experiments.claim_map.shared.robot_rows`), so every margin is computed on the
+   window ``results/claims.csv`` uses.
+3. For each sample (robot and replica), every claim's evidence (:func:`wbj.report.claim_evidence`:
+   the margin and the rule's event). Writes ``results/ensemble.csv`` (one row per margin key,
+   one column per sample, and ``margin_low``, ``margin_high`` over them),
+   ``results/ensemble_events.csv`` (the same layout: each sample's event, and ``condition``) and
    ``results/ensemble.md``.
 
-``python -m wbj reproduce`` reads ``results/ensemble.csv`` (:func:`load_spreads`) and never runs
-the ensemble itself.
+``python -m wbj reproduce`` reads them (:func:`load_ensemble`) and never runs the ensemble.
 """
 
 from __future__ import annotations
@@ -24,28 +29,119 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS
 from wbj.experiments import REPO_ROOT
+from wbj.experiments.study.kinds import Kind, Outcome, register_kind
+from wbj.experiments.study.spec import Run
 from wbj.io import write_text
-from wbj.report import CLAIM_IDS, RunMetrics, claim_margins
+from wbj.report import CLAIM_IDS, Evidence, RunMetrics, claim_evidence, condition_of
 from wbj.sim.config import ENSEMBLE
 
 __all__ = [
     "DEFAULT_MEMBER",
+    "KIND",
     "SPEC",
-    "ensemble_defaults",
-    "load_spreads",
+    "SPECS",
+    "design",
+    "evidence_by_sample",
+    "evidence_tables",
+    "load_ensemble",
     "main",
-    "margins_by_member",
-    "spread_table",
+    "sample_label",
 ]
 
 SPEC = REPO_ROOT / "studies" / "ensemble.toml"
-DEFAULT_MEMBER = "stiff"  # the default robot, against which each member's change is measured
+SPECS = {"pybullet": SPEC, "mujoco": REPO_ROOT / "studies" / "ensemble_mujoco.toml"}
+DEFAULT_MEMBER = "stiff"  # the default robot
 CSV_NAME = "ensemble.csv"
+EVENTS_NAME = "ensemble_events.csv"
+_CASES = (1, 2, 3, 4)
+_KEY_COLUMNS = ("key", "claim_id", "case")
+
+
+# ------------------------------------------------------------------ the kind
+def _check(run: Run) -> None:
+    """The target must be a paper case number, 1-4, at the paper's speed."""
+    if isinstance(run.target, bool) or run.target not in _CASES:
+        raise ValueError(f"a ranked-case run's target is a paper case 1-4, got {run.target!r}")
+    if run.time_scale != 1.0:
+        raise ValueError("a ranked-case run is the paper's case: time_scale must be 1")
+
+
+def _share(run: Run) -> tuple:
+    """Runs with equal values are one robot and replica: their rows are computed together."""
+    return (run.model, run.sim, run.gains, run.protocol, run.engine, run.time_scale)
+
+
+def run_fresh(runs: Sequence[Run]) -> list[Outcome]:
+    """The ``run_many`` hook: every run simulated alone, from a fresh world, as ``reproduce``
+    does; the rows of :func:`~wbj.experiments.claim_map.shared.robot_rows` (the common window of
+    the runs of each case given together)."""
+    from wbj.cases import paper_case
+    from wbj.experiments.claim_map.shared import robot_rows
+    from wbj.simulation import run as simulate
+
+    results = [
+        simulate(paper_case(r.target), r.controller, gains=r.controller_gains(),
+                 sim_config=r.sim_config(), protocol=r.run_protocol(), engine=r.engine).result
+        for r in runs
+    ]  # fmt: skip
+    rows = robot_rows(results, [r.target for r in runs], runs[0].controller_gains().d_lim)
+    return [Outcome(row) for row in rows]
+
+
+def run_one(run: Run) -> Outcome:
+    """One run alone (the engine's ``run`` hook; its common window is its own)."""
+    return run_fresh([run])[0]
+
+
+KIND = register_kind(
+    Kind(
+        "ranked-case",
+        run="wbj.experiments.ensemble:run_one",
+        check="wbj.experiments.ensemble:_check",
+        warm="wbj.experiments.study.case_kind:warm",
+        cost="wbj.experiments.study.case_kind:cost",
+        share="wbj.experiments.ensemble:_share",
+        run_many="wbj.experiments.ensemble:run_fresh",
+        batch=12,
+    )
+)
+"""The kind, registered on import."""
+
+
+def design(table: Mapping[str, Any]) -> list[Run]:
+    """The ensemble's runs (the spec's ``[design]`` function): ``models`` (names of
+    :data:`ENSEMBLE`, the default first), ``replicas`` (an int >= 1: replica 0 and that many
+    minus one perturbed ones), ``engine``. Every paper case with every paper controller."""
+    table = dict(table)
+    models = table.pop("models", list(ENSEMBLE))
+    replicas = table.pop("replicas", 1)
+    engine = table.pop("engine", "pybullet")
+    if table:
+        raise ValueError(f"unknown ensemble design keys {sorted(table)}")
+    if not isinstance(models, list) or not models or models[0] != DEFAULT_MEMBER:
+        raise ValueError(f"models must be a list of robots starting with {DEFAULT_MEMBER!r}")
+    unknown = [m for m in models if m not in ENSEMBLE]
+    if unknown or len(set(models)) != len(models):
+        raise ValueError(f"models must be distinct names of ENSEMBLE; bad: {unknown or models}")
+    if isinstance(replicas, bool) or not isinstance(replicas, int) or replicas < 1:
+        raise ValueError(f"replicas must be an integer >= 1, got {replicas!r}")
+    return [
+        Run(kind="ranked-case", target=n, controller=c, model=m, engine=engine,
+            protocol={"replica": k} if k else ())
+        for m in models for k in range(replicas) for n in _CASES for c in PAPER_CONTROLLERS
+    ]  # fmt: skip
+
+
+# ------------------------------------------------------------------ the evidence
+def sample_label(model: str, replica: int) -> str:
+    """A sample's column name: the robot, and ``#k`` for its replica k > 0."""
+    return model if replica == 0 else f"{model}#{replica}"
 
 
 def _metrics(row: Mapping) -> RunMetrics:
@@ -56,67 +152,118 @@ def _metrics(row: Mapping) -> RunMetrics:
         body_rotation=float(row["body_rotation_rms_rad"]),
         involvement=float(row["involvement_rad"]),
         max_zmp_com_distance=float(row["max_zmp_com_distance_m"]),
+        rms_common=float(row["rms_common_m"]),
+        near_limits=float(row["near_joint_limits"]),
     )
 
 
-def margins_by_member(frame: pd.DataFrame) -> pd.DataFrame:
-    """Every margin key (rows) for every robot (columns, the ensemble's order), in the claims'
-    units, from the study's ``runs.parquet`` frame (columns ``model``, ``case``, ``controller``
-    and the case kind's metrics). ``ValueError`` if a robot lacks a run or a run failed."""
+def evidence_by_sample(frame: pd.DataFrame) -> dict[str, dict[str, Evidence]]:
+    """``{sample label: claim_evidence}`` for every robot and replica of the study's
+    ``runs.parquet`` frame (columns ``model``, ``replica`` (absent: 0), ``case``,
+    ``controller`` and the kind's metrics), in the frame's order of samples. ``ValueError`` if
+    a run failed, a sample lacks a run, or a case's runs were not ranked over one window."""
     if "error" in frame and frame["error"].notna().any():
         bad = frame[frame["error"].notna()][["model", "case", "controller", "error"]]
         raise ValueError(f"the ensemble has failed runs:\n{bad.to_string(index=False)}")
-    columns = {}
-    for member in ENSEMBLE:
-        rows = frame[frame["model"] == member]
-        runs = {}
-        for _, row in rows.iterrows():
-            case = int(str(row["case"]).removeprefix("case"))
-            runs[(case, str(row["controller"]))] = _metrics(row)
-        missing = [(n, c) for n in (1, 2, 3, 4) for c in PAPER_CONTROLLERS if (n, c) not in runs]
+    frame = frame.assign(replica=frame["replica"] if "replica" in frame else 0)
+    frame["replica"] = frame["replica"].fillna(0).astype(int)
+    out: dict[str, dict[str, Evidence]] = {}
+    for (model, replica), rows in frame.groupby(["model", "replica"], sort=False):
+        label = sample_label(str(model), int(replica))
+        runs, windows = {}, {}
+        for row in rows.to_dict("records"):
+            n = int(str(row["case"]).removeprefix("case"))
+            runs[(n, str(row["controller"]))] = _metrics(row)
+            windows.setdefault(n, set()).add(float(row["common_window_s"]))
+        missing = [(n, c) for n in _CASES for c in PAPER_CONTROLLERS if (n, c) not in runs]
         if missing:
-            raise ValueError(f"ensemble robot {member!r} lacks runs {missing}")
-        columns[member] = claim_margins(runs)
-    return pd.DataFrame(columns)
+            raise ValueError(f"ensemble sample {label!r} lacks runs {missing}")
+        split = [n for n, w in windows.items() if len(w) != 1]
+        if split:
+            raise ValueError(f"ensemble sample {label!r}: case(s) {split} were not ranked over "
+                             "one window (their runs were simulated apart)")  # fmt: skip
+        out[label] = claim_evidence(runs)
+    return out
 
 
-def spread_table(margins: pd.DataFrame) -> pd.DataFrame:
-    """One row per margin key: ``key``, ``claim_id``, ``case`` (of a claim over every case, else
-    empty), ``default`` (the default robot's margin), each robot's margin, ``spread`` (the largest
-    ``|margin - default|`` over the robots) and ``spread_member`` (the robot that sets it)."""
-    default = margins[DEFAULT_MEMBER]
-    change = margins.drop(columns=DEFAULT_MEMBER).sub(default, axis=0).abs()
-    out = pd.DataFrame({"key": margins.index})
-    out["claim_id"] = [k.split(":")[0] for k in margins.index]
-    out["case"] = [k.split(":")[1] if ":" in k else "" for k in margins.index]
-    out["default"] = default.to_numpy()
-    for member in margins.columns:
-        if member != DEFAULT_MEMBER:
-            out[member] = margins[member].to_numpy()
-    out["spread"] = change.max(axis=1).to_numpy()
-    out["spread_member"] = change.idxmax(axis=1).to_numpy()
+def _key_order(keys: Sequence[str]) -> list[str]:
     order = {cid: i for i, cid in enumerate(CLAIM_IDS)}
-    return out.sort_values(["claim_id", "case"], key=lambda s: s.map(order) if s.name ==
-                           "claim_id" else s).reset_index(drop=True)  # fmt: skip
+    return sorted(keys, key=lambda k: (order[k.split(":")[0]], k.split(":")[1] if ":" in k else ""))
 
 
-def load_spreads(results_dir: Path) -> dict[str, float] | None:
-    """``{margin key: spread}`` from ``results_dir/ensemble.csv``, or ``None`` if it is not
-    there. The spreads are in the claims' units (mm, rad)."""
-    path = Path(results_dir) / CSV_NAME
-    if not path.exists():
+Tables = tuple[pd.DataFrame, pd.DataFrame]
+
+
+def evidence_tables(samples: Mapping[str, Mapping[str, Evidence]]) -> Tables:
+    """``(margins, events)``: one row per margin key (``key``, ``claim_id``, ``case``), one
+    column per sample; ``margins`` adds ``margin_low`` and ``margin_high`` (NaN for a claim that
+    ranks nothing), ``events`` adds ``condition`` (:func:`wbj.report.condition_of`; for
+    ``c4-joint-limits`` the event is the robot's limit level, 0-2, and the condition is whether
+    it is 2)."""
+    labels = list(samples)
+    keys = _key_order(list(next(iter(samples.values()))))
+    margins = pd.DataFrame({"key": keys})
+    margins["claim_id"] = [k.split(":")[0] for k in keys]
+    margins["case"] = [k.split(":")[1] if ":" in k else "" for k in keys]
+    events = margins.copy()
+    for label in labels:
+        margins[label] = [samples[label][k].margin for k in keys]
+        events[label] = [samples[label][k].event for k in keys]
+    values = margins[labels]
+    margins["margin_low"] = values.min(axis=1, skipna=False)
+    margins["margin_high"] = values.max(axis=1, skipna=False)
+    conditions = []
+    for key in keys:
+        row = [samples[label][key].event for label in labels]
+        if key == "c4-joint-limits":
+            row = [level == 2 for level in row]
+        conditions.append(condition_of(row))
+    events["condition"] = conditions
+    return margins, events
+
+
+def _event_value(text: Any) -> bool | int | None:
+    """An event cell of ``ensemble_events.csv`` read back: ``True``/``False``, a limit level
+    (an int), or empty (the rule has no event)."""
+    if not isinstance(text, str) or not text:
         return None
-    table = pd.read_csv(path)
-    return {str(k): float(v) for k, v in zip(table["key"], table["spread"], strict=True)}
+    if text in ("True", "False"):
+        return text == "True"
+    return int(text)
 
 
-def ensemble_defaults(results_dir: Path) -> dict[str, float]:
+def load_ensemble(results_dir: Path) -> dict[str, list[Evidence]] | None:
+    """``{margin key: [Evidence per sample]}`` from ``results_dir``'s ``ensemble.csv`` and
+    ``ensemble_events.csv`` (:func:`wbj.report.claim_checks`' ``ensemble``), or ``None`` if
+    they are not there. Margins in the claims' units (mm, rad)."""
+    path, events_path = Path(results_dir) / CSV_NAME, Path(results_dir) / EVENTS_NAME
+    if not path.exists() or not events_path.exists():
+        return None
+    margins = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    events = pd.read_csv(events_path, keep_default_na=False, na_values=[""], dtype=str)
+    labels = [c for c in margins.columns
+              if c not in (*_KEY_COLUMNS, "margin_low", "margin_high")]  # fmt: skip
+    if list(events["key"]) != list(margins["key"]):
+        raise ValueError(f"{events_path} and {path} list different keys: regenerate both")
+    out = {}
+    for (_, m), (_, e) in zip(margins.iterrows(), events.iterrows(), strict=True):
+        out[str(m["key"])] = [
+            Evidence(float(m[label]), _event_value(e[label])) for label in labels
+        ]  # fmt: skip
+    return out
+
+
+def default_margins(results_dir: Path) -> dict[str, float]:
     """``{margin key: the default robot's margin in the ensemble}`` (empty if no file)."""
     path = Path(results_dir) / CSV_NAME
     if not path.exists():
         return {}
     table = pd.read_csv(path)
-    return {str(k): float(v) for k, v in zip(table["key"], table["default"], strict=True)}
+    return {str(k): float(v) for k, v in zip(table["key"], table[DEFAULT_MEMBER], strict=True)}
+
+
+# ------------------------------------------------------------------ the report
+_RAD = {"c2-centering-flips", "all-least-rotation", "all-least-involvement"}
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -125,43 +272,67 @@ def _fmt(value: float, unit: str) -> str:
     return f"{value:+.2f}" if unit == "mm" else f"{value:+.3f}"
 
 
-def markdown_text(table: pd.DataFrame, wall: float | None = None) -> str:
-    """The ensemble's tables: the robots, then every margin with its spread."""
-    members = [m for m in ENSEMBLE if m != DEFAULT_MEMBER]
-    units = {"c2-centering-flips": "rad", "all-least-rotation": "rad",
-             "all-least-involvement": "rad"}  # fmt: skip
+def markdown_text(margins: pd.DataFrame, events: pd.DataFrame, engine: str,
+                  wall: float | None = None) -> str:  # fmt: skip
+    """The ensemble's tables: per margin key, the range over every sample and the condition,
+    then each robot's least and greatest margin over its replicas."""
+    labels = [c for c in margins.columns if c not in (*_KEY_COLUMNS, "margin_low", "margin_high")]
+    members = list(dict.fromkeys(label.split("#")[0] for label in labels))
+    n_rep = len(labels) // len(members)
     lines = [
-        "# The ensemble: each ranking claim's margin on plausible robots around the default",
+        "# The ensemble: every claim's evidence on plausible robots and their replicas",
         "",
-        "Generated by `python -m wbj.experiments.ensemble` (the study `studies/ensemble.toml`, "
-        "store `results/ensemble/`). Margin: the default robot's difference between the "
-        "controllers the claim's rule compares (mm, or rad for rotation and involvement), "
-        "positive where the paper's ranking holds; each run's RMS over its own window. Spread: "
-        "the largest change of the margin from the default's over the other robots. A verdict "
-        "that the ranking decides is `indistinguishable` where |margin| <= spread "
-        "(`wbj.report`).",
+        f"Generated by `python -m wbj.experiments.ensemble --engine {engine}` (study "
+        f"`{SPECS[engine].relative_to(REPO_ROOT)}`). {len(members)} robots "
+        f"(`wbj.sim.config.ENSEMBLE`: " + ", ".join(f"`{m}`" for m in members) + f"), each "
+        f"run {n_rep} times: as it is (replica 0) and from starts perturbed by ~1e-9 rad per "
+        "joint (replicas 1+, `Protocol.replica`), {len(labels)} samples in all. Margin: the "
+        "difference between the controllers the claim's rule compares (mm, or rad for rotation "
+        "and involvement), positive where the paper's ranking holds, on the window "
+        "`results/claims.csv` uses. low / high: the least and greatest margin over every "
+        "sample; condition: the rule's event on every sample (`wbj.report`, the sign rule).",
         "",
-        "Robots (`wbj.sim.config.ENSEMBLE`): " + ", ".join(f"`{m}`" for m in ENSEMBLE) + ".",
-        "",
-        "| key | default | " + " | ".join(members) + " | spread | set by |",
-        "|---|---|" + "---|" * len(members) + "---|---|",
+        "| key | default | low | high | condition | " + " | ".join(members) + " |",
+        "|---|---|---|---|---|" + "---|" * len(members),
     ]
-    for _, row in table.iterrows():
-        unit = units.get(row["claim_id"], "mm")
-        cells = " | ".join(_fmt(row[m], unit) for m in members)
-        spread = _fmt(row["spread"], unit).lstrip("+")
-        lines.append(f"| {row['key']} | {_fmt(row['default'], unit)} | {cells} | {spread} | "
-                     f"{row['spread_member']} |")  # fmt: skip
+    for (_, m), (_, e) in zip(margins.iterrows(), events.iterrows(), strict=True):
+        unit = "rad" if m["claim_id"] in _RAD else "mm"
+        cells = []
+        for member in members:
+            own = [m[label] for label in labels if label.split("#")[0] == member]
+            lo, hi = min(own), max(own)
+            cells.append(_fmt(lo, unit) if lo == hi or math.isnan(lo)
+                         else f"{_fmt(lo, unit)}…{_fmt(hi, unit)}")  # fmt: skip
+        lines.append(
+            f"| {m['key']} | {_fmt(m[DEFAULT_MEMBER], unit)} | {_fmt(m['margin_low'], unit)} "
+            f"| {_fmt(m['margin_high'], unit)} | {e['condition'] or '—'} | "
+            + " | ".join(cells)
+            + " |"
+        )
     if wall is not None:
         lines += ["", f"Wall time of this invocation: {wall:.0f} s."]
     return "\n".join(lines) + "\n"
+
+
+def write_tables(frame: pd.DataFrame, results: Path, engine: str,
+                 wall: float | None = None) -> tuple[Path, Path, Path]:  # fmt: skip
+    """Write ``ensemble.csv``, ``ensemble_events.csv`` and ``ensemble.md`` under ``results``
+    from the study's frame; their paths."""
+    margins, events = evidence_tables(evidence_by_sample(frame))
+    paths = (results / CSV_NAME, results / EVENTS_NAME, results / "ensemble.md")
+    write_text(paths[0], margins.to_csv(index=False, float_format="%.6g"))
+    write_text(paths[1], events.to_csv(index=False))
+    write_text(paths[2], markdown_text(margins, events, engine, wall))
+    return paths
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the study (computing only what the store lacks), then write the tables."""
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.ensemble",
                                      description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("--out", type=Path, default=REPO_ROOT, help="writes OUT/results/")
+    where = "writes OUT/results/ (mujoco: OUT/results/mujoco/results/)"
+    parser.add_argument("--out", type=Path, default=REPO_ROOT, help=where)
+    parser.add_argument("--engine", choices=sorted(SPECS), default="pybullet")
     parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler")
     args = parser.parse_args(argv)
@@ -169,13 +340,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     t0 = time.perf_counter()
     results = Path(args.out) / "results"
-    report = run_study(load_study(SPEC), results / "ensemble", scheduler=args.scheduler,
-                       workers=args.workers, progress=False)  # fmt: skip
+    if args.engine == "mujoco":
+        results = results / "mujoco" / "results"
+    report = run_study(load_study(SPECS[args.engine]), results / "ensemble",
+                       scheduler=args.scheduler, workers=args.workers, progress=False)  # fmt: skip
     print(report.line())
-    table = spread_table(margins_by_member(report.frame))
-    write_text(results / CSV_NAME, table.to_csv(index=False, float_format="%.6g"))
-    write_text(results / "ensemble.md", markdown_text(table, time.perf_counter() - t0))
-    print(f"wrote {results / CSV_NAME} and {results / 'ensemble.md'}")
+    paths = write_tables(report.frame, results, args.engine, time.perf_counter() - t0)
+    print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
 

@@ -38,7 +38,7 @@ import pandas as pd
 from wbj.cases import PAPER_CLAIMS, PAPER_FIG1_RMS, paper_case
 from wbj.controllers import ALL_CONTROLLERS, CONTROLLERS
 from wbj.controllers.tick import controller_name
-from wbj.experiments.ensemble import ensemble_defaults, load_spreads
+from wbj.experiments.ensemble import default_margins, load_ensemble
 from wbj.experiments.study import paper_kind
 from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.experiments.study.spec import Run, Study
@@ -339,59 +339,73 @@ def _write_summary(
     write_text(results_dir / "summary.md", summary_markdown(table, mode))
     runs = {(_case_number(r), r.controller): r for r in [*results, *earlier]}
     if all((n, c) in runs for n in (1, 2, 3, 4) for c in CONTROLLERS):
-        own = model == "stiff" and engine == "pybullet" and not quick  # the ensemble's robot
-        ensemble_dir = _ensemble_dir(results_dir)
-        spreads = load_spreads(ensemble_dir) if own else None
-        checks = claim_checks(runs, spreads)
+        own = model == "stiff" and not quick  # the ensemble's default robot
+        ensemble_dir = _ensemble_dir(results_dir, engine)
+        ensemble = load_ensemble(ensemble_dir) if own else None
+        checks = claim_checks(runs, ensemble)
         write_frame(results_dir / "claims.csv", claims_table(checks))
         header = (
             "# The paper's claims against this run\n\n"
             + mode
             + "\n\n"
-            + _spread_note(spreads, checks, ensemble_dir)
+            + _evidence_note(ensemble, checks, ensemble_dir, engine)
         )
         write_text(results_dir / "claims.md", header + claims_markdown(checks))
     return table
 
 
-def _ensemble_dir(results_dir: Path) -> Path:
-    """Where the ensemble's spreads are read: ``results_dir`` if it holds an ``ensemble.csv``,
-    else the checkout's committed ``results/`` (the ensemble is of the default robot, whatever
-    ``--out`` a run writes to)."""
+def _ensemble_dir(results_dir: Path, engine: str) -> Path:
+    """Where the ensemble's evidence is read: ``results_dir`` if it holds an ``ensemble.csv``,
+    else the checkout's committed one for ``engine`` (``results/``, or
+    ``results/mujoco/results/``: the ensemble is of the default robot, whatever ``--out`` a run
+    writes to)."""
     own = Path(results_dir)
-    return own if (own / "ensemble.csv").exists() else REPO_ROOT / "results"
+    if (own / "ensemble.csv").exists():
+        return own
+    return REPO_ROOT / "results" / ("mujoco/results" if engine == "mujoco" else "")
 
 
-def _spread_note(spreads, checks, results_dir: Path) -> str:
-    """What the margin and spread columns are and where the spreads come from."""
-    if spreads is None:
-        return (
-            "Margin: the default robot's difference between the controllers the rule compares, "
-            "in the claim's unit. No ensemble spreads for this model (`results/ensemble.csv` is "
-            "made for `stiff` only): the verdicts are the rules' alone.\n\n"
-        )
-    default = ensemble_defaults(results_dir)
-    moved = [c.claim_id for c in checks
-             if c.claim_id in default and abs(default[c.claim_id] - c.margin) > 0.01]  # fmt: skip
-    note = (
+def _evidence_note(ensemble, checks, results_dir: Path, engine: str) -> str:
+    """What the margin, low, high and condition columns are and where the evidence comes from."""
+    rule = (
         "Margin: the default robot's difference between the controllers the rule compares, in "
         "the claim's unit (mm; rad for rotation and involvement), positive where the paper's "
-        "ranking holds. Spread: the largest change of that margin over the ensemble of "
-        "plausible robots (ground spring ×0.5, ×3, ×10 with the damper ×√; servo bandwidth "
-        "×0.5, ×2; friction 0.5; 11 mm ball feet), read from `results/ensemble.csv`, which "
-        "`python -m wbj.experiments.ensemble` regenerates (`studies/ensemble.toml` on the study "
-        "engine; this command never runs it). Where the ranking decides the verdict and "
-        "|margin| <= spread, the verdict is **indistinguishable**: some plausible robot ranks "
-        "the controllers the other way, or too close to call. A claim over every case is "
-        "decided case by case."
+        "ranking holds. "
     )
+    if ensemble is None:
+        return rule + (
+            "No ensemble for this robot (the ensemble is made for `stiff` only, full cases): the "
+            "evidence is this run alone, low = high = margin, and each verdict is that one "
+            "sample's (`wbj.report`, the sign rule).\n\n"
+        )
+    n = 1 + len(next(iter(ensemble.values())))
+    spec = "ensemble_mujoco.toml" if engine == "mujoco" else "ensemble.toml"
+    where = "results/mujoco/results" if engine == "mujoco" else "results"
+    note = rule + (
+        f"low / high: the least and greatest margin over {n} samples: this run and the ensemble "
+        "of plausible robots (ground spring ×0.5, ×3, ×10 with the damper ×√; servo bandwidth "
+        "×0.5, ×2; friction 0.5; 11 mm ball feet), each as it is and from starts perturbed by "
+        "~1e-9 rad (replicas: round-off counted as uncertainty), all on the same window; "
+        "condition: the rule's event on every sample (holds, fails, mixed). Read from "
+        f"`{where}/ensemble.csv` and `ensemble_events.csv`, which "
+        f"`python -m wbj.experiments.ensemble --engine {engine}` "
+        f"regenerates (`studies/{spec}` on the study engine; this command never runs it). "
+        "**reproduced**: the ranking holds on every sample (low > 0; >= 0 for a 'lowest' rule) "
+        "and the condition holds or there is none; **partly**: the ranking holds on every "
+        "sample but the condition fails on all; **not reproduced**: the ranking fails on every "
+        "sample (high < 0), or the condition fails and the ranking does not hold on every "
+        "sample; **indistinguishable**: otherwise. A claim over every case is decided case by "
+        "case: a robust loss in any case is **not reproduced**."
+    )
+    default = default_margins(results_dir)
+    moved = [c.claim_id for c in checks
+             if c.claim_id in default and abs(default[c.claim_id] - c.margin) > 0.01]  # fmt: skip
     if moved:
         note += (
             " The ensemble's own default-robot margin differs by more than 0.01 from this run's "
-            f"for {', '.join(moved)} (the ensemble's rows give each run's own-window RMS, not "
-            "the common window's; a larger gap means the ensemble is stale, or was made on "
-            "another CPU, whose round-off moves these runs (REPRODUCTION.md §4.6): regenerate "
-            "it here to compare like with like)."
+            f"for {', '.join(moved)}: the ensemble is stale, or was made on another CPU, whose "
+            "round-off moves these runs (REPRODUCTION.md §4.6); the replicas measure that "
+            "round-off."
         )
     return note + "\n\n"
 
