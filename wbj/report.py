@@ -183,9 +183,12 @@ def _mm(x: float) -> str:
     return f"{1000 * x:.1f} mm"
 
 
-def _run(r: SimResult) -> str:
-    fell = f"fell at {r.fall_time:.2f} s ({r.fall_reason})" if r.fell else "completed"
-    return f"RMS {_mm(r.rms)}, {fell}"
+def _run(r: SimResult | RunMetrics) -> str:
+    if not r.fell:
+        return f"RMS {_mm(r.rms)}, completed"
+    if isinstance(r, RunMetrics):  # a study's row keeps no fall time
+        return f"RMS {_mm(r.rms)}, fell"
+    return f"RMS {_mm(r.rms)}, fell at {r.fall_time:.2f} s ({r.fall_reason})"
 
 
 def common_window(*results: SimResult) -> float:
@@ -391,11 +394,57 @@ def _pm(v: SignVerdict, unit: str) -> str:
     return out + (f", condition {v.condition}" if v.condition else "")
 
 
+class Decision(NamedTuple):
+    """One claim decided over its evidence (:func:`decide`)."""
+
+    verdict: str
+    margin_low: float  # [unit] NaN: the claim ranks nothing
+    margin_high: float  # [unit]
+    condition: str  # holds | fails | mixed | ""
+    per_case: dict[int, SignVerdict]  # a claim over every case: each case's; else empty
+
+
+def claim_keys(claim_id: str) -> tuple[str, ...]:
+    """The evidence keys a claim reads: its id, or ``"<id>:<case>"`` per case of a claim over
+    every case."""
+    cases = next((c for i, _, _, c in _OVERALL if i == claim_id), None)
+    return (claim_id,) if cases is None else tuple(f"{claim_id}:{n}" for n in cases)
+
+
+def decide(claim_id: str, evidence: Mapping[str, Sequence[Evidence]]) -> Decision:
+    """The claim ``claim_id`` decided by the sign rule over ``evidence`` (per key of
+    :func:`claim_keys`, one :class:`Evidence` per sample, the default's included, every key in
+    the same sample order). ``ValueError`` where a margin is not a number (a metric undefined on
+    some sample: see :func:`is_decidable`)."""
+    rule = _RULES[claim_id]
+    if claim_id == "c4-joint-limits":
+        v = limits_verdict([int(e.event) for e in evidence[claim_id]])  # type: ignore[arg-type]
+        return Decision(v.verdict, math.nan, math.nan, v.condition, {})
+    if rule.case != "all":
+        v = sign_verdict(evidence[claim_id], rule.strict)
+        return Decision(v.verdict, v.margin_low, v.margin_high, v.condition, {})
+    keys = claim_keys(claim_id)
+    per = {int(k.split(":")[1]): sign_verdict(evidence[k], rule.strict) for k in keys}
+    worst = [min(e.margin for e in column)
+             for column in zip(*(evidence[k] for k in keys), strict=True)]  # fmt: skip
+    conditions = {v.condition for v in per.values()}
+    condition = conditions.pop() if len(conditions) == 1 else MIXED
+    return Decision(combine_cases(list(per.values())), min(worst), max(worst), condition, per)
+
+
+def is_decidable(claim_id: str, evidence: Mapping[str, Sequence[Evidence]]) -> bool:
+    """Whether every margin ``claim_id`` reads is a number on every sample (a run with no valid
+    ZMP sample, for one, has an infinite ZMP distance, and two of them no difference)."""
+    if claim_id == "c4-joint-limits":
+        return True
+    return all(not math.isnan(e.margin) for k in claim_keys(claim_id) for e in evidence[k])
+
+
 def claim_checks(runs: Runs, ensemble: Ensemble | None = None) -> list[ClaimCheck]:
     """Every claim of the paper checked on ``runs[(case, controller)]`` (all 12 needed), by the
-    sign rule over the default robot's evidence (:func:`claim_evidence`) and, where given, the
-    ``ensemble``'s (:func:`wbj.experiments.ensemble.load_ensemble`): one row per claim, in
-    :data:`CLAIM_IDS` order."""
+    sign rule (:func:`decide`) over the default robot's evidence (:func:`claim_evidence`) and,
+    where given, the ``ensemble``'s (:func:`wbj.experiments.ensemble.load_ensemble`): one row
+    per claim, in :data:`CLAIM_IDS` order."""
     _check_complete(runs)
     own = claim_evidence(runs)
     others: dict[str, list] = {k: list(v) for k, v in (ensemble or {}).items()}
@@ -407,60 +456,39 @@ def claim_checks(runs: Runs, ensemble: Ensemble | None = None) -> list[ClaimChec
         raise ValueError(f"the ensemble lacks the keys {missing}" if missing else
                          f"unknown ensemble keys {sorted(set(others) - set(own))}")  # fmt: skip
     n = 1 + (lengths.pop() if lengths else 0)
-
-    def evidence(key: str) -> list[Evidence]:
-        return [own[key], *others.get(key, [])]
-
-    def r(n: int, c: str) -> SimResult:
-        return runs[(n, c)]
-
+    evidence = {k: [e, *others.get(k, [])] for k, e in own.items()}
     measured = _measured(runs)
     out: list[ClaimCheck] = []
     for claim_id in CLAIM_IDS:
         rule = _RULES[claim_id]
-        if claim_id == "c4-joint-limits":
-            levels = [int(e.event) for e in evidence(claim_id)]
-            v = limits_verdict(levels)
-            text = measured[claim_id]
-            if n > 1:
-                text += f"; on {n} robots and replicas: condition {v.condition}"
-            out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text, math.nan,
-                                  math.nan, math.nan, v.condition, v.verdict, rule.figure,
-                                  rule.unit, n))  # fmt: skip
-            continue
-        if rule.case != "all":
-            v = sign_verdict(evidence(claim_id), rule.strict)
-            text = measured[claim_id] + (f"; on {n} robots and replicas: {_pm(v, rule.unit)}"
-                                         if n > 1 else "")  # fmt: skip
-            out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text,
-                                  own[claim_id].margin, v.margin_low, v.margin_high, v.condition,
-                                  v.verdict, rule.figure, rule.unit, n))  # fmt: skip
-            continue
-        cases = next(c for i, _, _, c in _OVERALL if i == claim_id)
-        per = {k: sign_verdict(evidence(f"{claim_id}:{k}"), rule.strict) for k in cases}
-        worst = [
-            min(e.margin for e in column)
-            for column in zip(*(evidence(f"{claim_id}:{k}") for k in cases), strict=True)
-        ]
-        completes = [k for k in cases if not r(k, "hybrid").fell]
-        by_verdict = {
-            verdict: [k for k in cases if per[k].verdict == verdict]
-            for verdict in (REPRODUCED, PARTLY, NOT_REPRODUCED, INDISTINGUISHABLE)
-        }
-        text = "; ".join(f"{label} in cases {by_verdict[verdict]}"
-                         for label, verdict in (("reproduced", REPRODUCED), ("partly", PARTLY),
-                                                ("not reproduced", NOT_REPRODUCED),
-                                                ("too close to call", INDISTINGUISHABLE))
-                         if by_verdict[verdict])  # fmt: skip
-        text += f"; hybrid completes {completes}; " + "; ".join(
-            f"case {k}: {_pm(v, rule.unit)}" for k, v in per.items()
-        )
-        conditions = {v.condition for v in per.values()}
-        condition = conditions.pop() if len(conditions) == 1 else MIXED
+        d = decide(claim_id, evidence)
+        text = measured.get(claim_id, "")
+        if rule.case == "all":
+            cases = list(d.per_case)
+            completes = [k for k in cases if not runs[(k, "hybrid")].fell]
+            labels = (
+                ("reproduced", REPRODUCED),
+                ("partly", PARTLY),
+                ("not reproduced", NOT_REPRODUCED),
+                ("too close to call", INDISTINGUISHABLE),
+            )
+            text = "; ".join(
+                f"{label} in cases {[k for k in cases if d.per_case[k].verdict == verdict]}"
+                for label, verdict in labels
+                if any(d.per_case[k].verdict == verdict for k in cases)
+            )  # fmt: skip
+            text += f"; hybrid completes {completes}; " + "; ".join(
+                f"case {k}: {_pm(v, rule.unit)}" for k, v in d.per_case.items()
+            )
+        elif n > 1:
+            text += f"; on {n} robots and replicas: " + (
+                f"condition {d.condition}" if claim_id == "c4-joint-limits"
+                else _pm(SignVerdict(d.verdict, d.margin_low, d.margin_high, d.condition),
+                         rule.unit)
+            )  # fmt: skip
         out.append(ClaimCheck(rule.case, claim_id, rule.claim, rule.rule, text,
-                              own[claim_id].margin, min(worst), max(worst), condition,
-                              combine_cases(list(per.values())), rule.figure, rule.unit,
-                              n))  # fmt: skip
+                              own[claim_id].margin, d.margin_low, d.margin_high, d.condition,
+                              d.verdict, rule.figure, rule.unit, n))  # fmt: skip
     return out
 
 

@@ -1,12 +1,11 @@
 """Each claim of ``results/claims.csv`` decided on one robot of the study, from its rows.
 
-The rules are those of :func:`wbj.report.claim_checks` (same ids, :data:`wbj.report.CLAIM_IDS`;
-same margins, positive where the paper's ranking holds; RMS over the window all three
-controllers cover where the report uses it), applied to a study's scalar rows instead of saved
-time series. There is no ensemble spread here: the map itself is the spread, so a verdict is
-``reproduced``, ``partly`` or ``not reproduced``. A claim holds on a robot where it is
-``reproduced``. ``tests/test_claim_map.py`` checks that these verdicts equal ``claim_checks``'s
-on the same runs.
+The rule is :func:`wbj.report.claim_checks`' own (same ids, :data:`wbj.report.CLAIM_IDS`; same
+margins, positive where the paper's ranking holds; RMS over the window all three controllers
+cover where the report uses it; the sign rule), applied to a study's scalar rows instead of
+saved time series, with one robot as the whole evidence: the map itself is the spread. A claim
+holds on a robot where it is ``reproduced``. ``tests/test_claim_map.py`` checks that these
+verdicts equal ``claim_checks``'s on the same runs.
 
 A robot's rows: ``rows[(case, controller)]``, mappings with the columns of the ``"robot"`` kind
 (:func:`~.shared.run_robot`): ``rms_m``, ``rms_common_m``, ``fell``, ``max_stance_slip_m``,
@@ -16,15 +15,16 @@ A robot's rows: ``rows[(case, controller)]``, mappings with the columns of the `
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS
-from wbj.report import CLAIM_IDS
+from wbj.report import CLAIM_IDS, RunMetrics, claim_evidence, decide, is_decidable
 
-__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "robot_verdicts", "verdict_table"]
+__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "robot_verdicts",
+           "verdict_table"]  # fmt: skip
 
 HOLDS = "reproduced"
 Rows = Mapping[tuple[int, str], Mapping[str, Any]]
@@ -40,139 +40,62 @@ CLAIM_CASES: dict[str, tuple[int, ...]] = {
 }  # fmt: skip
 """The cases each claim reads (every controller of each)."""
 
-_OVERALL_COLUMN = {"all-least-error": "rms_common_m", "all-least-rotation": "body_rotation_rms_rad",
-                   "all-least-slip": "max_stance_slip_m",
-                   "all-least-involvement": "involvement_rad"}  # fmt: skip
+
+def _metrics(row: Mapping[str, Any]) -> RunMetrics:
+    return RunMetrics(
+        rms=float(row["rms_m"]), fell=bool(row["fell"]), slip=float(row["max_stance_slip_m"]),
+        body_rotation=float(row["body_rotation_rms_rad"]),
+        involvement=float(row["involvement_rad"]),
+        max_zmp_com_distance=float(row["max_zmp_com_distance_m"]),
+        rms_common=float(row["rms_common_m"]), near_limits=float(row["near_joint_limits"]),
+    )  # fmt: skip
 
 
-def _verdict(full: bool, part: bool) -> str:
-    return "reproduced" if full else ("partly" if part else "not reproduced")
-
-
-class _Robot:
-    """One robot's rows with the accessors the rules read."""
-
-    def __init__(self, rows: Rows) -> None:
-        self.rows = rows
-
-    def get(self, n: int, k: str, column: str) -> Any:
-        return self.rows[(n, k)][column]
-
-    def fell(self, n: int, k: str) -> bool:
-        return bool(self.get(n, k, "fell"))
-
-    def rms(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "rms_m"))
-
-    def common(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "rms_common_m"))
-
-    def slip(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "max_stance_slip_m"))
-
-    def rot(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "body_rotation_rms_rad"))
-
-    def zmp(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "max_zmp_com_distance_m"))
-
-    def limits(self, n: int, k: str) -> float:
-        return float(self.get(n, k, "near_joint_limits"))
-
-
-def _c1_lowest(r: _Robot) -> str:
-    best = min(r.common(1, P), r.common(1, C))
-    return _verdict(not r.fell(1, H) and best - r.common(1, H) >= 0, r.common(1, H) <= 1.5 * best)
-
-
-def _c1_interferes(r: _Robot) -> str:
-    ranks = min(r.common(1, C) - r.common(1, H), r.slip(1, C) - r.slip(1, H)) > 0
-    return _verdict(not r.fell(1, P) and ranks, ranks)
-
-
-def _c2_cannot_follow(r: _Robot) -> str:
-    ranks = r.rms(2, P) - 1.5 * r.rms(2, H) > 0
-    return _verdict((r.fell(2, P) or ranks) and not r.fell(2, H), ranks)
-
-
-def _c2_flips(r: _Robot) -> str:
-    ranks = r.rot(2, C) - max(r.rot(2, P), r.rot(2, H)) > 0
-    return _verdict(r.fell(2, C) and ranks, r.fell(2, C))
-
-
-def _c2_only_follows(r: _Robot) -> str:
-    ranks = min(r.rms(2, P), r.rms(2, C)) - r.rms(2, H) > 0
-    return _verdict(not r.fell(2, H) and r.fell(2, P) and r.fell(2, C), ranks)
-
-
-def _c2_zmp(r: _Robot) -> str:
-    return _verdict(r.zmp(2, C) - 1.5 * r.zmp(2, H) > 0, r.zmp(2, C) > r.zmp(2, H))
-
-
-def _c3_limits(r: _Robot) -> str:
-    ranks = r.rms(3, P) - 1.5 * r.rms(3, H) > 0
-    return _verdict(ranks and r.limits(3, P) > 0, ranks)
-
-
-def _c3_topples(r: _Robot) -> str:
-    ranks = r.slip(3, C) - r.slip(3, H) > 0
-    return _verdict(r.fell(3, C) and ranks, ranks)
-
-
-def _c3_least_twist(r: _Robot) -> str:
-    ranks = min(r.slip(3, P), r.slip(3, C)) - r.slip(3, H) >= 0
-    return _verdict(not r.fell(3, H) and ranks, ranks)
-
-
-def _c4_limits(r: _Robot) -> str:
-    acts = [r.limits(4, k) for k in PAPER_CONTROLLERS]
-    return _verdict(all(v > 0.1 for v in acts), any(v > 0 for v in acts))
-
-
-def _overall(claim_id: str) -> Callable[[_Robot], str]:
-    column, cases = _OVERALL_COLUMN[claim_id], CLAIM_CASES[claim_id]
-
-    def rule(r: _Robot) -> str:
-        def value(n: int, k: str) -> float:
-            return float(r.get(n, k, column))
-
-        wins = [n for n in cases
-                if min(value(n, k) for k in (P, C)) - value(n, H) >= 0]  # fmt: skip
-        completes = [n for n in cases if not r.fell(n, H)]
-        return _verdict(len(wins) == len(cases) and len(completes) == len(cases), bool(wins))
-
-    return rule
-
-
-_RULES: dict[str, Callable[[_Robot], str]] = {
-    "c1-hybrid-lowest-rms": _c1_lowest, "c1-centering-interferes": _c1_interferes,
-    "c2-partial-ik-cannot-follow": _c2_cannot_follow, "c2-centering-flips": _c2_flips,
-    "c2-hybrid-only-follows": _c2_only_follows, "c2-zmp-strays": _c2_zmp,
-    "c3-partial-ik-limits": _c3_limits, "c3-centering-topples": _c3_topples,
-    "c3-hybrid-least-twist": _c3_least_twist, "c4-joint-limits": _c4_limits,
-    **{claim_id: _overall(claim_id) for claim_id in _OVERALL_COLUMN},
-}  # fmt: skip
-if set(_RULES) != set(CLAIM_IDS):  # pragma: no cover - the report's claims changed
-    raise ImportError(f"claim_map rules {sorted(_RULES)} differ from wbj.report's {CLAIM_IDS}")
+def _one_sample(rows: Rows) -> dict[str, str | None]:
+    """Every claim's verdict by the sign rule of :func:`wbj.report.decide` on this robot's rows
+    alone; ``None`` where a margin the claim reads is not a number on this robot."""
+    own = claim_evidence({key: _metrics(row) for key, row in rows.items()})
+    evidence = {k: [e] for k, e in own.items()}
+    return {
+        claim_id: decide(claim_id, evidence).verdict if is_decidable(claim_id, evidence) else None
+        for claim_id in CLAIM_IDS
+    }
 
 
 def robot_verdicts(rows: Rows) -> dict[str, str | None]:
-    """Every claim's verdict on one robot (:data:`CLAIM_IDS` order); ``None`` where a run it
-    reads is missing or failed."""
-    robot = _Robot(rows)
-    out: dict[str, str | None] = {}
-    for claim_id in CLAIM_IDS:
-        needed = [(n, k) for n in CLAIM_CASES[claim_id] for k in PAPER_CONTROLLERS]
-        ok = all(key in rows and _valid(rows[key]) for key in needed)
-        out[claim_id] = _RULES[claim_id](robot) if ok else None
-    return out
+    """Every claim's verdict on one robot (:data:`CLAIM_IDS` order): the sign rule of
+    :func:`wbj.report.claim_checks` on this robot's runs alone, one sample; ``None`` where a run
+    the claim reads is missing, failed or fell in its preparation (:func:`fell_in_preparation`).
+    """
+    complete = {key: row for key, row in rows.items() if _valid(row)}
+    if not complete:
+        return dict.fromkeys(CLAIM_IDS)
+    # a missing or failed run leaves undecided only the claims that read it; the rule is
+    # evaluated on the robot with such runs filled in from a decided one (they enter no decided
+    # claim), so that every claim is decided by the one rule
+    filler = next(iter(complete.values()))
+    needed = [(n, k) for n in (1, 2, 3, 4) for k in PAPER_CONTROLLERS]
+    verdicts = _one_sample({key: complete.get(key, filler) for key in needed})
+    return {
+        claim_id: verdicts[claim_id]
+        if all((n, k) in complete for n in CLAIM_CASES[claim_id] for k in PAPER_CONTROLLERS)
+        else None
+        for claim_id in CLAIM_IDS
+    }
+
+
+def fell_in_preparation(row: Mapping[str, Any]) -> bool:
+    """The run fell before its case started (in the settle, the COM shift or the lift: its
+    metric window is empty, ``fall_time_s`` 0): the robot never ran the case, so a claim that
+    reads it is not decided on this robot."""
+    return bool(row.get("fell")) and float(row.get("fall_time_s") or 0.0) == 0.0
 
 
 def _valid(row: Mapping[str, Any]) -> bool:
+    """A run that finished without error and ran its case."""
     error = row.get("error")
-    return (error is None or (isinstance(error, float) and error != error)) and not pd.isna(
-        row.get("rms_m")
-    )
+    ok = error is None or (isinstance(error, float) and error != error)
+    return ok and not pd.isna(row.get("rms_m")) and not fell_in_preparation(row)
 
 
 def verdict_table(frame: pd.DataFrame) -> pd.DataFrame:

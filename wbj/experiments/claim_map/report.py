@@ -33,7 +33,7 @@ import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -199,26 +199,16 @@ def write(study, report, store: str | Path, *, scheduler: str | None = None,
     ``reuse_search``: read the search of an earlier :func:`search` from ``identification.csv``
     instead of running it.
     """
-    from wbj.figures.claim_map import best_fit_figure, claim_map_figure
+    from wbj.figures.claim_map import best_fit_figure
     from wbj.figures.io import save_figure
 
     store = Path(store)
     max_case_time = _max_case_time(study)
     frame = robots_frame(report.frame)
-    verdicts = verdict_table(frame)
-    units, trajectories = _units(frame)
-    plausible = plausible_robots(frame)
-    measures = robot_measures(frame, verdicts)
-    measures["plausible"] = plausible.astype(float).reindex(measures.index)
-    indices = morris_table(units, trajectories, measures, design_levels(units))
-    claims = claims_frame(verdicts, indices, units, plausible)
     paths = [_parquet(store / "robots.parquet", frame)]
-    paths.append(write_text(store / "claims.csv", claims.to_csv(index=False, lineterminator="\n")))
-    table = verdicts.assign(plausible=plausible.reindex(verdicts.index))
-    paths.append(write_text(store / "verdicts.csv", table.reset_index().to_csv(
-        index=False, lineterminator="\n")))  # fmt: skip
-    paths.append(write_text(store / "sensitivity.csv", indices.to_csv(
-        index=False, lineterminator="\n")))  # fmt: skip
+    decided = decide(frame)
+    units = decided.units
+    paths += _write_decided(decided, store)
     scores = study_scores(report.frame)
     starts = {name: units.loc[scores[name].idxmin()].to_numpy(float) for name in READINGS}
     if reuse_search:
@@ -245,12 +235,64 @@ def write(study, report, store: str | Path, *, scheduler: str | None = None,
     paths.append(write_text(store / "best_fit.json", json.dumps(
         best_fit, indent=2, sort_keys=False, allow_nan=True) + "\n"))  # fmt: skip
     out_dir = store if figures == "" else Path(figures)
-    n = int(frame["robot"].nunique())
-    shown = verdicts[verdicts.index.isin(plausible[plausible].index)]
-    paths += save_figure(claim_map_figure(claims, shown, units, int(plausible.sum()), n),
-                         out_dir / "fig10_claim_map")  # fmt: skip
+    paths += _claim_map_figure(decided, out_dir)
     paths += save_figure(best_fit_figure(records), out_dir / "fig11_best_fit")
     return paths
+
+
+class Decided(NamedTuple):
+    """The claim map's per-robot verdicts and what follows from them (:func:`decide`)."""
+
+    verdicts: pd.DataFrame  # robot x claim id: the verdict (None: undecided)
+    units: pd.DataFrame  # robot x parameter: the unit-cube coordinates
+    plausible: pd.Series  # robot -> bool
+    indices: pd.DataFrame  # the Morris indices (sensitivity.csv)
+    claims: pd.DataFrame  # claims.csv
+
+
+def decide(frame: pd.DataFrame) -> Decided:
+    """Every robot's verdicts (:func:`~.claims.verdict_table`), the Morris indices of every
+    measure and the claims table, from ``robots.parquet``'s frame."""
+    verdicts = verdict_table(frame)
+    units, trajectories = _units(frame)
+    plausible = plausible_robots(frame)
+    measures = robot_measures(frame, verdicts)
+    measures["plausible"] = plausible.astype(float).reindex(measures.index)
+    indices = morris_table(units, trajectories, measures, design_levels(units))
+    return Decided(verdicts, units, plausible, indices,
+                   claims_frame(verdicts, indices, units, plausible))  # fmt: skip
+
+
+def _write_decided(decided: Decided, store: Path) -> list[Path]:
+    """``claims.csv``, ``verdicts.csv`` and ``sensitivity.csv`` under ``store``."""
+    table = decided.verdicts.assign(plausible=decided.plausible.reindex(decided.verdicts.index))
+    return [
+        write_text(store / "claims.csv", decided.claims.to_csv(index=False, lineterminator="\n")),
+        write_text(store / "verdicts.csv",
+                   table.reset_index().to_csv(index=False, lineterminator="\n")),
+        write_text(store / "sensitivity.csv",
+                   decided.indices.to_csv(index=False, lineterminator="\n")),
+    ]  # fmt: skip
+
+
+def _claim_map_figure(decided: Decided, out_dir: Path) -> list[Path]:
+    from wbj.figures.claim_map import claim_map_figure
+    from wbj.figures.io import save_figure
+
+    plausible = decided.plausible
+    n = len(plausible)
+    shown = decided.verdicts[decided.verdicts.index.isin(plausible[plausible].index)]
+    figure = claim_map_figure(decided.claims, shown, decided.units, int(plausible.sum()), n)
+    return save_figure(figure, out_dir / "fig10_claim_map")
+
+
+def redecide(store: str | Path, figures: str | Path = "figures") -> list[Path]:
+    """Decide the committed map again from ``store/robots.parquet`` with the current rule (no
+    run is simulated): ``claims.csv``, ``verdicts.csv``, ``sensitivity.csv`` and fig. 10. The
+    best fit (``best_fit.json``, fig. 11) is left as it is."""
+    store = Path(store)
+    decided = decide(pd.read_parquet(store / "robots.parquet"))
+    return _write_decided(decided, store) + _claim_map_figure(decided, Path(figures))
 
 
 def search(frame: pd.DataFrame, store: Path, **options) -> Identification:
