@@ -1,9 +1,13 @@
 """``python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]
 [--engine NAME]``.
 
-Reads and checks the TOML spec (a bad one exits with status 2 and a message naming what was
-wrong, before any run, writing nothing), runs it (:func:`~wbj.experiments.study.run_study`) and
-ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``. A spec with a ``[report]``
+Checks the options (``--workers`` and ``--limit`` whole numbers, >= 1 and >= 0; ``--store`` a
+directory, or a path where one can be made) and reads and checks the TOML spec: a bad one of
+either exits with status 2 and one line on stderr naming what was wrong, before any run, writing
+nothing. Then it runs the study (:func:`~wbj.experiments.study.run_study`) and
+ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``; the study's table is
+``DIR/runs.parquet``, or ``DIR/tables/<name>.parquet`` when DIR belongs to another study
+(:mod:`~wbj.experiments.study.store`). A spec with a ``[report]``
 table then calls its function, which writes the study's tables and figures (each path printed).
 """
 
@@ -14,6 +18,10 @@ import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
+
+if TYPE_CHECKING:
+    from wbj.experiments.study.spec import Study
 
 __all__ = ["add_cluster_options", "main"]
 
@@ -30,10 +38,19 @@ def add_cluster_options(parser: argparse.ArgumentParser) -> None:
                         help="LocalCluster worker processes (default: one per core)")  # fmt: skip
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose refusal is one line on stderr (the flag and what it expected),
+    status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: {message} (see --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m wbj study", description=__doc__.split("\n")[0])
+    p = _Parser(prog="python -m wbj study", description=__doc__.split("\n")[0])
     p.add_argument("spec", type=Path, help="the study, a TOML file")
-    p.add_argument("--store", type=Path, required=True, help="DIR: records and runs.parquet")
+    p.add_argument("--store", type=Path, required=True,
+                   help="DIR: records and the study's table (runs.parquet)")  # fmt: skip
     add_cluster_options(p)
     p.add_argument("--limit", type=int, default=None, help="compute at most K runs, then stop")
     p.add_argument("--engine", default=None, metavar="NAME",
@@ -43,25 +60,42 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status (2: a bad spec or option, nothing written)."""
-    args = _parser().parse_args(argv)
-    from wbj.experiments.study.runner import run_study
-    from wbj.experiments.study.spec import load_study
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
 
+
+def _checked_study(args: argparse.Namespace) -> Study:
+    """The study of ``args``, its options checked first (ValueError: the first bad one)."""
+    from wbj.experiments.study.runner import check_options
+    from wbj.experiments.study.spec import load_study
+    from wbj.experiments.study.store import Store
+
+    check_options(Store(args.store), args.workers, args.limit)
     try:
-        if args.workers is not None and args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
         study = load_study(args.spec)
         if args.engine is not None:
             runs = tuple(dataclasses.replace(r, engine=args.engine) for r in study.runs)
             study = dataclasses.replace(study, runs=runs)
     except ValueError as exc:
-        print(f"python -m wbj study: {args.spec}: {exc}", file=sys.stderr)
+        raise ValueError(f"{args.spec}: {exc}") from None
+    return study
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit status (2: a bad spec or option, one line on stderr,
+    nothing written)."""
+    args = _parser().parse_args(argv)
+    from wbj.experiments.study.runner import run_study
+    from wbj.experiments.study.store import Store
+
+    try:
+        study = _checked_study(args)
+    except ValueError as exc:
+        print(f"python -m wbj study: {_one_line(exc)}", file=sys.stderr)
         return 2
     report = run_study(study, args.store, scheduler=args.scheduler, workers=args.workers,
                        progress=not args.no_progress, limit=args.limit)  # fmt: skip
-    print(f"wrote {args.store / 'runs.parquet'} ({len(report.frame)} rows)")
+    print(f"wrote {Store(args.store).table_path(study.name)} ({len(report.frame)} rows)")
     if study.report:
         from wbj.experiments.study.kinds import resolve
 

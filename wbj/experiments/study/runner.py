@@ -13,8 +13,9 @@ becomes a record with its ``error``, and the worker goes on; when the child of i
 dies or passes the task's limit, each of its runs is run again alone, so that only the bad one
 gets the error. A worker that dies (killed, out of memory) loses nothing: Dask gives its tasks
 to another worker, and only the client writes records, once per key. The client writes each
-record whole as it arrives and rewrites ``runs.parquet`` every :data:`TABLE_EVERY` seconds and
-at the end, so an interrupted study keeps every finished run and resumes from there.
+record whole as it arrives and rewrites the study's table (``runs.parquet`` when the store is the
+study's, :meth:`~wbj.experiments.study.store.Store.table_path`) every :data:`TABLE_EVERY` seconds
+and at the end, so an interrupted study keeps every finished run and resumes from there.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from wbj.experiments.study.kinds import CASES, KINDS, Outcome, Registry, install
 from wbj.experiments.study.spec import Run, Study
 from wbj.experiments.study.store import Record, Store
 
-__all__ = ["StudyReport", "cluster", "run_study"]
+__all__ = ["StudyReport", "check_options", "cluster", "run_study"]
 
 TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
 TASKS_PER_WORKER = 4  # [-] independent runs are merged into tasks while each worker gets this many
@@ -391,6 +392,21 @@ def _progress(total: int, initial: int, name: str, enabled: bool):
                 file=sys.stderr, dynamic_ncols=True)  # fmt: skip
 
 
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def check_options(store: Store, workers: Any = None, limit: Any = None) -> None:
+    """ValueError, naming the command's flag, unless ``workers`` is None or a whole number >= 1,
+    ``limit`` None or a whole number >= 0, and ``store`` a directory that can be written
+    (:meth:`Store.check_usable`). Nothing is written."""
+    if workers is not None and not (_whole(workers) and workers >= 1):
+        raise ValueError(f"--workers must be a whole number >= 1, got {workers!r}")
+    if limit is not None and not (_whole(limit) and limit >= 0):
+        raise ValueError(f"--limit must be a whole number >= 0, got {limit!r}")
+    store.check_usable()
+
+
 def run_study(
     study: Study,
     store: Store | str | Path,
@@ -412,14 +428,16 @@ def run_study(
             for the next invocation (a budgeted or interrupted study).
 
     Returns:
-        The :class:`StudyReport`; ``report.frame`` is ``runs.parquet``.
+        The :class:`StudyReport`; ``report.frame`` is the study's table
+        (:meth:`Store.table_path`: ``runs.parquet`` if the store is the study's).
+
+    Raises:
+        ValueError: ``workers``, ``limit`` or ``store`` unusable (:func:`check_options`), before
+            anything is computed or written.
     """
     start = time.perf_counter()
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise ValueError(f"workers must be >= 1, got {workers!r}")
-    if limit is not None and limit < 0:
-        raise ValueError(f"limit must be >= 0, got {limit!r}")
     store = store if isinstance(store, Store) else Store(store)
+    check_options(store, workers, limit)
     keys = study_keys(study)
     unique: dict[str, Run] = {}
     for key, run in zip(keys, study.runs, strict=True):
@@ -482,12 +500,12 @@ def run_study(
                         bar.update(multiplicity[d.key])
                         bar.set_postfix_str(f"failed={len(failed_keys)}")
                     if time.monotonic() - last_table > TABLE_EVERY:
-                        store.write_table(study.runs, keys)
+                        store.write_table(study.runs, keys, study.name)
                         last_table = time.monotonic()
                 loop_seconds = time.perf_counter() - loop_start
     finally:
         bar.close()
-        frame = store.write_table(study.runs, keys)
+        frame = store.write_table(study.runs, keys, study.name)
     computed = sum(multiplicity[k] for k in computed_keys)
     failed = sum(multiplicity[k] for k in failed_keys)
     return StudyReport(len(study.runs), computed, cached, failed, time.perf_counter() - start,

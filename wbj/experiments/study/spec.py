@@ -28,7 +28,8 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
     report.function = "module:function"   # scheduler=, workers=, **the rest of the table)
 
 With both ``[vary]`` and ``[sample]`` every combination is crossed with every sample point.
-Every value is checked against its field's type before any run; a bad spec raises
+Every value is checked against its field's type before any run, and a list that gives a value
+twice, or two runs that are one (equal inputs), are refused; a bad spec raises
 :class:`ValueError` naming what was wrong.
 """
 
@@ -36,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import json
 import math
 import tomllib
 from collections.abc import Iterable, Mapping, Sequence
@@ -403,12 +405,18 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
     for key in base["options"]:
         if not any(key in KINDS[k].options for k in kinds):
             raise ValueError(f"unknown option {key!r} of {sorted(kinds)}")
+    lists = {"cases": [t for k, t in targets if k == "case"],
+             "walks": [t for k, t in targets if k == "walk"], "controllers": controllers,
+             "models": models, "engines": engines, "seeds": seeds}  # fmt: skip
+    for many, values in lists.items():
+        _check_once(many, values)
     labels = _table(data, "labels")
     vary = _table(data, "vary")
     for key, values in vary.items():
         _place(key, kinds)
         if not isinstance(values, list) or not values:
             raise ValueError(f"vary.{key} must be a non-empty list of values, got {values!r}")
+        _check_once(f"vary.{key}", values)
     points = _sample_points(_table(data, "sample"), kinds) if "sample" in data else [{}]
     both = sorted(set(vary) & set(points[0]))
     if both:
@@ -432,8 +440,34 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
                                  if k in KINDS[kind].options}  # fmt: skip
             runs.append(Run(kind=kind, target=target, controller=controller, labels=labels,
                             **groups, **fields))  # fmt: skip
+    _check_distinct(runs)
     return Study(tuple(runs), name=str(data.get("name", name)), time_limit_s=limit,
                  report=report)  # fmt: skip
+
+
+def _check_once(name: str, values: Sequence[Any]) -> None:
+    """ValueError if the spec's list ``name`` gives one value twice (of one type: 50 and 50.0
+    are left to :func:`_check_distinct`, which sees them once read)."""
+    for i, value in enumerate(values):
+        if any(type(v) is type(value) and v == value for v in values[:i]):
+            raise ValueError(f"{name} lists {value!r} twice; give each value once")
+
+
+def _check_distinct(runs: Sequence[Run]) -> None:
+    """ValueError if two runs of the spec are one run (equal inputs, so one key): a value
+    repeated once read (50 and 50.0, a controller's two names) or a varied option that one
+    kind of the spec does not take."""
+    seen: dict[str, int] = {}
+    for i, run in enumerate(runs):
+        text = json.dumps(run.inputs(), sort_keys=True, allow_nan=True)
+        if text in seen:
+            raise ValueError(
+                f"runs {seen[text] + 1} and {i + 1} of the spec are the same run "
+                f"({run.kind} {_case_label(run.kind, run.target)}, {run.controller}): a value "
+                f"given twice (once read), or a varied option its kind does not take; give "
+                f"each run once"
+            )
+        seen[text] = i
 
 
 def _designed_study(data: Mapping[str, Any], name: str, limit: Any,

@@ -1,27 +1,50 @@
-"""The store of a study: one record per computed run, and ``runs.parquet``.
+"""The store of a study: one record per computed run, and the studies' tables.
 
 Layout of ``DIR``:
 
-* ``records/<key>.json``: one finished run (its inputs, row, error, wall time), written whole
-  (temporary file, then ``os.replace``) by the client only, once per key: there is never a
-  half-written record, and a record that exists is a run that finished;
+* ``records/<key>.json``: one finished run (its inputs, row, error, wall time) and the SHA-256
+  ``checksum`` of the rest of the record (:func:`record_checksum`), written whole (temporary
+  file, then ``os.replace``) by the client only, once per key: there is never a half-written
+  record, and a record that exists is a run that finished;
 * ``results/<key>.csv`` and ``.json``: the run's :class:`~wbj.results.SimResult`, when it
   asked to be kept (option ``keep``); a kept result with a ``to_store(results_dir, key)``
   method writes its own files instead (named by ``key``, each whole: e.g. the paper kind's
   folder ``results/<key>/``, realrobot's recorded command ``results/<key>.npz``);
-* ``runs.parquet``: one row per run of the last study run on the store, in the study's order,
-  rewritten whole as records arrive and at the end.
+* ``runs.parquet``: one row per run of the study that *owns* the store, in the study's order,
+  rewritten whole as records arrive and at the end. The owner is the first study that wrote a
+  table here, named in ``study.json`` (:data:`OWNER_FILE`); a store of an older version
+  without that file is adopted by the next study run on it;
+* ``tables/<name>.parquet``: the same table of every other study run on the store
+  (:meth:`Store.table_path`): records are shared by content, so two studies may use one store,
+  but a study never replaces another study's table;
+* ``quarantine/``: records that could not be trusted (:meth:`Store.get`), moved aside.
 
 A run whose record holds no error is *cached*: running the study again does not compute it.
 A failed run (error) is computed again by the next invocation.
+
+Damaged records. A record that cannot be read (truncated, not JSON, a field missing or of the
+wrong type, a key other than its file's name) or whose checksum does not match its content
+(edited by hand, damaged on disk) is moved to ``quarantine/`` with a
+:class:`CorruptRecordWarning` naming the file, and its run counts as missing: the next study
+computes it again.
+
+Legacy records. A record without a ``checksum`` field was written before checksums existed
+(the stores committed under ``results/``): it is read and trusted as it is, after the same
+checks of its fields. The checksum guards against damage and unwitting edits, not against a
+deliberate forgery (anyone can compute a SHA-256), so removing the field is not a loophole worth
+closing at the cost of every committed store.
 """
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import math
-from collections.abc import Sequence
+import os
+import re
+import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -30,7 +53,14 @@ import pandas as pd
 from wbj.experiments.study.spec import Run
 from wbj.io import write_bytes, write_text
 
-__all__ = ["Record", "Store"]
+__all__ = ["CorruptRecordWarning", "Record", "RecordError", "Store", "record_checksum"]
+
+CHECKSUM = "checksum"
+"""The record field holding :func:`record_checksum` of the other fields."""
+OWNER_FILE = "study.json"
+"""``{"name": ...}``: the study whose table is ``runs.parquet``."""
+TABLES = "tables"
+QUARANTINE = "quarantine"
 
 
 class Record(NamedTuple):
@@ -43,6 +73,14 @@ class Record(NamedTuple):
     inputs: dict[str, Any]  # Run.inputs(), for the reader
 
 
+class RecordError(ValueError):
+    """Why the text of a record file is not a record that can be trusted."""
+
+
+class CorruptRecordWarning(UserWarning):
+    """A record file was moved to the store's ``quarantine/``; its run will be computed again."""
+
+
 def _jsonable(value: Any) -> Any:
     if hasattr(value, "item") and not isinstance(value, str | bytes):
         value = value.item()  # numpy scalars
@@ -53,6 +91,66 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
+def record_checksum(content: Mapping[str, Any]) -> str:
+    """SHA-256 (hex) of the canonical JSON (sorted keys, no spaces) of ``content``, a record's
+    fields without :data:`CHECKSUM`."""
+    text = json.dumps(content, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def encode_record(record: Record) -> str:
+    """The text of ``record``'s file: its fields and their checksum, as indented JSON."""
+    plain = json.dumps(_jsonable(record._asdict()), allow_nan=True)
+    content = json.loads(plain)  # the fields exactly as a reader will parse them
+    content[CHECKSUM] = record_checksum(content)
+    return json.dumps(content, indent=1, allow_nan=True, sort_keys=True) + "\n"
+
+
+def _check_fields(data: dict[str, Any], key: str) -> None:
+    """RecordError unless ``data`` has every field of :class:`Record`, each of its type."""
+    missing = [name for name in Record._fields if name not in data]
+    if missing:
+        raise RecordError(f"missing field(s) {missing}")
+    if data["key"] != key:
+        raise RecordError(f"holds key {data['key']!r}, not its file's {key!r}")
+    seconds = data["seconds"]
+    checks = {
+        "row": isinstance(data["row"], dict),
+        "inputs": isinstance(data["inputs"], dict),
+        "error": data["error"] is None or isinstance(data["error"], str),
+        "seconds": isinstance(seconds, int | float) and not isinstance(seconds, bool),
+    }
+    wrong = [name for name, ok in checks.items() if not ok]
+    if wrong:
+        raise RecordError(f"field(s) {wrong} of the wrong type")
+
+
+def decode_record(text: str, key: str) -> Record:
+    """The record of file text ``text`` named ``key``; RecordError says what is wrong with it
+    (see the module docstring; a record without checksum is a legacy record, accepted)."""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise RecordError(f"not JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise RecordError(f"not a JSON object but {type(data).__name__}")
+    _check_fields(data, key)
+    if CHECKSUM in data:
+        stated = data.pop(CHECKSUM)
+        if stated != record_checksum(data):
+            raise RecordError("its checksum does not match its content (edited or damaged)")
+    return Record(*(data[name] for name in Record._fields))
+
+
+def _table_file(name: str) -> str:
+    """The file name of study ``name``'s table under ``tables/``: the name itself when it is a
+    plain file name, else its plain characters and a digest of the name (one file per name)."""
+    plain = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip(".") or "study"
+    if plain != name:
+        plain += "-" + hashlib.sha256(name.encode("utf-8")).hexdigest()[:8]
+    return f"{plain}.parquet"
+
+
 class Store:
     """A study's directory (created on the first write)."""
 
@@ -61,17 +159,61 @@ class Store:
         self.records = self.root / "records"
         self.results = self.root / "results"
         self.parquet = self.root / "runs.parquet"
+        self.quarantine = self.root / QUARANTINE
 
+    # ------------------------------------------------------------------ checks
+    def check_usable(self) -> None:
+        """ValueError (naming ``--store``) unless the store can be a directory written here:
+        neither it nor its folders are files, and its first existing folder is writable.
+        Nothing is created."""
+        for path in (self.root, self.records, self.results, self.root / TABLES, self.quarantine):
+            if path.exists() and not path.is_dir():
+                raise ValueError(f"--store must be a directory, but {path} is a file")
+        existing = self.root
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+        if not existing.is_dir():
+            raise ValueError(f"--store must be a directory, but {existing} is a file")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise ValueError(f"--store must be a writable directory; {existing} is not writable")
+
+    # ------------------------------------------------------------------ records
     def _record_path(self, key: str) -> Path:
         return self.records / f"{key}.json"
 
     def get(self, key: str) -> Record | None:
-        """The record of ``key``, or None if that run never finished here."""
+        """The record of ``key``, or None if that run never finished here. A record that cannot
+        be trusted is moved to ``quarantine/`` (:class:`CorruptRecordWarning`) and is None."""
         path = self._record_path(key)
-        if not path.exists():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
             return None
-        data = json.loads(path.read_text())
-        return Record(data["key"], data["row"], data["error"], data["seconds"], data["inputs"])
+        except (OSError, UnicodeDecodeError) as exc:
+            self._set_aside(path, f"cannot be read ({exc})")
+            return None
+        try:
+            return decode_record(text, key)
+        except RecordError as exc:
+            self._set_aside(path, str(exc))
+            return None
+
+    def _set_aside(self, path: Path, reason: str) -> Path:
+        """Move the record file ``path`` to ``quarantine/`` (a new name if one is taken), warn."""
+        self.quarantine.mkdir(parents=True, exist_ok=True)
+        target = self.quarantine / path.name
+        n = 1
+        while target.exists():
+            target = self.quarantine / f"{path.stem}.{n}{path.suffix}"
+            n += 1
+        try:
+            path.rename(target)
+        except OSError as exc:
+            raise ValueError(f"{path}: {reason}, and it cannot be moved to {target}: {exc}; "
+                             f"remove it") from None  # fmt: skip
+        warnings.warn(f"{path}: {reason}; moved to {target}, its run will be computed again",
+                      CorruptRecordWarning, stacklevel=3)  # fmt: skip
+        return target
 
     def done(self, key: str) -> bool:
         """``key`` finished without error (and its kept result, if any, is there)."""
@@ -79,13 +221,12 @@ class Store:
         return record is not None and record.error is None
 
     def put(self, record: Record, result=None) -> None:
-        """Write ``record`` (and ``result``, first) whole."""
+        """Write ``record`` (and ``result``, first) whole, with its checksum."""
         if result is not None and hasattr(result, "to_store"):  # an artifact of its own files
             result.to_store(self.results, record.key)
         elif result is not None:
             result.to_csv(self.results / f"{record.key}.csv")
-        text = json.dumps(_jsonable(record._asdict()), indent=1, allow_nan=True, sort_keys=True)
-        write_text(self._record_path(record.key), text + "\n")
+        write_text(self._record_path(record.key), encode_record(record))
 
     def result(self, key: str):
         """The kept :class:`~wbj.results.SimResult` of ``key``."""
@@ -93,7 +234,29 @@ class Store:
 
         return SimResult.from_csv(self.results / f"{key}.csv")
 
-    # ------------------------------------------------------------------ the table
+    # ------------------------------------------------------------------ the tables
+    def owner(self) -> str | None:
+        """The study whose table is ``runs.parquet`` (None: no study has claimed the store)."""
+        path = self.root / OWNER_FILE
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{path}: cannot be read ({exc}); it names the study that owns "
+                             f"runs.parquet: repair it or remove it") from None  # fmt: skip
+        if not isinstance(data, dict) or not isinstance(data.get("name"), str):
+            raise ValueError(f'{path}: expected {{"name": "<study name>"}}, got {data!r}')
+        return data["name"]
+
+    def table_path(self, name: str) -> Path:
+        """Where the table of study ``name`` is: ``runs.parquet`` if the store is that study's
+        (or no study's yet), else ``tables/<name>.parquet``."""
+        owner = self.owner()
+        if owner is None or owner == name:
+            return self.parquet
+        return self.root / TABLES / _table_file(name)
+
     def frame(self, runs: Sequence[Run], keys: Sequence[str]) -> pd.DataFrame:
         """One row per run of ``runs`` that has a record: its columns (:meth:`Run.columns`),
         ``key``, the metrics, ``error`` and ``seconds``."""
@@ -116,17 +279,27 @@ class Store:
                 frame[column] = frame[column].map(lambda v: None if v is None else str(v))
         return frame
 
-    def write_table(self, runs: Sequence[Run], keys: Sequence[str]) -> pd.DataFrame:
-        """Rewrite ``runs.parquet`` whole from the records; returns the frame."""
+    def write_table(self, runs: Sequence[Run], keys: Sequence[str], name: str) -> pd.DataFrame:
+        """Rewrite study ``name``'s table (:meth:`table_path`) whole from the records, claiming
+        the store for ``name`` if no study has; returns the frame."""
+        path = self.table_path(name)
+        if path == self.parquet and self.owner() is None:
+            write_text(self.root / OWNER_FILE, json.dumps({"name": name}) + "\n")
         frame = self.frame(runs, keys)
         buffer = io.BytesIO()
         frame.to_parquet(buffer, index=False)
-        write_bytes(self.parquet, buffer.getvalue())
+        write_bytes(path, buffer.getvalue())
         return frame
 
-    def table(self) -> pd.DataFrame:
-        """``runs.parquet`` as written last."""
-        return pd.read_parquet(self.parquet)
+    def table(self, name: str | None = None) -> pd.DataFrame:
+        """The table of study ``name`` as written last (None: ``runs.parquet``, the owner's)."""
+        path = self.parquet if name is None else self.table_path(name)
+        try:
+            return pd.read_parquet(path)
+        except FileNotFoundError:
+            raise ValueError(f"{path}: no such table (no study's table written there)") from None
+        except Exception as exc:  # pyarrow's errors name no file
+            raise ValueError(f"{path}: not a readable parquet table ({exc})") from None
 
 
 def _mixed(column: pd.Series) -> bool:
