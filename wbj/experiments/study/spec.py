@@ -455,7 +455,7 @@ def _check_once(name: str, values: Sequence[Any]) -> None:
 
 def _check_distinct(runs: Sequence[Run]) -> None:
     """ValueError if two runs of the spec are one run (equal inputs, so one key): a value
-    repeated once read (50 and 50.0, a controller's two names) or a varied option that one
+    repeated once read (50 and 50.0 of a float field) or a varied option that one
     kind of the spec does not take."""
     seen: dict[str, int] = {}
     for i, run in enumerate(runs):
