@@ -205,3 +205,36 @@ def test_every_committed_study_spec_loads():
     period = load_study(root / "period.toml")
     assert sorted({r.sim_config().dt for r in period.runs}) == [0.0005, 0.001, 0.002]
     assert len(period.runs) == 4 * 3 * 3
+
+
+# ---------------------------------------------------------------------------- one run, once
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [({"vary": {"servo_bandwidth": [50.0, 100.0, 50.0], "K_com": [2.0, 4.0]}},
+      "vary.servo_bandwidth lists 50.0 twice"),
+     ({"vary": {"foot": ["point", "point"]}}, "vary.foot lists 'point' twice"),
+     ({"controllers": ["hybrid", "partial-ik", "hybrid"]}, "controllers lists 'hybrid' twice"),
+     ({"cases": [1, 3, 1]}, "cases lists 1 twice"), ({"seeds": [0, 0]}, "seeds lists 0 twice"),
+     ({"walks": ["flat", "flat"], "cases": [1]}, "walks lists 'flat' twice"),
+     ({"vary": {"K_com": [2, 2.0]}}, "runs 1 and 3 of the spec are the same run (case1, "
+                                     "partial-ik)"),
+     ({"walks": ["flat"], "vary": {"scale": [0.5, 1.0]}},  # the walks do not take scale
+      "the same run (walk flat, partial-ik)")],
+)  # fmt: skip
+def test_a_spec_that_gives_one_run_twice_is_refused(change, message):
+    """A repeated value (in a list, or equal once read) would be one run counted twice."""
+    with pytest.raises(ValueError, match=None) as info:
+        study_from_mapping({**TINY, **change})
+    assert message in str(info.value)
+
+
+def test_the_command_refuses_a_repeated_value_in_one_line_writing_nothing(tmp_path):
+    spec = tmp_path / "twice.toml"
+    spec.write_text("cases = [1]\n[vary]\nK_com = [2.0, 3.0, 2.0]\n")
+    store = tmp_path / "store"
+    out = subprocess.run([sys.executable, "-m", "wbj", "study", str(spec), "--store", str(store)],
+                         capture_output=True, text=True, check=False)  # fmt: skip
+    assert out.returncode == 2 and not store.exists()
+    lines = [line for line in out.stderr.splitlines() if not line.startswith("pybullet build")]
+    assert lines == [f"python -m wbj study: {spec}: vary.K_com lists 2.0 twice; give each "
+                     "value once"]  # fmt: skip

@@ -461,11 +461,12 @@ def _check_distinct(runs: Sequence[Run]) -> None:
     for i, run in enumerate(runs):
         text = json.dumps(run.inputs(), sort_keys=True, allow_nan=True)
         if text in seen:
+            what = _case_label(run.kind, run.target)
+            what = what if run.kind == "case" else f"{run.kind} {what}"
             raise ValueError(
-                f"runs {seen[text] + 1} and {i + 1} of the spec are the same run "
-                f"({run.kind} {_case_label(run.kind, run.target)}, {run.controller}): a value "
-                f"given twice (once read), or a varied option its kind does not take; give "
-                f"each run once"
+                f"runs {seen[text] + 1} and {i + 1} of the spec are the same run ({what}, "
+                f"{run.controller}): a value given twice (once read), or a varied option its "
+                f"kind does not take; give each run once"
             )
         seen[text] = i
 

@@ -164,8 +164,18 @@ class Store:
     # ------------------------------------------------------------------ checks
     def check_usable(self) -> None:
         """ValueError (naming ``--store``) unless the store can be a directory written here:
-        neither it nor its folders are files, and its first existing folder is writable.
-        Nothing is created."""
+        neither it nor its folders are files, its first existing folder is writable, and its
+        ``study.json``, if any, is readable. Nothing is created."""
+        if "\x00" in str(self.root):
+            raise ValueError(f"--store must be a path without NUL characters, got {self.root!r}")
+        try:
+            self._check_folders()
+        except OSError as exc:
+            raise ValueError(f"--store {self.root}: {exc.strerror or exc}") from None
+        if self.root.is_dir():
+            self.owner()
+
+    def _check_folders(self) -> None:
         for path in (self.root, self.records, self.results, self.root / TABLES, self.quarantine):
             if path.exists() and not path.is_dir():
                 raise ValueError(f"--store must be a directory, but {path} is a file")
