@@ -27,8 +27,11 @@ whose last line is ``runs=N computed=M cached=K failed=F seconds=S``. From Pytho
   (:mod:`~wbj.experiments.study.keys`), so a second invocation computes only what is missing;
   records written whole as they arrive (:mod:`~wbj.experiments.study.store`); a raising, timed-out
   or crashing run becomes a row with its ``error``; a killed worker's runs go to another worker.
-* :class:`Store` — ``records/<key>.json``, ``results/<key>.csv`` (kept SimResults, option
-  ``keep``), ``runs.parquet``; ``Store(dir).result(key)`` reads a kept result back.
+* :class:`Store` — ``records/<key>.json`` (each with its SHA-256 checksum; a damaged or edited
+  record is moved to ``quarantine/`` with a warning and computed again), ``results/<key>.csv``
+  (kept SimResults, option ``keep``), ``runs.parquet`` (the table of the store's first study;
+  another study's goes to ``tables/<name>.parquet``); ``Store(dir).result(key)`` reads a kept
+  result back, ``Store(dir).table(name)`` a study's table.
 * :func:`register_kind`, :class:`Kind`, :class:`Outcome`, :func:`register_case` — new kinds of run
   (``run(Run) -> Outcome(row, result)``, importable by ``"module:function"``) and named custom
   cases. A kind may batch runs that share a preparation (``share`` + ``run_many``) into one task,

@@ -1,15 +1,15 @@
 """``python -m wbj study SPEC --store DIR [--scheduler ADDRESS] [--workers N] [--limit K]
 [--engine NAME]``.
 
-Checks the options (``--workers`` and ``--limit`` whole numbers, >= 1 and >= 0; ``--store`` a
-directory, or a path where one can be made) and reads and checks the TOML spec: a bad one of
+Checks the options (``--workers`` a whole number >= 1, ``--limit`` one >= 0, ``--store`` a
+directory or a path where one can be made) and reads and checks the TOML spec: a bad one of
 either exits with status 2 and one line on stderr naming what was wrong, before any run, writing
-nothing. Then it runs the study (:func:`~wbj.experiments.study.run_study`) and
-ends with exactly ``runs=N computed=M cached=K failed=F seconds=S``; the study's table is
-``DIR/runs.parquet``, or ``DIR/tables/<name>.parquet`` when DIR belongs to another study
-(:mod:`~wbj.experiments.study.store`). A spec with a ``[report]``
-table then calls its function, which writes the study's tables and figures (each path printed).
-"""
+nothing. Then it runs the study (:func:`~wbj.experiments.study.run_study`) and ends with exactly
+``runs=N computed=M cached=K failed=F seconds=S``. The study's table is ``DIR/runs.parquet``,
+or ``DIR/tables/<name>.parquet`` when DIR belongs to another study
+(:mod:`~wbj.experiments.study.store`); the line before the last names it. A spec with a
+``[report]`` table then calls its function, which writes the study's tables and figures (each
+path printed)."""
 
 from __future__ import annotations
 

@@ -64,7 +64,7 @@ class StudyReport(NamedTuple):
     cached: int  # runs found in the store
     failed: int  # runs of this invocation that ended with an error
     seconds: float  # [s] wall time of the invocation
-    frame: pd.DataFrame  # runs.parquet: one row per finished run, in the study's order
+    frame: pd.DataFrame  # the study's table: one row per finished run, in the study's order
     workers: int  # worker processes of the cluster (0: nothing to compute)
     run_seconds: float  # [s] sum over computed runs of the run's own wall time, in its child
     task_seconds: float  # [s] sum over tasks of their wall time in the worker (fork, pickling)
