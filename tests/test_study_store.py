@@ -262,3 +262,26 @@ def test_a_store_of_before_owners_is_adopted_by_the_next_study(cluster, tmp_path
     again = _run(study, tmp_path, cluster)
     assert again.cached == 2 and Store(tmp_path).owner() == "old"
     assert Store(tmp_path).table().equals(again.frame)
+
+
+def test_verify_counts_the_records_and_adds_checksums_to_legacy_ones(tmp_path, capsys):
+    """``python -m wbj.experiments.study.store DIR``: a committed (legacy) store is counted as
+    such; ``--add-checksums`` gives every record its checksum with the content unchanged."""
+    from wbj.experiments.study.store import main
+
+    source = REPO / "results" / "ensemble"
+    copy = Store(shutil.copytree(source, tmp_path / "ensemble"))
+    n = len(list(copy.records.glob("*.json")))
+    before = {p.stem: copy.get(p.stem) for p in copy.records.glob("*.json")}
+    assert main([str(copy.root)]) == 0
+    assert capsys.readouterr().out == f"{copy.root}: checked=0 legacy={n} set_aside=0 added=0\n"
+    assert main([str(copy.root), "--add-checksums"]) == 0
+    assert f"added={n}" in capsys.readouterr().out
+    assert copy.verify() == (n, 0, 0, 0)
+    assert {key: copy.get(key) for key in before} == before
+    victim = sorted(copy.records.glob("*.json"))[0]
+    victim.write_text(victim.read_text().replace('"error": null', '"error": "edited"'))
+    with pytest.warns(CorruptRecordWarning, match=re.escape(str(victim))):
+        assert copy.verify() == (n - 1, 0, 1, 0)
+    assert main([str(tmp_path / "nowhere")]) == 2
+    assert "is not a store" in capsys.readouterr().err

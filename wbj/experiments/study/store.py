@@ -32,7 +32,9 @@ Legacy records. A record without a ``checksum`` field was written before checksu
 (the stores committed under ``results/``): it is read and trusted as it is, after the same
 checks of its fields. The checksum guards against damage and unwitting edits, not against a
 deliberate forgery (anyone can compute a SHA-256), so removing the field is not a loophole worth
-closing at the cost of every committed store.
+closing at the cost of every committed store. ``python -m wbj.experiments.study.store DIR``
+reads every record of a store and counts them by how they stand (setting the untrustworthy
+aside); ``--add-checksums`` gives each legacy record its checksum, its content unchanged.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ import json
 import math
 import os
 import re
+import sys
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -53,7 +56,8 @@ import pandas as pd
 from wbj.experiments.study.spec import Run
 from wbj.io import write_bytes, write_text
 
-__all__ = ["CorruptRecordWarning", "Record", "RecordError", "Store", "record_checksum"]
+__all__ = ["CorruptRecordWarning", "Record", "RecordError", "Store", "Verified", "main",
+           "record_checksum"]  # fmt: skip
 
 CHECKSUM = "checksum"
 """The record field holding :func:`record_checksum` of the other fields."""
@@ -71,6 +75,19 @@ class Record(NamedTuple):
     error: str | None  # why the run failed, None if it did not
     seconds: float  # [s] wall time of the run itself, in its worker
     inputs: dict[str, Any]  # Run.inputs(), for the reader
+
+
+class Verified(NamedTuple):
+    """What :meth:`Store.verify` found: records by how they stand."""
+
+    checked: int  # with a checksum that matches
+    legacy: int  # without checksum (read as they are)
+    set_aside: int  # moved to quarantine/
+    added: int = 0  # legacy records given their checksum
+
+    def line(self) -> str:
+        """``checked=C legacy=L set_aside=S added=A``."""
+        return " ".join(f"{name}={value}" for name, value in self._asdict().items())
 
 
 class RecordError(ValueError):
@@ -225,6 +242,25 @@ class Store:
                       CorruptRecordWarning, stacklevel=3)  # fmt: skip
         return target
 
+    def verify(self, add_checksums: bool = False) -> Verified:
+        """Read every record (:meth:`get`: one that cannot be trusted is set aside); with
+        ``add_checksums``, rewrite each legacy record with its checksum (its content unchanged).
+        Returns the counts."""
+        counts = {"checked": 0, "legacy": 0, "set_aside": 0, "added": 0}
+        paths = sorted(self.records.glob("*.json")) if self.records.is_dir() else []
+        for path in paths:
+            record = self.get(path.stem)
+            if record is None:
+                counts["set_aside"] += 1
+            elif CHECKSUM in json.loads(path.read_text(encoding="utf-8")):
+                counts["checked"] += 1
+            elif add_checksums:
+                write_text(path, encode_record(record))
+                counts["added"] += 1
+            else:
+                counts["legacy"] += 1
+        return Verified(**counts)
+
     def done(self, key: str) -> bool:
         """``key`` finished without error (and its kept result, if any, is there)."""
         record = self.get(key)
@@ -317,3 +353,27 @@ def _mixed(column: pd.Series) -> bool:
         type(v) for v in column if v is not None and not (isinstance(v, float) and math.isnan(v))
     }
     return len(kinds) > 1 and not kinds <= {int, float}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wbj.experiments.study.store DIR... [--add-checksums]``: verify the stores
+    (one line each, :meth:`Verified.line`); status 2 if one is not a directory."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m wbj.experiments.study.store",
+                                description="Check every record of study stores.")  # fmt: skip
+    p.add_argument("stores", type=Path, nargs="+", metavar="DIR")
+    p.add_argument("--add-checksums", action="store_true",
+                   help="give each legacy record (no checksum) its checksum")  # fmt: skip
+    args = p.parse_args(argv)
+    for root in args.stores:
+        if not (root / "records").is_dir():
+            print(f"{p.prog}: {root} is not a store (no records/ folder)", file=sys.stderr)
+            return 2
+    for root in args.stores:
+        print(f"{root}: {Store(root).verify(args.add_checksums).line()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
