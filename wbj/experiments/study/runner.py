@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import math
+import numbers
 import os
 import pickle
 import select
@@ -43,7 +44,7 @@ from wbj.experiments.study.store import Record, Store
 
 __all__ = ["StudyReport", "check_options", "cluster", "run_study"]
 
-TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
+TABLE_EVERY = 30.0  # [s] how often the study's table is rewritten while a study runs
 TASKS_PER_WORKER = 4  # [-] independent runs are merged into tasks while each worker gets this many
 QUIET_DASK = {
     "distributed.worker.profile.enabled": False,  # the 100 Hz stack sampler of every worker
@@ -393,7 +394,7 @@ def _progress(total: int, initial: int, name: str, enabled: bool):
 
 
 def _whole(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def check_options(store: Store, workers: Any = None, limit: Any = None) -> None:
