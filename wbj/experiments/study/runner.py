@@ -13,14 +13,16 @@ becomes a record with its ``error``, and the worker goes on; when the child of i
 dies or passes the task's limit, each of its runs is run again alone, so that only the bad one
 gets the error. A worker that dies (killed, out of memory) loses nothing: Dask gives its tasks
 to another worker, and only the client writes records, once per key. The client writes each
-record whole as it arrives and rewrites ``runs.parquet`` every :data:`TABLE_EVERY` seconds and
-at the end, so an interrupted study keeps every finished run and resumes from there.
+record whole as it arrives and rewrites the study's table (``runs.parquet`` when the store is the
+study's, :meth:`~wbj.experiments.study.store.Store.table_path`) every :data:`TABLE_EVERY` seconds
+and at the end, so an interrupted study keeps every finished run and resumes from there.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import numbers
 import os
 import pickle
 import select
@@ -40,9 +42,9 @@ from wbj.experiments.study.kinds import CASES, KINDS, Outcome, Registry, install
 from wbj.experiments.study.spec import Run, Study
 from wbj.experiments.study.store import Record, Store
 
-__all__ = ["StudyReport", "cluster", "run_study"]
+__all__ = ["StudyReport", "check_options", "cluster", "run_study"]
 
-TABLE_EVERY = 30.0  # [s] how often runs.parquet is rewritten while a study runs
+TABLE_EVERY = 30.0  # [s] how often the study's table is rewritten while a study runs
 TASKS_PER_WORKER = 4  # [-] independent runs are merged into tasks while each worker gets this many
 QUIET_DASK = {
     "distributed.worker.profile.enabled": False,  # the 100 Hz stack sampler of every worker
@@ -63,7 +65,7 @@ class StudyReport(NamedTuple):
     cached: int  # runs found in the store
     failed: int  # runs of this invocation that ended with an error
     seconds: float  # [s] wall time of the invocation
-    frame: pd.DataFrame  # runs.parquet: one row per finished run, in the study's order
+    frame: pd.DataFrame  # the study's table: one row per finished run, in the study's order
     workers: int  # worker processes of the cluster (0: nothing to compute)
     run_seconds: float  # [s] sum over computed runs of the run's own wall time, in its child
     task_seconds: float  # [s] sum over tasks of their wall time in the worker (fork, pickling)
@@ -391,6 +393,21 @@ def _progress(total: int, initial: int, name: str, enabled: bool):
                 file=sys.stderr, dynamic_ncols=True)  # fmt: skip
 
 
+def _whole(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def check_options(store: Store, workers: Any = None, limit: Any = None) -> None:
+    """ValueError, naming the command's flag, unless ``workers`` is None or a whole number >= 1,
+    ``limit`` None or a whole number >= 0, and ``store`` a directory that can be written
+    (:meth:`Store.check_usable`). Nothing is written."""
+    if workers is not None and not (_whole(workers) and workers >= 1):
+        raise ValueError(f"--workers must be a whole number >= 1, got {workers!r}")
+    if limit is not None and not (_whole(limit) and limit >= 0):
+        raise ValueError(f"--limit must be a whole number >= 0, got {limit!r}")
+    store.check_usable()
+
+
 def run_study(
     study: Study,
     store: Store | str | Path,
@@ -412,14 +429,16 @@ def run_study(
             for the next invocation (a budgeted or interrupted study).
 
     Returns:
-        The :class:`StudyReport`; ``report.frame`` is ``runs.parquet``.
+        The :class:`StudyReport`; ``report.frame`` is the study's table
+        (:meth:`Store.table_path`: ``runs.parquet`` if the store is the study's).
+
+    Raises:
+        ValueError: ``workers``, ``limit`` or ``store`` unusable (:func:`check_options`), before
+            anything is computed or written.
     """
     start = time.perf_counter()
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
-        raise ValueError(f"workers must be >= 1, got {workers!r}")
-    if limit is not None and limit < 0:
-        raise ValueError(f"limit must be >= 0, got {limit!r}")
     store = store if isinstance(store, Store) else Store(store)
+    check_options(store, workers, limit)
     keys = study_keys(study)
     unique: dict[str, Run] = {}
     for key, run in zip(keys, study.runs, strict=True):
@@ -482,12 +501,12 @@ def run_study(
                         bar.update(multiplicity[d.key])
                         bar.set_postfix_str(f"failed={len(failed_keys)}")
                     if time.monotonic() - last_table > TABLE_EVERY:
-                        store.write_table(study.runs, keys)
+                        store.write_table(study.runs, keys, study.name)
                         last_table = time.monotonic()
                 loop_seconds = time.perf_counter() - loop_start
     finally:
         bar.close()
-        frame = store.write_table(study.runs, keys)
+        frame = store.write_table(study.runs, keys, study.name)
     computed = sum(multiplicity[k] for k in computed_keys)
     failed = sum(multiplicity[k] for k in failed_keys)
     return StudyReport(len(study.runs), computed, cached, failed, time.perf_counter() - start,
