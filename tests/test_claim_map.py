@@ -144,6 +144,20 @@ def test_a_failed_run_leaves_its_claims_undecided(twelve) -> None:
     assert verdicts["c1-hybrid-lowest-rms"] is not None
 
 
+def test_a_run_that_fell_in_its_preparation_reproduces_nothing_it_reads(twelve) -> None:
+    runs, results = twelve
+    rows = robot_rows(results, [_number(s) for s in runs], DEFAULT_GAINS.d_lim)
+    by_run = {(_number(s), s.controller): dict(row) for s, row in zip(runs, rows, strict=True)}
+    before = claim_rules.robot_verdicts(by_run)
+    by_run[(3, "centering")].update(fell=True, fall_time_s=0.0, rms_m=0.0)  # fell before t = 0
+    verdicts = claim_rules.robot_verdicts(by_run)
+    assert claim_rules.fell_in_preparation(by_run[(3, "centering")])
+    assert not claim_rules.fell_in_preparation(by_run[(3, "hybrid")])
+    for claim_id in ("c3-centering-topples", "c3-hybrid-least-twist", "all-least-slip"):
+        assert verdicts[claim_id] == "not reproduced", claim_id
+    assert verdicts["c1-hybrid-lowest-rms"] == before["c1-hybrid-lowest-rms"]
+
+
 # ---------------------------------------------------------------------------- design, spec
 def test_morris_design_is_a_prefix_of_a_longer_one() -> None:
     short, longer = morris_points(3, 8, 17), morris_points(7, 8, 17)

@@ -21,7 +21,14 @@ from typing import Any
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS
-from wbj.report import CLAIM_IDS, RunMetrics, claim_evidence, decide, is_decidable
+from wbj.report import (
+    CLAIM_IDS,
+    NOT_REPRODUCED,
+    RunMetrics,
+    claim_evidence,
+    decide,
+    is_decidable,
+)
 
 __all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "robot_verdicts",
            "verdict_table"]  # fmt: skip
@@ -64,9 +71,10 @@ def _one_sample(rows: Rows) -> dict[str, str | None]:
 
 def robot_verdicts(rows: Rows) -> dict[str, str | None]:
     """Every claim's verdict on one robot (:data:`CLAIM_IDS` order): the sign rule of
-    :func:`wbj.report.claim_checks` on this robot's runs alone, one sample; ``None`` where a run
-    the claim reads is missing, failed or fell in its preparation (:func:`fell_in_preparation`).
-    """
+    :func:`wbj.report.decide` on this robot's runs alone, one sample. A claim that reads a run
+    that fell in its preparation (:func:`fell_in_preparation`) is ``not reproduced``: the robot
+    never ran the case, so nothing the paper says of it happens there. ``None`` (undecided)
+    where a run the claim reads is missing or failed, or a margin it reads is not a number."""
     complete = {key: row for key, row in rows.items() if _valid(row)}
     if not complete:
         return dict.fromkeys(CLAIM_IDS)
@@ -76,26 +84,29 @@ def robot_verdicts(rows: Rows) -> dict[str, str | None]:
     filler = next(iter(complete.values()))
     needed = [(n, k) for n in (1, 2, 3, 4) for k in PAPER_CONTROLLERS]
     verdicts = _one_sample({key: complete.get(key, filler) for key in needed})
-    return {
-        claim_id: verdicts[claim_id]
-        if all((n, k) in complete for n in CLAIM_CASES[claim_id] for k in PAPER_CONTROLLERS)
-        else None
-        for claim_id in CLAIM_IDS
-    }
+    out: dict[str, str | None] = {}
+    for claim_id in CLAIM_IDS:
+        reads = [(n, k) for n in CLAIM_CASES[claim_id] for k in PAPER_CONTROLLERS]
+        if not all(key in complete for key in reads):
+            out[claim_id] = None
+        elif any(fell_in_preparation(complete[key]) for key in reads):
+            out[claim_id] = NOT_REPRODUCED
+        else:
+            out[claim_id] = verdicts[claim_id]
+    return out
 
 
 def fell_in_preparation(row: Mapping[str, Any]) -> bool:
     """The run fell before its case started (in the settle, the COM shift or the lift: its
-    metric window is empty, ``fall_time_s`` 0): the robot never ran the case, so a claim that
-    reads it is not decided on this robot."""
+    metric window is empty, ``fall_time_s`` 0): the robot never ran the case."""
     return bool(row.get("fell")) and float(row.get("fall_time_s") or 0.0) == 0.0
 
 
 def _valid(row: Mapping[str, Any]) -> bool:
-    """A run that finished without error and ran its case."""
+    """A run that finished without error."""
     error = row.get("error")
     ok = error is None or (isinstance(error, float) and error != error)
-    return ok and not pd.isna(row.get("rms_m")) and not fell_in_preparation(row)
+    return ok and not pd.isna(row.get("rms_m"))
 
 
 def verdict_table(frame: pd.DataFrame) -> pd.DataFrame:
