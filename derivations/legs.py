@@ -143,3 +143,58 @@ def com_body() -> sp.Matrix:
 def com_body_jacobian() -> sp.Matrix:
     """``∂X_ML/∂q_a`` [m/rad], (3, 12)."""
     return com_body().jacobian(Q_A)
+
+
+# --- the same chain for any 3-DOF point-foot quadruped (wbj.robots) ----------------------------
+# A general leg has three joints with unit axes a_1 ≈ ±x, a_2 ≈ ±y, a_3 ∥ a_2 and offsets between
+# them (wbj.robots.description). The expressions are built from plain numbers (nested sequences of
+# floats) so that this module needs nothing from wbj.robots; LittleDog's functions above are
+# untouched and keep its committed generated code.
+
+
+def _number(v: float) -> sp.Expr:
+    """An exact 0 or ±1 where the float is one (so that sympy drops the vanished terms)."""
+    return sp.Integer(int(v)) if float(v) in (0.0, 1.0, -1.0) else sp.Float(float(v))
+
+
+def _vector(v) -> sp.Matrix:
+    return sp.Matrix([_number(x) for x in v])
+
+
+def rot_axis(axis, a: sp.Expr) -> sp.Matrix:
+    """``R(axis, a) = I cos a + [axis]× sin a + axis axisᵀ (1 − cos a)`` (3, 3), a unit ``axis``
+    given as three numbers; :func:`rot_x` and :func:`rot_y` for the axes x and y."""
+    u = _vector(axis)
+    K = sp.Matrix([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    return sp.eye(3) * sp.cos(a) + K * sp.sin(a) + (u * u.T) * (1 - sp.cos(a))
+
+
+def chain_rotations(axes, q: sp.Matrix) -> list[sp.Matrix]:
+    """The orientations ``R_1, R_1 R_2, R_1 R_2 R_3`` of a leg's three links, each (3, 3)."""
+    r1 = rot_axis(axes[0], q[0])
+    r2 = r1 * rot_axis(axes[1], q[1])
+    return [r1, r2, r2 * rot_axis(axes[2], q[2])]
+
+
+def chain_joint_positions(hip, offsets, axes, q: sp.Matrix) -> list[sp.Matrix]:
+    """The positions [m] of the abduction, flexion and knee joints and of the foot, (3, 1) each:
+    eq. 1 for a general leg, ``FP_L,i = h + R_1 d_1 + R_1 R_2 d_2 + R_1 R_2 R_3 d_3``."""
+    rotations = chain_rotations(axes, q)
+    points = [_vector(hip)]
+    for rotation, offset in zip(rotations, offsets, strict=True):
+        points.append(points[-1] + rotation * _vector(offset))
+    return points
+
+
+def chain_foot_body(hip, offsets, axes, q: sp.Matrix) -> sp.Matrix:
+    """``FP_L,i(q_i)`` [m] of a general leg, (3, 1)."""
+    return chain_joint_positions(hip, offsets, axes, q)[3]
+
+
+def chain_link_coms(hip, offsets, axes, links, q: sp.Matrix) -> list[sp.Matrix]:
+    """The COM positions [m] of a general leg's three links in the body frame, (3, 1) each:
+    ``p_k(q) + R_k(q) c_k`` (the terms of eq. 13), with ``links`` three COMs ``c_k`` (3,)
+    relative to their joint's position, body axes at the zero configuration."""
+    points = chain_joint_positions(hip, offsets, axes, q)
+    rotations = chain_rotations(axes, q)
+    return [points[k] + rotations[k] * _vector(com) for k, com in enumerate(links)]

@@ -18,6 +18,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "wbj"
 
 PARTS: dict[str, tuple[str, ...]] = {
     "model": ("model", "io", "codegen_runtime", "validation", "rotations", "generated"),
+    "robots": ("robots",),
     "kinematics": ("kinematics", "jacobians", "constrained", "sampling"),
     "controllers": ("controllers",),
     "metrics": ("metrics",),
@@ -35,6 +36,7 @@ it holds. Inside a part, modules import each other freely."""
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("model",),  # the ground floor: numbers, generated-code loader, input checks
+    ("robots",),  # Robot descriptions from URDFs (LittleDog one of many), their kinematics
     ("kinematics",),  # the contract API
     ("controllers", "metrics", "sim", "reference"),  # ticks, pure metrics, engines, Pinocchio
     ("cases",),  # cases and the preparation, as data

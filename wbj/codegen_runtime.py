@@ -265,9 +265,11 @@ class FastFunction:
     inputs in place, then :meth:`__call__` evaluates into the outputs.
     """
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, built: ca.Function | None = None) -> None:
+        """``name``: a generated function's; ``built``: any CasADi function to wrap instead (a
+        robot's kinematics built in memory, :mod:`wbj.robots.kinematics`)."""
         self.name = name
-        self.function = function(name)
+        self.function = built if built is not None else function(name)
         f = self.function
         sizes = [f.nnz_in(i) for i in range(f.n_in())]
         self.input_block = np.zeros(sum(sizes))

@@ -1,0 +1,141 @@
+"""Body-frame kinematics of any :class:`~wbj.robots.description.Robot`: the sympy derivation of
+``derivations/legs.py`` (its general chain), turned into one CasADi function per robot.
+
+The function is built in memory the first time a robot's kinematics are used (1-3 s; the
+symbolic terms are cached per process by the robot's name and description hash, and shared with
+:mod:`wbj.robots.jacobians`) and called through CasADi's buffer interface (CasADi's virtual
+machine, not compiled C). The methods have the signatures, shapes and input checks of
+:mod:`wbj.kinematics` (LittleDog's, which keeps its committed generated code).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from wbj import validation
+from wbj.codegen_runtime import FastFunction
+from wbj.model import N_JOINTS
+from wbj.robots.description import RobotDescription
+
+Q_SYMBOLS = sp.Matrix(sp.symbols("q_0:12", real=True))
+"""The joint symbols of ``q_a`` (slot by slot: abduction, flexion, knee)."""
+
+
+class SymbolicKinematics(NamedTuple):
+    """A robot's body-frame kinematics as CasADi SX in the symbol ``q_a`` (12, 1): ``terms``
+    holds ``foot[slot]`` FP_L,i (3, 1) [m], ``jac[slot]`` J_leg,i (3, 3) [m/rad], ``com`` X_ML
+    (3, 1) [m] and ``com_jac`` ∂X_ML/∂q_a (3, 12) [m/rad] (``derivations.wholebody.LegTerms``)."""
+
+    q_a: ca.SX
+    terms: object  # derivations.wholebody.LegTerms
+
+
+def _symbolic_kinematics(robot: RobotDescription) -> SymbolicKinematics:
+    """Eq. 1's FP_L and J_leg,i = ∂FP_L,i/∂q_i (sympy, ``derivations.legs``'s general chain);
+    eq. 13's X_ML = (m_B c_B + Σ m_k p_k(q_a)) / M with each link's COM position p_k from the
+    same chain, and ∂X_ML/∂q_a (CasADi's exact derivative of that sum: a sympy Jacobian of the
+    whole sum costs ~10x the time for the same expression)."""
+    from derivations import legs
+    from derivations.to_casadi import sympy_to_casadi
+    from derivations.wholebody import LegTerms
+
+    q_a = ca.SX.sym("q_a", N_JOINTS)
+    feet, jacobians = {}, {}
+    weighted = ca.DM(robot.body.com) * robot.body.mass
+    for i, chain in enumerate(robot.chains):
+        q = Q_SYMBOLS[3 * i : 3 * i + 3, 0]
+        hip, offsets, axes = chain.hip.tolist(), chain.offsets.tolist(), chain.axes.tolist()
+        foot = legs.chain_foot_body(hip, offsets, axes, q)
+        feet[chain.slot] = sympy_to_casadi(foot, Q_SYMBOLS, q_a)
+        jacobians[chain.slot] = sympy_to_casadi(foot.jacobian(q), Q_SYMBOLS, q_a)
+        coms = legs.chain_link_coms(hip, offsets, axes, [k.com.tolist() for k in chain.links], q)
+        for link, com in zip(chain.links, coms, strict=True):
+            weighted = weighted + link.mass * sympy_to_casadi(com, Q_SYMBOLS, q_a)
+    com = weighted / robot.mass
+    return SymbolicKinematics(q_a, LegTerms(feet, jacobians, com, ca.jacobian(com, q_a)))
+
+
+_SYMBOLIC: dict[tuple[str, str], SymbolicKinematics] = {}
+
+
+def symbolic_kinematics(robot: RobotDescription) -> SymbolicKinematics:
+    """:func:`_symbolic_kinematics`, built once per process per (name, description hash)."""
+    key = (robot.name, robot.description_hash)
+    if key not in _SYMBOLIC:
+        _SYMBOLIC[key] = _symbolic_kinematics(robot)
+    return _SYMBOLIC[key]
+
+
+def kinematics_function(robot: RobotDescription) -> ca.Function:
+    """``kinematics_<name>(q_a) -> (feet_body (3, 4), com_body (3,), leg_jacobians (3, 12),
+    com_jacobian (3, 12))`` (:func:`symbolic_kinematics`), as the generated ``kinematics``
+    of LittleDog plus ∂X_ML/∂q_a."""
+    q_a, terms = symbolic_kinematics(robot)
+    slots = [c.slot for c in robot.chains]
+    outputs = [
+        ca.horzcat(*[terms.foot[s] for s in slots]),
+        terms.com,
+        ca.horzcat(*[terms.jac[s] for s in slots]),
+        terms.com_jac,
+    ]
+    return ca.Function(
+        f"kinematics_{robot.name}",
+        [q_a],
+        [ca.densify(o) for o in outputs],
+        ["q_a"],
+        ["feet_body", "com_body", "leg_jacobians", "com_jacobian"],
+    )
+
+
+class WorldPoints(NamedTuple):
+    """Feet and COM in the world frame [m] for a body pose (fields of
+    :class:`wbj.kinematics.WorldPoints`; this layer sits below that module)."""
+
+    feet_world: np.ndarray  # (4, 3) FP_G, rows in slot order (eq. 1)
+    com_world: np.ndarray  # (3,) X_MG (eq. 13)
+
+
+class RobotKinematics:
+    """``feet_body``, ``com_body``, ``leg_jacobians``, ``world_points`` (and ``com_jacobian``)
+    of one robot, as :mod:`wbj.kinematics`. ``q_a`` (12,) [rad] in ``robot.joint_names`` order."""
+
+    def __init__(self, robot: RobotDescription) -> None:
+        self.robot = robot
+        function = kinematics_function(robot)
+        self._f = FastFunction(function.name(), built=function)
+
+    def _evaluate(self, q_a) -> FastFunction:
+        self._f.inputs[0][:] = validation.as_array(q_a, (N_JOINTS,), "q_a")
+        self._f()
+        return self._f
+
+    def _feet_and_com(self, q_a) -> tuple[np.ndarray, np.ndarray]:
+        f = self._evaluate(q_a)
+        return f.outputs[0].reshape(4, 3).copy(), f.outputs[1].copy()
+
+    def feet_body(self, q_a) -> np.ndarray:
+        """``FP_L``: the four foot points in the body frame [m], (4, 3), rows in slot order."""
+        return self._feet_and_com(q_a)[0]
+
+    def com_body(self, q_a) -> np.ndarray:
+        """``X_ML``: the whole-robot centre of mass in the body frame [m], (3,) (eq. 13)."""
+        return self._feet_and_com(q_a)[1]
+
+    def leg_jacobians(self, q_a) -> np.ndarray:
+        """``J_leg,i = ∂FP_L,i/∂q_i`` [m/rad], (4, 3, 3), slot order (eq. 3)."""
+        return self._evaluate(q_a).outputs[2].reshape(4, 3, 3).transpose(0, 2, 1).copy()
+
+    def com_jacobian(self, q_a) -> np.ndarray:
+        """``∂X_ML/∂q_a`` [m/rad], (3, 12), body frame."""
+        return self._evaluate(q_a).outputs[3].reshape(12, 3).T.copy()
+
+    def world_points(self, x_b, R_b, q_a) -> WorldPoints:
+        """Eq. 1 and 13: ``FP_G = X_B + R_B FP_L`` and ``X_MG = X_B + R_B X_ML``."""
+        x = validation.as_array(x_b, (3,), "x_b")
+        R = validation.rotation(R_b)
+        feet, com = self._feet_and_com(q_a)
+        return WorldPoints(x + feet @ R.T, x + R @ com)
