@@ -14,12 +14,21 @@ by finite differences:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from wbj import kinematics, validation
 from wbj.model import LEGS, N_JOINTS
+
+
+class BodyKinematics(Protocol):
+    """What the constrained kinematics read: :mod:`wbj.kinematics` (LittleDog, the default) or
+    any robot's ``robot.kinematics`` (:class:`wbj.robots.kinematics.RobotKinematics`)."""
+
+    def feet_body(self, q_a) -> np.ndarray: ...  # (4, 3) [m]
+
+    def com_body(self, q_a) -> np.ndarray: ...  # (3,) [m]
 
 
 class BodyPose(NamedTuple):
@@ -51,7 +60,11 @@ def trilaterate(
 
 
 def body_pose(
-    q_a, stance: Sequence[str], feet_world_stance: np.ndarray, x_guess: np.ndarray
+    q_a,
+    stance: Sequence[str],
+    feet_world_stance: np.ndarray,
+    x_guess: np.ndarray,
+    kin: BodyKinematics | None = None,
 ) -> BodyPose:
     """The body pose that ``q_a`` implies with the stance feet fixed at ``feet_world_stance``.
 
@@ -60,11 +73,13 @@ def body_pose(
         stance: three or four stance legs.
         feet_world_stance: (|S|, 3) world positions of the stance feet, in ``stance`` order.
         x_guess: (3,) starting point of the trilateration (the current body position).
+        kin: the robot's kinematics (default :mod:`wbj.kinematics`, LittleDog).
     """
+    kin = kinematics if kin is None else kin
     legs = validation.stance(stance)
     q = validation.as_array(q_a, (N_JOINTS,), "q_a")
     G = validation.as_array(feet_world_stance, (len(legs), 3), "feet_world_stance")
-    feet_body = kinematics.feet_body(q)[[LEGS.index(leg) for leg in legs]]  # (|S|, 3)
+    feet_body = kin.feet_body(q)[[LEGS.index(leg) for leg in legs]]  # (|S|, 3)
     lengths = np.linalg.norm(feet_body, axis=1)
     x_b = trilaterate(G, lengths, x_guess)
     F = feet_body.T  # FP_L,S, (3, |S|)
@@ -82,38 +97,45 @@ class ConstrainedPoints(NamedTuple):
 
 
 def constrained_points(
-    q_a, stance: Sequence[str], feet_world_stance: np.ndarray, x_guess: np.ndarray
+    q_a,
+    stance: Sequence[str],
+    feet_world_stance: np.ndarray,
+    x_guess: np.ndarray,
+    kin: BodyKinematics | None = None,
 ) -> ConstrainedPoints:
-    """COB, orientation, COM and feet in the world as functions of ``q_a`` (stance feet fixed)."""
-    pose = body_pose(q_a, stance, feet_world_stance, x_guess)
-    feet = kinematics.feet_body(q_a)
-    com = kinematics.com_body(q_a)
+    """COB, orientation, COM and feet in the world as functions of ``q_a`` (stance feet fixed);
+    ``kin`` as :func:`body_pose`."""
+    kin = kinematics if kin is None else kin
+    pose = body_pose(q_a, stance, feet_world_stance, x_guess, kin)
+    feet = kin.feet_body(q_a)
+    com = kin.com_body(q_a)
     return ConstrainedPoints(
         pose.x_b, pose.R_b, pose.x_b + pose.R_b @ com, pose.x_b + feet @ pose.R_b.T
     )
 
 
 def finite_difference_jacobians(
-    x_b, R_b, q_a, stance: Sequence[str], step: float = 1e-4
+    x_b, R_b, q_a, stance: Sequence[str], step: float = 1e-4, kin: BodyKinematics | None = None
 ) -> dict[str, np.ndarray]:
     """Finite-difference Jacobians (3, 12) of the constrained kinematics at a consistent pose.
 
     Fourth-order central differences (five-point stencil, truncation error O(step⁴)). Keys:
     ``cob``, ``angular``, ``com`` and, with three stance feet, ``swing``. The stance feet are fixed
-    where ``(x_b, R_b, q_a)`` puts them.
+    where ``(x_b, R_b, q_a)`` puts them. ``kin`` as :func:`body_pose`.
     """
+    kin = kinematics if kin is None else kin
     legs = validation.stance(stance)
     x = validation.as_array(x_b, (3,), "x_b")
     R = validation.rotation(R_b)
     q = validation.as_array(q_a, (N_JOINTS,), "q_a")
-    feet_world = x + kinematics.feet_body(q) @ R.T
+    feet_world = x + kin.feet_body(q) @ R.T
     G = feet_world[[LEGS.index(leg) for leg in legs]]
     swing = [LEGS.index(leg) for leg in LEGS if leg not in legs]
 
     def sample(j: int, h: float) -> np.ndarray:
         dq = np.zeros(N_JOINTS)
         dq[j] = h
-        p = constrained_points(q + dq, legs, G, x)
+        p = constrained_points(q + dq, legs, G, x, kin)
         parts = [p.x_b, p.com_world, p.R_b.ravel()]
         if swing:
             parts.append(p.feet_world[swing[0]])
