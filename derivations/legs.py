@@ -10,6 +10,7 @@ Chain of one leg (body frame: x forward, y left, z up)::
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
@@ -147,54 +148,56 @@ def com_body_jacobian() -> sp.Matrix:
 
 # --- the same chain for any 3-DOF point-foot quadruped (wbj.robots) ----------------------------
 # A general leg has three joints with unit axes a_1 ≈ ±x, a_2 ≈ ±y, a_3 ∥ a_2 and offsets between
-# them (wbj.robots.description). The expressions are built from plain numbers (nested sequences of
-# floats) so that this module needs nothing from wbj.robots; LittleDog's functions above are
-# untouched and keep its committed generated code.
+# them (wbj.robots.description). The derivation is done once with every number a symbol (30 link
+# parameters); a robot's numbers enter when its CasADi functions are built (wbj.robots.kinematics),
+# so no number is ever printed through sympy. LittleDog's functions above are untouched and keep
+# its committed generated code.
 
 
-def _number(v: float) -> sp.Expr:
-    """An exact 0 or ±1 where the float is one (so that sympy drops the vanished terms)."""
-    return sp.Integer(int(v)) if float(v) in (0.0, 1.0, -1.0) else sp.Float(float(v))
-
-
-def _vector(v) -> sp.Matrix:
-    return sp.Matrix([_number(x) for x in v])
-
-
-def rot_axis(axis, a: sp.Expr) -> sp.Matrix:
-    """``R(axis, a) = I cos a + [axis]× sin a + axis axisᵀ (1 − cos a)`` (3, 3), a unit ``axis``
-    given as three numbers; :func:`rot_x` and :func:`rot_y` for the axes x and y."""
-    u = _vector(axis)
+def rot_axis(u: sp.Matrix, a: sp.Expr) -> sp.Matrix:
+    """``R(u, a) = I cos a + [u]× sin a + u uᵀ (1 − cos a)`` (3, 3) for a unit axis ``u`` (3, 1)
+    (Rodrigues; :func:`rot_x` and :func:`rot_y` are ``u = x`` and ``u = y``)."""
     K = sp.Matrix([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
     return sp.eye(3) * sp.cos(a) + K * sp.sin(a) + (u * u.T) * (1 - sp.cos(a))
 
 
-def chain_rotations(axes, q: sp.Matrix) -> list[sp.Matrix]:
-    """The orientations ``R_1, R_1 R_2, R_1 R_2 R_3`` of a leg's three links, each (3, 3)."""
-    r1 = rot_axis(axes[0], q[0])
-    r2 = r1 * rot_axis(axes[1], q[1])
-    return [r1, r2, r2 * rot_axis(axes[2], q[2])]
+def _vector_symbols(name: str) -> sp.Matrix:
+    return sp.Matrix(sp.symbols(f"{name}_x {name}_y {name}_z", real=True))
 
 
-def chain_joint_positions(hip, offsets, axes, q: sp.Matrix) -> list[sp.Matrix]:
-    """The positions [m] of the abduction, flexion and knee joints and of the foot, (3, 1) each:
-    eq. 1 for a general leg, ``FP_L,i = h + R_1 d_1 + R_1 R_2 d_2 + R_1 R_2 R_3 d_3``."""
-    rotations = chain_rotations(axes, q)
-    points = [_vector(hip)]
-    for rotation, offset in zip(rotations, offsets, strict=True):
-        points.append(points[-1] + rotation * _vector(offset))
-    return points
+@dataclass(frozen=True)
+class GeneralLeg:
+    """One general leg in closed form (sympy), every number a symbol.
+
+    ``q`` (3, 1) the joint angles [rad]; ``parameters`` (30, 1): ``h`` the abduction joint's
+    position, ``d_1 d_2 d_3`` the offsets abduction → flexion → knee → foot, ``a_1 a_2 a_3`` the
+    unit joint axes, ``c_1 c_2 c_3`` the links' COMs relative to their joints (all body axes at
+    the zero configuration, [m]); ``foot`` eq. 1, ``FP_L = h + R_1 d_1 + R_1 R_2 d_2 +
+    R_1 R_2 R_3 d_3`` (3, 1) with ``R_k = R(a_k, q_k)``; ``foot_jacobian`` ``∂FP_L/∂q`` (3, 3);
+    ``link_coms`` the three links' COM positions ``p_k + R_1…R_k c_k`` (3, 1), the terms of
+    eq. 13.
+    """
+
+    q: sp.Matrix
+    parameters: sp.Matrix
+    foot: sp.Matrix
+    foot_jacobian: sp.Matrix
+    link_coms: tuple[sp.Matrix, sp.Matrix, sp.Matrix]
 
 
-def chain_foot_body(hip, offsets, axes, q: sp.Matrix) -> sp.Matrix:
-    """``FP_L,i(q_i)`` [m] of a general leg, (3, 1)."""
-    return chain_joint_positions(hip, offsets, axes, q)[3]
-
-
-def chain_link_coms(hip, offsets, axes, links, q: sp.Matrix) -> list[sp.Matrix]:
-    """The COM positions [m] of a general leg's three links in the body frame, (3, 1) each:
-    ``p_k(q) + R_k(q) c_k`` (the terms of eq. 13), with ``links`` three COMs ``c_k`` (3,)
-    relative to their joint's position, body axes at the zero configuration."""
-    points = chain_joint_positions(hip, offsets, axes, q)
-    rotations = chain_rotations(axes, q)
-    return [points[k] + rotations[k] * _vector(com) for k, com in enumerate(links)]
+@cache
+def general_leg() -> GeneralLeg:
+    """The :class:`GeneralLeg` (built once per process, ~1 s)."""
+    q = sp.Matrix(sp.symbols("q_1:4", real=True))
+    h = _vector_symbols("h")
+    d = [_vector_symbols(f"d_{k}") for k in (1, 2, 3)]
+    a = [_vector_symbols(f"a_{k}") for k in (1, 2, 3)]
+    c = [_vector_symbols(f"c_{k}") for k in (1, 2, 3)]
+    r1 = rot_axis(a[0], q[0])
+    r2 = r1 * rot_axis(a[1], q[1])
+    r3 = r2 * rot_axis(a[2], q[2])
+    joints = [h, h + r1 * d[0], h + r1 * d[0] + r2 * d[1]]
+    foot = joints[2] + r3 * d[2]
+    coms = tuple(p + r * com for p, r, com in zip(joints, (r1, r2, r3), c, strict=True))
+    parameters = sp.Matrix.vstack(h, *d, *a, *c)
+    return GeneralLeg(q, parameters, foot, foot.jacobian(q), coms)

@@ -1,28 +1,27 @@
 """Body-frame kinematics of any :class:`~wbj.robots.description.Robot`: the sympy derivation of
-``derivations/legs.py`` (its general chain), turned into one CasADi function per robot.
+``derivations/legs.py`` (its general leg), turned into one CasADi function per robot.
 
-The function is built in memory the first time a robot's kinematics are used (1-3 s; the
-symbolic terms are cached per process by the robot's name and description hash, and shared with
-:mod:`wbj.robots.jacobians`) and called through CasADi's buffer interface (CasADi's virtual
-machine, not compiled C). The methods have the signatures, shapes and input checks of
-:mod:`wbj.kinematics` (LittleDog's, which keeps its committed generated code).
+The general leg is derived once per process (sympy, every number a symbol, ~3 s; the CasADi
+function ``general_leg``); a robot's function is that leg called at each leg's numbers, built in
+memory the first time its kinematics are used (~10 ms; the symbolic terms are cached per
+process by the robot's name and description hash and shared with :mod:`wbj.robots.jacobians`),
+and called through CasADi's buffer interface (CasADi's virtual machine, not compiled C). The
+methods have the signatures, shapes and input checks of :mod:`wbj.kinematics` (LittleDog's,
+which keeps its committed generated code).
 """
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
-import sympy as sp
 
 from wbj import validation
 from wbj.codegen_runtime import FastFunction
 from wbj.model import N_JOINTS
-from wbj.robots.description import RobotDescription
-
-Q_SYMBOLS = sp.Matrix(sp.symbols("q_0:12", real=True))
-"""The joint symbols of ``q_a`` (slot by slot: abduction, flexion, knee)."""
+from wbj.robots.description import LegChain, RobotDescription
 
 
 class SymbolicKinematics(NamedTuple):
@@ -34,27 +33,47 @@ class SymbolicKinematics(NamedTuple):
     terms: object  # derivations.wholebody.LegTerms
 
 
-def _symbolic_kinematics(robot: RobotDescription) -> SymbolicKinematics:
-    """Eq. 1's FP_L and J_leg,i = ∂FP_L,i/∂q_i (sympy, ``derivations.legs``'s general chain);
-    eq. 13's X_ML = (m_B c_B + Σ m_k p_k(q_a)) / M with each link's COM position p_k from the
-    same chain, and ∂X_ML/∂q_a (CasADi's exact derivative of that sum: a sympy Jacobian of the
-    whole sum costs ~10x the time for the same expression)."""
+GENERAL_LEG_PARAMETERS = 30
+"""h, d_1, d_2, d_3, a_1, a_2, a_3, c_1, c_2, c_3: ten 3-vectors (``legs.GeneralLeg``)."""
+
+
+@functools.cache
+def general_leg_function() -> ca.Function:
+    """``general_leg(q (3,), p (30,)) -> (foot (3,), foot_jacobian (3, 3), com_1, com_2, com_3)``:
+    ``derivations.legs.general_leg`` translated to CasADi once per process."""
     from derivations import legs
     from derivations.to_casadi import sympy_to_casadi
+
+    leg = legs.general_leg()
+    q, p = ca.SX.sym("q", 3), ca.SX.sym("p", GENERAL_LEG_PARAMETERS)
+    symbols, x = leg.q.col_join(leg.parameters), ca.vertcat(q, p)
+    outputs = [sympy_to_casadi(m, symbols, x) for m in (leg.foot, leg.foot_jacobian)]
+    outputs += [sympy_to_casadi(m, symbols, x) for m in leg.link_coms]
+    return ca.Function("general_leg", [q, p], outputs)
+
+
+def leg_parameters(chain: LegChain) -> np.ndarray:
+    """(30,) the numbers of ``chain`` in ``derivations.legs.GeneralLeg.parameters`` order."""
+    return np.concatenate(
+        [chain.hip, chain.offsets.ravel(), chain.axes.ravel(), *(k.com for k in chain.links)]
+    )
+
+
+def _symbolic_kinematics(robot: RobotDescription) -> SymbolicKinematics:
+    """Eq. 1's FP_L and J_leg,i = ∂FP_L,i/∂q_i of each leg, ``derivations.legs.general_leg`` at
+    the leg's numbers; eq. 13's X_ML = (m_B c_B + Σ m_k p_k(q_a)) / M with each link's COM
+    position p_k from the same derivation; ∂X_ML/∂q_a, CasADi's exact derivative of that sum."""
     from derivations.wholebody import LegTerms
 
+    leg = general_leg_function()
     q_a = ca.SX.sym("q_a", N_JOINTS)
     feet, jacobians = {}, {}
-    weighted = ca.DM(robot.body.com) * robot.body.mass
+    weighted = ca.SX(ca.DM(robot.body.com) * robot.body.mass)
     for i, chain in enumerate(robot.chains):
-        q = Q_SYMBOLS[3 * i : 3 * i + 3, 0]
-        hip, offsets, axes = chain.hip.tolist(), chain.offsets.tolist(), chain.axes.tolist()
-        foot = legs.chain_foot_body(hip, offsets, axes, q)
-        feet[chain.slot] = sympy_to_casadi(foot, Q_SYMBOLS, q_a)
-        jacobians[chain.slot] = sympy_to_casadi(foot.jacobian(q), Q_SYMBOLS, q_a)
-        coms = legs.chain_link_coms(hip, offsets, axes, [k.com.tolist() for k in chain.links], q)
+        foot, jac, *coms = leg(q_a[3 * i : 3 * i + 3], ca.DM(leg_parameters(chain)))
+        feet[chain.slot], jacobians[chain.slot] = foot, jac
         for link, com in zip(chain.links, coms, strict=True):
-            weighted = weighted + link.mass * sympy_to_casadi(com, Q_SYMBOLS, q_a)
+            weighted = weighted + link.mass * com
     com = weighted / robot.mass
     return SymbolicKinematics(q_a, LegTerms(feet, jacobians, com, ca.jacobian(com, q_a)))
 
