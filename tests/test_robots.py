@@ -235,3 +235,33 @@ def test_refuses_example_robot_datas_two_dof_solo(tmp_path):
     solo = catalog.example_robot_data_dir() / "solo_description/robots/solo.urdf"
     with pytest.raises(ValueError, match="has 2 movable joints"):
         robots.load(solo)
+
+
+def test_littledog_collisions_are_wbj_models_shapes():
+    robot = robots.load()
+    body = [c for c in robot.collisions if c.owner == "body"]
+    assert len(body) == 1 and body[0].kind == "box"
+    np.testing.assert_allclose(body[0].size, model.BODY_BOX, atol=1e-12)
+    for leg in model.LEGS:
+        spheres = [c for c in robot.collisions if c.owner == f"{leg}:2" and c.kind == "sphere"]
+        assert len(spheres) == 1
+        np.testing.assert_allclose(spheres[0].center, model.FOOT_POINT_LOWER[leg], atol=1e-12)
+        cylinders = [
+            c for c in robot.collisions if c.owner.startswith(leg) and c.kind == "cylinder"
+        ]
+        assert len(cylinders) == 2
+    assert all(c.source == "URDF" for c in robot.collisions) and robot.skipped_meshes == 0
+
+
+def test_mesh_only_links_get_the_stated_rule():
+    """solo12's collisions are all meshes: a body box and thigh/shank cylinders by rule."""
+    robot = robots.load("solo12")
+    assert robot.skipped_meshes > 0
+    assert {c.owner for c in robot.collisions} == {"body"} | {
+        f"{leg}:{k}" for leg in model.LEGS for k in (1, 2)
+    }
+    for c in robot.collisions:
+        assert c.source.startswith("rule:")
+        np.testing.assert_allclose(c.rotation.T @ c.rotation, np.eye(3), atol=1e-12)
+    thigh = next(c for c in robot.collisions if c.owner == "FL:1")
+    np.testing.assert_allclose(thigh.size[1], np.linalg.norm(robot.chain("FL").offsets[1]))

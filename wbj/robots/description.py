@@ -40,12 +40,13 @@ class LinkInertia:
 
 @dataclass(frozen=True, eq=False)
 class CollisionShape:
-    """A primitive collision shape of the URDF (box, cylinder or sphere; meshes are skipped).
+    """A primitive collision shape (box, cylinder or sphere; meshes are replaced by a rule).
 
     ``owner`` is ``"body"`` or ``"<slot>:<joint index 0-2>"`` (the leg link it moves with);
     ``center`` (3,) [m] and ``rotation`` (3, 3) the shape's frame in body axes at the zero
     configuration, ``center`` relative to the owner's joint position (or the body origin);
-    ``size`` as :class:`wbj.robots.urdf.Collision`.
+    ``size`` as :class:`wbj.robots.urdf.Collision`; ``source`` ``"URDF"`` or the rule that made
+    it (:mod:`wbj.robots.collision`, for links whose URDF collisions are all meshes).
     """
 
     owner: str
@@ -54,6 +55,7 @@ class CollisionShape:
     size: tuple[float, ...]
     center: np.ndarray
     rotation: np.ndarray
+    source: str = "URDF"
 
 
 @dataclass(frozen=True, eq=False)

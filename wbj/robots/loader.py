@@ -13,7 +13,8 @@ from wbj.robots import overrides as overrides_module
 from wbj.robots import srdf as srdf_module
 from wbj.robots import tree as tree_module
 from wbj.robots import urdf as urdf_module
-from wbj.robots.description import CollisionShape, LinkInertia
+from wbj.robots.collision import collision_shapes
+from wbj.robots.description import LinkInertia
 from wbj.robots.legs import leg_chains
 from wbj.robots.robot import Robot
 
@@ -24,27 +25,6 @@ PLACEHOLDER_TORQUE_RATIO = 20.0
 whole robot at a full leg's lever) is a placeholder: solo12's 1000 N m is ~130 times; the largest
 real one here, A1's 33.5 N m, is ~1.2 times."""
 GRAVITY = 9.81  # [m/s²]
-
-
-def _collisions(tree: tree_module.Tree, chains) -> tuple[tuple[CollisionShape, ...], int]:
-    owners = {tree.root: ("body", np.zeros(3))}
-    for c in chains:
-        positions = c.joint_positions()
-        bodies = [tree.body_of[tree.urdf.joints[n].child] for n in c.joint_names]
-        for k, b in enumerate(bodies):
-            owners[b] = (f"{c.slot}:{k}", positions[k])
-    shapes, meshes = [], 0
-    for body, (owner, origin) in owners.items():
-        for link, shape, pose in tree.bodies[body].collisions:
-            if shape.kind == "mesh":
-                meshes += 1
-                continue
-            shapes.append(
-                CollisionShape(
-                    owner, link, shape.kind, shape.size, pose.translation - origin, pose.rotation
-                )
-            )
-    return tuple(shapes), meshes
 
 
 def _placeholders(robot_mass: float, leg_length: float, names, fields) -> tuple[str, ...]:
@@ -142,7 +122,10 @@ def load(
     fields, sources = overrides_module.apply(fields, sources, joint_names, overrides)
     root = tree.bodies[tree.root].mass
     body = LinkInertia(root.mass, root.com.copy(), root.inertia.copy())
-    collisions, meshes = _collisions(tree, chains)
+    leg_length = float(
+        np.mean([np.linalg.norm(c.offsets[1]) + np.linalg.norm(c.offsets[2]) for c in chains])
+    )
+    collisions, meshes = collision_shapes(tree, chains, leg_length)
     robot = Robot(
         name=robot_name,
         urdf_path=str(urdf_path),

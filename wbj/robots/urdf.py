@@ -166,7 +166,7 @@ def _collision(element: ET.Element) -> Collision | None:
     shape = geometry[0]
     pose = _pose(element.find("origin"))
     if shape.tag == "box":
-        return Collision("box", tuple(_floats(shape.get("size"), 3)), pose)
+        return Collision("box", tuple(float(v) for v in _floats(shape.get("size"), 3)), pose)
     if shape.tag == "cylinder":
         return Collision(
             "cylinder", (float(shape.get("radius", 0)), float(shape.get("length", 0))), pose
@@ -174,7 +174,7 @@ def _collision(element: ET.Element) -> Collision | None:
     if shape.tag == "sphere":
         return Collision("sphere", (float(shape.get("radius", 0)),), pose)
     if shape.tag == "mesh":
-        scale = tuple(_floats(shape.get("scale"), 3, 1.0))
+        scale = tuple(float(v) for v in _floats(shape.get("scale"), 3, 1.0))
         return Collision("mesh", scale, pose, shape.get("filename"))
     return None
 

@@ -1,0 +1,92 @@
+"""Collision primitives of a robot: the URDF's boxes, cylinders and spheres, and a stated rule
+for the links whose URDF collisions are all meshes (wbj never opens a mesh).
+
+The rule, scaled by the robot's ``leg_length`` L (thigh plus shank, [m]):
+
+- a leg's thigh (joint 1) or shank (joint 2) link without a primitive gets a cylinder from its
+  joint to the next point of the chain (knee, foot), radius :data:`LEG_RADIUS_RATIO` · L,
+  stopping :data:`FOOT_GAP_RATIO` · L short of the foot on the shank (the foot stays the lowest
+  point, as LittleDog's ``SHIN_FOOT_GAP``);
+- the body without a primitive gets a box spanning the abduction joints in x and y, height
+  :data:`BODY_HEIGHT_RATIO` · L, centred on the body origin;
+- the abduction link (joint 0) gets none (a motor block at the body's corner).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wbj.robots.description import CollisionShape, LegChain
+from wbj.robots.tree import Tree
+
+LEG_RADIUS_RATIO = 0.05  # leg cylinder radius / leg length
+FOOT_GAP_RATIO = 0.05  # shank cylinder's gap to the foot / leg length
+BODY_HEIGHT_RATIO = 0.3  # body box height / leg length
+
+
+def _z_to(direction: np.ndarray) -> np.ndarray:
+    """A rotation (3, 3) taking +z to the unit ``direction`` (a cylinder's axis)."""
+    z = np.array([0.0, 0.0, 1.0])
+    v, c = np.cross(z, direction), float(z @ direction)
+    if c < -1.0 + 1e-9:  # straight down: a half turn about x
+        return np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + K + K @ K / (1.0 + c)
+
+
+def _segment(owner: str, link: str, start, end, radius: float, rule: str) -> CollisionShape:
+    axis = np.asarray(end) - np.asarray(start)
+    length = float(np.linalg.norm(axis))
+    return CollisionShape(
+        owner, link, "cylinder", (radius, length), (start + end) / 2, _z_to(axis / length), rule
+    )
+
+
+def collision_shapes(
+    tree: Tree, chains: tuple[LegChain, ...], leg_length: float
+) -> tuple[tuple[CollisionShape, ...], int]:
+    """Every collision primitive (body first, then slot by slot) and the number of meshes
+    skipped."""
+    owners = {tree.root: ("body", np.zeros(3))}
+    for c in chains:
+        positions = c.joint_positions()
+        for k, name in enumerate(c.joint_names):
+            owners[tree.body_of[tree.urdf.joints[name].child]] = (f"{c.slot}:{k}", positions[k])
+    shapes: list[CollisionShape] = []
+    meshes = 0
+    covered = set()
+    for body, (owner, origin) in owners.items():
+        for link, shape, pose in tree.bodies[body].collisions:
+            if shape.kind == "mesh":
+                meshes += 1
+                continue
+            covered.add(owner)
+            center = pose.translation - origin
+            shapes.append(
+                CollisionShape(owner, link, shape.kind, shape.size, center, pose.rotation)
+            )
+    if "body" not in covered:
+        hips = np.array([c.hip for c in chains])
+        size = (
+            float(2 * np.abs(hips[:, 0]).max()),
+            float(2 * np.abs(hips[:, 1]).max()),
+            BODY_HEIGHT_RATIO * leg_length,
+        )
+        rule = "rule: box spanning the abduction joints (wbj.robots.collision)"
+        shapes.insert(
+            0, CollisionShape("body", tree.root, "box", size, np.zeros(3), np.eye(3), rule)
+        )
+    radius = LEG_RADIUS_RATIO * leg_length
+    for c in chains:
+        links = [tree.urdf.joints[n].child for n in c.joint_names]
+        if f"{c.slot}:1" not in covered:
+            rule = "rule: thigh cylinder, flexion joint to knee (wbj.robots.collision)"
+            shapes.append(
+                _segment(f"{c.slot}:1", links[1], np.zeros(3), c.offsets[1], radius, rule)
+            )
+        if f"{c.slot}:2" not in covered:
+            d3 = c.offsets[2]
+            end = d3 * (1.0 - FOOT_GAP_RATIO * leg_length / float(np.linalg.norm(d3)))
+            rule = "rule: shank cylinder, knee towards the foot (wbj.robots.collision)"
+            shapes.append(_segment(f"{c.slot}:2", links[2], np.zeros(3), end, radius, rule))
+    return tuple(shapes), meshes
