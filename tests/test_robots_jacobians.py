@@ -86,3 +86,22 @@ def test_swing_foot_and_input_checks():
         robot.jacobians.swing_foot(R, q, stance, "BR")
     with pytest.raises(ValueError, match="unknown leg"):
         robot.jacobians.com(R, q, ("FL", "FR", "XX"))
+
+
+def test_a_robots_functions_compile_once_into_the_cache(monkeypatch, tmp_path):
+    from wbj import codegen_runtime
+    from wbj.robots.kinematics import kinematics_function
+
+    if codegen_runtime.backend() != "compiled":
+        pytest.skip("the pure CasADi backend compiles nothing")
+    monkeypatch.setenv("WBJ_CACHE_DIR", str(tmp_path))
+    robot = robots.load("solo12")
+    f = kinematics_function(robot)
+    built = codegen_runtime.compiled(f)
+    (library,) = tmp_path.glob("wbj_rt_kinematics_solo12_*.so")
+    stamp = library.stat().st_mtime_ns
+    codegen_runtime.compiled(kinematics_function(robot))
+    assert library.stat().st_mtime_ns == stamp  # the same source: the cached library
+    q = robot.q_nominal + 0.1
+    for a, b in zip(built(q), f(q), strict=True):
+        np.testing.assert_allclose(np.array(a), np.array(b), rtol=0, atol=1e-15)

@@ -284,3 +284,55 @@ class FastFunction:
 
     def __call__(self) -> None:
         self._eval()
+
+
+def compiled(f: ca.Function) -> ca.Function:
+    """``f`` (a function built at run time, e.g. a robot's kinematics, :mod:`wbj.robots`) as
+    compiled C, or ``f`` itself under the pure backend (:func:`backend`).
+
+    The C is CasADi's code for ``f``, compiled once per machine with :data:`COMPILE_FLAGS` into
+    the cache directory as ``wbj_rt_<name>_<key>.so``, the key the SHA-256 of that source and
+    the flags (so a robot whose numbers change gets a new library); built atomically under the
+    same lock files as the generated units.
+
+    Raises:
+        CompileError: the compiler failed on the source (never expected: the code is CasADi's).
+    """
+    if backend() != "compiled":
+        return f
+    with tempfile.TemporaryDirectory() as tmp:
+        name = f"wbj_rt_{f.name()}.c"
+        cg = ca.CodeGenerator(name, {"with_header": False, "with_export": True})
+        cg.add(f)
+        cg.generate(tmp + os.sep)
+        source = (Path(tmp) / name).read_bytes()
+    key = hashlib.sha256(source)
+    key.update(" ".join(COMPILE_FLAGS).encode())
+    library = _cache_dir() / f"wbj_rt_{f.name()}_{key.hexdigest()[:16]}.so"
+    if not library.exists():
+        compiler = _compiler()
+        if compiler is None:
+            return f
+        library.parent.mkdir(parents=True, exist_ok=True)
+        with _locked(library):
+            if not library.exists():
+                fd, c_path = tempfile.mkstemp(dir=library.parent, suffix=".c.tmp")
+                os.close(fd)
+                Path(c_path).write_bytes(source)
+                fd, so_tmp = tempfile.mkstemp(dir=library.parent, suffix=".so.tmp")
+                os.close(fd)
+                try:
+                    result = subprocess.run(
+                        [compiler, *COMPILE_FLAGS, "-x", "c", "-o", so_tmp, c_path, "-lm"],
+                        capture_output=True,
+                        text=True,
+                    )
+                    if result.returncode != 0:
+                        raise CompileError(
+                            f"compiling {f.name()!r} failed:\n{result.stdout}{result.stderr}"
+                        )
+                    os.replace(so_tmp, library)
+                finally:
+                    Path(c_path).unlink(missing_ok=True)
+                    Path(so_tmp).unlink(missing_ok=True)
+    return ca.external(f.name(), str(library))

@@ -3,9 +3,10 @@
 The same equations as LittleDog's generated ``jacobians_<stance>`` (``derivations/wholebody.py``'s
 :func:`~derivations.wholebody.whole_body`), assembled on the robot's symbolic kinematics
 (:func:`wbj.robots.kinematics.symbolic_kinematics`) into one CasADi function per stance set,
-built in memory on first use. Arguments, shapes, results and input checks as :mod:`wbj.jacobians`:
-``R_b`` (3, 3) world-from-body, ``q_a`` (12,) [rad] in ``robot.joint_names`` order, ``stance``
-three or four slots; each Jacobian (3, 12).
+built on first use and compiled into the compile cache (:func:`wbj.codegen_runtime.compiled`).
+Arguments, shapes, results and input checks as :mod:`wbj.jacobians`: ``R_b`` (3, 3)
+world-from-body, ``q_a`` (12,) [rad] in ``robot.joint_names`` order, ``stance`` three or four
+slots; each Jacobian (3, 12).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from wbj import validation
-from wbj.codegen_runtime import FastFunction
+from wbj.codegen_runtime import FastFunction, compiled
 from wbj.model import LEGS, N_JOINTS
 from wbj.robots.description import RobotDescription
 from wbj.robots.kinematics import symbolic_kinematics
@@ -66,7 +67,7 @@ class RobotJacobians:
         q = validation.as_array(q_a, (N_JOINTS,), "q_a")
         f = self._functions.get(legs)
         if f is None:
-            built = jacobians_function(self.robot, legs)
+            built = compiled(jacobians_function(self.robot, legs))
             f = self._functions[legs] = FastFunction(built.name(), built=built)
         f.inputs[0][:] = R.ravel(order="F")
         f.inputs[1][:] = q

@@ -5,9 +5,10 @@ The general leg is derived once per process (sympy, every number a symbol, ~3 s;
 function ``general_leg``); a robot's function is that leg called at each leg's numbers, built in
 memory the first time its kinematics are used (~10 ms; the symbolic terms are cached per
 process by the robot's name and description hash and shared with :mod:`wbj.robots.jacobians`),
-and called through CasADi's buffer interface (CasADi's virtual machine, not compiled C). The
-methods have the signatures, shapes and input checks of :mod:`wbj.kinematics` (LittleDog's,
-which keeps its committed generated code).
+compiled to C into the compile cache once per machine (:func:`wbj.codegen_runtime.compiled`,
+keyed by the C source's hash; CasADi's virtual machine under ``WBJ_BACKEND=casadi``) and called
+through CasADi's buffer interface. The methods have the signatures, shapes and input checks of
+:mod:`wbj.kinematics` (LittleDog's, which keeps its committed generated code).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from wbj import validation
-from wbj.codegen_runtime import FastFunction
+from wbj.codegen_runtime import FastFunction, compiled
 from wbj.model import N_JOINTS
 from wbj.robots.description import LegChain, RobotDescription
 
@@ -124,7 +125,7 @@ class RobotKinematics:
 
     def __init__(self, robot: RobotDescription) -> None:
         self.robot = robot
-        function = kinematics_function(robot)
+        function = compiled(kinematics_function(robot))
         self._f = FastFunction(function.name(), built=function)
 
     def _evaluate(self, q_a) -> FastFunction:
