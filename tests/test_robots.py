@@ -183,10 +183,12 @@ def test_a_urdf_written_here_loads(tmp_path):
 
 def test_a_user_named_foot_link(tmp_path):
     path = _urdf(tmp_path, {s: {} for s in LEG_SITES})
-    robot = robots.load(path, foot_links=["BR_toe", "FL_toe", "FR_toe", "BL_toe"], name="toes")
-    assert robot.name == "toes"
+    robot = robots.load(path, foot_links=["BR_toe", "FL_toe", "FR_toe", "BL_toe"], name="toe-dog")
+    assert robot.name == "toe-dog" and robot.identifier == "toe_dog"
     assert robot.foot_links == ("FL_toe", "FR_toe", "BL_toe", "BR_toe")
     np.testing.assert_allclose(robot.chain("FL").offsets[2], [0.01, 0.0, -0.15], atol=1e-15)
+    feet = robot.kinematics.feet_body(np.zeros(12))  # a name that is no C identifier compiles
+    np.testing.assert_allclose(feet[0], [0.22, 0.13, -0.3], atol=1e-15)
     with pytest.raises(ValueError, match="foot link 'FL_hip' is not welded below a knee"):
         robots.load(path, foot_links=["FL_hip", "FR_toe", "BL_toe", "BR_toe"])
 
@@ -202,6 +204,7 @@ def test_overrides_replace_numbers_with_their_source(tmp_path):
     )
     np.testing.assert_array_equal(robot.effort, np.full(12, 2.7))
     assert robot.lower[2] == -2.0 and robot.lower[5] == -2.5
+    assert robot.chain("FL").lower[2] == -2.0 and robot.chain("FL").effort[0] == 2.7
     assert robot.sources["effort"] == "a data sheet"
     with pytest.raises(ValueError, match="needs a source"):
         robots.load(path, overrides={"effort": (2.7, "")})

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -157,6 +158,12 @@ class RobotDescription:
         if slot not in self.legs:
             raise ValueError(f"unknown leg {slot!r}; legs are {self.legs}")
         return self.chains[self.legs.index(slot)]
+
+    @property
+    def identifier(self) -> str:
+        """``name`` as a C identifier (letters, digits, ``_``): the robot's CasADi functions'
+        and compiled libraries' names."""
+        return re.sub(r"\W", "_", self.name) or "robot"
 
     @functools.cached_property
     def description_hash(self) -> str:

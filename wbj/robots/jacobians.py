@@ -44,7 +44,7 @@ def jacobians_function(robot: RobotDescription, stance: tuple[str, ...]) -> ca.F
     wb = whole_body(R_b, terms, stance)
     swing = wb.swing if wb.swing is not None else ca.SX.zeros(3, N_JOINTS)
     return ca.Function(
-        f"jacobians_{robot.name}_{'_'.join(stance)}",
+        f"jacobians_{robot.identifier}_{'_'.join(stance)}",
         [R_b, q_a],
         [ca.densify(m) for m in (wb.cob, wb.angular, wb.com, swing)],
         ["R_b", "q_a"],

@@ -103,7 +103,7 @@ def kinematics_function(robot: RobotDescription) -> ca.Function:
         terms.com_jac,
     ]
     return ca.Function(
-        f"kinematics_{robot.name}",
+        f"kinematics_{robot.identifier}",
         [q_a],
         [ca.densify(o) for o in outputs],
         ["q_a"],

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,8 +44,12 @@ def _placeholders(robot_mass: float, leg_length: float, names, fields) -> tuple[
     return tuple(notes)
 
 
-def _q_nominal(name: str, srdf_path: Path | None, chains, joint_names) -> tuple[np.ndarray, str]:
-    if name == "littledog" and srdf_path is None:
+def _q_nominal(
+    littledog: bool, srdf_path: Path | None, chains, joint_names
+) -> tuple[np.ndarray, str]:
+    """The standing posture and its source: LittleDog's from :mod:`wbj.model`, an SRDF's
+    ``standing`` group state, or the standing rule."""
+    if littledog and srdf_path is None:
         return np.array(model.Q_NOMINAL), "wbj.model.Q_NOMINAL (MIT's LittleDog models)"
     if srdf_path is not None:
         state = srdf_module.group_state(srdf_path)
@@ -104,12 +109,8 @@ def load(
     tree = tree_module.build(parsed)
     chains = leg_chains(tree, foot_links)
     joint_names = tuple(n for c in chains for n in c.joint_names)
-    q_nominal, q_source = _q_nominal(
-        "littledog" if not is_path and text == "littledog" else robot_name,
-        srdf_path,
-        chains,
-        joint_names,
-    )
+    littledog = not is_path and text == "littledog"
+    q_nominal, q_source = _q_nominal(littledog, srdf_path, chains, joint_names)
     fields = {
         "lower": np.concatenate([c.lower for c in chains]),
         "upper": np.concatenate([c.upper for c in chains]),
@@ -120,18 +121,26 @@ def load(
     sources = {f: f"URDF {urdf_path}" for f in ("lower", "upper", "effort", "velocity")}
     sources |= {"q_nominal": q_source, "geometry": f"URDF {urdf_path}"}
     fields, sources = overrides_module.apply(fields, sources, joint_names, overrides)
+    for arr in fields.values():
+        arr.setflags(write=False)
+    chains = tuple(
+        replace(
+            c, **{f: fields[f][3 * i : 3 * i + 3] for f in ("lower", "upper", "effort", "velocity")}
+        )
+        for i, c in enumerate(chains)
+    )
     root = tree.bodies[tree.root].mass
-    body = LinkInertia(root.mass, root.com.copy(), root.inertia.copy())
+    mass = root.mass + sum(link.mass for c in chains for link in c.links)
     leg_length = float(
         np.mean([np.linalg.norm(c.offsets[1]) + np.linalg.norm(c.offsets[2]) for c in chains])
     )
     collisions, meshes = collision_shapes(tree, chains, leg_length)
-    robot = Robot(
+    return Robot(
         name=robot_name,
         urdf_path=str(urdf_path),
         root_link=tree.root,
         chains=chains,
-        body=body,
+        body=LinkInertia(root.mass, root.com.copy(), root.inertia.copy()),
         q_nominal=fields["q_nominal"],
         lower=fields["lower"],
         upper=fields["upper"],
@@ -139,12 +148,7 @@ def load(
         velocity=fields["velocity"],
         collisions=collisions,
         sources=sources,
-        placeholders=(),
+        placeholders=_placeholders(mass, leg_length, joint_names, fields),
         standing_height=chain.standing_height(chains, fields["q_nominal"]),
         skipped_meshes=meshes,
     )
-    notes = _placeholders(robot.mass, robot.leg_length, joint_names, fields)
-    object.__setattr__(robot, "placeholders", notes)
-    for arr in (robot.q_nominal, robot.lower, robot.upper, robot.effort, robot.velocity):
-        arr.setflags(write=False)
-    return robot
