@@ -36,7 +36,11 @@ def _states(robot: robots.Robot, n: int = N_STATES, seed: int = 2007):
     return out
 
 
-@pytest.mark.parametrize("name", ["solo12", "a1"])
+SLOW = ("go1", "go2", "laikago", "b1", "anymal_b", "anymal_c", "hyq")
+ROBOTS = ("solo12", "a1", *(pytest.param(n, marks=pytest.mark.slow) for n in SLOW))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
 @pytest.mark.parametrize("stance", model.STANCE_SETS, ids="-".join)
 def test_jacobians_match_finite_differences_of_trilateration(name, stance):
     robot = robots.load(name)
