@@ -268,3 +268,9 @@ def test_mesh_only_links_get_the_stated_rule():
         np.testing.assert_allclose(c.rotation.T @ c.rotation, np.eye(3), atol=1e-12)
     thigh = next(c for c in robot.collisions if c.owner == "FL:1")
     np.testing.assert_allclose(thigh.size[1], np.linalg.norm(robot.chain("FL").offsets[1]))
+
+
+def test_reachable_as_wbj_robots_after_import_wbj():
+    import wbj
+
+    assert wbj.robots.load is robots.load

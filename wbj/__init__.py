@@ -13,9 +13,9 @@ from wbj.model import LEGS
 __all__ = ["CONTROLLERS", "LEGS", "Case", "cases", "jacobians", "kinematics", "simulate"]
 
 
-_LAZY_MODULES = ("compliance", "metrics", "results", "sim", "simulation")
+_LAZY_MODULES = ("compliance", "metrics", "results", "robots", "sim", "simulation")
 """Submodules reachable as ``wbj.<name>`` after ``import wbj``, imported on first use (the
-simulator's PyBullet among them)."""
+simulator's PyBullet among them; ``wbj.robots.load`` for any URDF quadruped)."""
 
 
 def __getattr__(name: str):
