@@ -274,3 +274,28 @@ def test_reachable_as_wbj_robots_after_import_wbj():
     import wbj
 
     assert wbj.robots.load is robots.load
+
+
+def test_an_srdf_gives_the_standing_posture(tmp_path):
+    path = _urdf(tmp_path, {s: {} for s in LEG_SITES})
+    joints = "".join(
+        f'<joint name="{s}_{j}" value="{v}"/>'
+        for s in LEG_SITES
+        for j, v in (("abd", 0.1), ("flex", 0.5), ("knee", -1.0))
+    )
+    srdf = tmp_path / "toy.srdf"
+    srdf.write_text(
+        f'<robot name="toy"><group_state name="standing" group="all">{joints}</group_state></robot>'
+    )
+    robot = robots.load(path, srdf=srdf)
+    np.testing.assert_array_equal(robot.q_nominal, np.tile([0.1, 0.5, -1.0], 4))
+    assert robot.sources["q_nominal"].startswith(f"SRDF {srdf}")
+    srdf.write_text(f'<robot name="toy"><group_state name="sitting">{joints}</group_state></robot>')
+    with pytest.raises(ValueError, match="no <group_state name='standing'>"):
+        robots.load(path, srdf=srdf)
+
+
+def test_a_missing_example_robot_data_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setenv("EXAMPLE_ROBOT_DATA_MODEL_DIR", str(tmp_path))
+    with pytest.raises(ValueError, match=r"a1: no a1_description/urdf/a1\.urdf under"):
+        robots.load("a1")

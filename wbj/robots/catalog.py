@@ -84,4 +84,10 @@ def files(name: str) -> tuple[Path, Path | None]:
         raise ValueError(f"unknown robot {name!r}; known robots are {KNOWN}, or give a URDF path")
     known = EXAMPLE_ROBOT_DATA[name]
     root = example_robot_data_dir()
-    return root / known.urdf, (root / known.srdf if known.srdf else None)
+    urdf = root / known.urdf
+    if not urdf.is_file():
+        raise ValueError(
+            f"{name}: no {known.urdf} under {root} (example-robot-data 6.0.0's layout; "
+            "requirements.txt pins it)"
+        )
+    return urdf, (root / known.srdf if known.srdf else None)

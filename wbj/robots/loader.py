@@ -33,7 +33,9 @@ def _placeholders(robot_mass: float, leg_length: float, names, fields) -> tuple[
     torque_scale = PLACEHOLDER_TORQUE_RATIO * robot_mass * GRAVITY * leg_length
     for k, name in enumerate(names):
         lo, hi = fields["lower"][k], fields["upper"][k]
-        if not hi - lo <= PLACEHOLDER_RANGE:
+        if not hi > lo:
+            notes.append(f"{name}: no joint range ({lo:g}..{hi:g} rad; the URDF gives none?)")
+        elif not hi - lo <= PLACEHOLDER_RANGE:
             notes.append(f"{name}: limits {lo:g}..{hi:g} rad span more than a full turn")
         effort = fields["effort"][k]
         if not effort <= torque_scale:
