@@ -14,7 +14,7 @@ through CasADi's buffer interface. The methods have the signatures, shapes and i
 from __future__ import annotations
 
 import functools
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -24,6 +24,9 @@ from wbj.codegen_runtime import FastFunction, compiled
 from wbj.model import N_JOINTS
 from wbj.robots.description import LegChain, RobotDescription
 
+if TYPE_CHECKING:
+    from derivations.wholebody import LegTerms
+
 
 class SymbolicKinematics(NamedTuple):
     """A robot's body-frame kinematics as CasADi SX in the symbol ``q_a`` (12, 1): ``terms``
@@ -31,7 +34,7 @@ class SymbolicKinematics(NamedTuple):
     (3, 1) [m] and ``com_jac`` ∂X_ML/∂q_a (3, 12) [m/rad] (``derivations.wholebody.LegTerms``)."""
 
     q_a: ca.SX
-    terms: object  # derivations.wholebody.LegTerms
+    terms: LegTerms
 
 
 GENERAL_LEG_PARAMETERS = 30
