@@ -24,9 +24,6 @@ import numpy as np
 
 from wbj.model import LEGS
 
-LEG_JOINTS = ("abduction", "flexion", "knee")
-"""The three joints of a leg, in ``q_a`` order (LittleDog's ``hip_roll, hip_pitch, knee``)."""
-
 
 @dataclass(frozen=True, eq=False)
 class LinkInertia:
