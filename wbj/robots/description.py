@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -115,7 +116,7 @@ class RobotDescription:
     effort: np.ndarray
     velocity: np.ndarray
     collisions: tuple[CollisionShape, ...]
-    sources: dict[str, str]
+    sources: Mapping[str, str]  # read-only (a MappingProxyType)
     placeholders: tuple[str, ...]
     standing_height: float
     skipped_meshes: int = 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import replace
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
@@ -149,7 +150,7 @@ def load(
         effort=fields["effort"],
         velocity=fields["velocity"],
         collisions=collisions,
-        sources=sources,
+        sources=MappingProxyType(sources),
         placeholders=_placeholders(mass, leg_length, joint_names, fields),
         standing_height=chain.standing_height(chains, fields["q_nominal"]),
         skipped_meshes=meshes,
