@@ -20,79 +20,200 @@ task-priority on taller blocks (``--max-height``, default 5 cm), ``--seeds`` ter
 from __future__ import annotations
 
 import argparse
+import math
 import os
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["main"]
+__all__ = ["DESCRIPTION", "add_arguments", "check", "main", "mode_of", "run"]
 
-from wbj.experiments import REPO_ROOT
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    UsageError,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    positive_int,
+    progress_of,
+)
 from wbj.experiments.walk_batch import FLAT_STEPS, ROUGH_SEEDS, ROUGH_STEPS
 from wbj.sim.engines import ENGINES
 
+DESCRIPTION = (
+    "One crawl on flat, rough or stair terrain (its last line: steps, distance, fell, margin, "
+    "speed); or, with --batch, --blocks or --speed-study, one of the walk studies."
+)
+
+STUDIES = ("batch", "blocks", "speed_study")
+"""The modes other than one walk, by their flag's dest."""
+
+APPLIES: dict[str, tuple[str, ...]] = {
+    "terrain": ("walk",), "seed": ("walk",), "steps": ("walk",), "controller": ("walk",),
+    "engine": ("walk",), "option": ("walk",), "gif": ("walk",),
+    "speed": ("walk", "blocks"), "max_height": ("walk", "blocks"),
+    "seeds": ("batch", "blocks"), "rough_steps": ("batch", "blocks"),
+    "workers": STUDIES, "scheduler": STUDIES, "store": STUDIES,
+    "no_figure": ("batch", "speed_study"), "quick": ("blocks", "speed_study"),
+    "out": ("walk", *STUDIES),
+}  # fmt: skip
+"""The modes each flag applies to; given in another one, it is refused."""
+
+_MODE_NAMES = {"walk": "one walk", "batch": "--batch", "blocks": "--blocks",
+               "speed_study": "--speed-study"}  # fmt: skip
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def _height(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and 0.0 <= value <= 0.1):
+        raise argparse.ArgumentTypeError(f"expected a height in [0, 0.1] m, got {text!r}")
+    return value
+
 
 # ---------------------------------------------------------------------------- command line
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m wbj walk", description=__doc__.split("\n")[0])
-    p.add_argument("--terrain", choices=("flat", "rough", "stairs"), default="flat")
-    p.add_argument("--speed", type=float, default=None, help="[m/s] forward speed of the gait")
-    p.add_argument(
-        "--max-height", type=float, default=None, help="[m] rough: highest block top (0.025)"
-    )
-    p.add_argument("--seed", type=int, default=0, help="rough-terrain seed")
-    p.add_argument("--steps", type=int, default=FLAT_STEPS, help="crawl steps to walk")
-    p.add_argument("--controller", default="hybrid")
-    p.add_argument("--engine", choices=ENGINES, default=ENGINES[0], help="the physics engine")
-    p.add_argument("--option", choices=("plain", "feedforward", "potential"), default="plain")
-    p.add_argument("--out", default=str(REPO_ROOT), help="writes OUT/results/ and OUT/figures/")
-    p.add_argument("--gif", action="store_true", help="also write an animated GIF of the walk")
-    p.add_argument("--batch", action="store_true", help="run the whole table (results/walk.*)")
-    p.add_argument("--seeds", type=int, default=ROUGH_SEEDS, help="batch: rough seeds")
-    p.add_argument("--rough-steps", type=int, default=ROUGH_STEPS, help="batch: steps per walk")
-    p.add_argument("--workers", type=int, default=None, help="batch: processes (default: cores)")
-    p.add_argument("--scheduler", default=None, help="batch: a Dask scheduler ADDRESS")
-    p.add_argument("--store", default=None, help="batch: keep the walks in DIR, resume")
-    p.add_argument("--no-figure", action="store_true", help="batch: skip figure 9")
-    p.add_argument(
-        "--speed-study",
-        action="store_true",
-        help="success against speed, every controller (results/walk_speed.*, fig. 12)",
-    )
-    p.add_argument(
-        "--blocks",
-        action="store_true",
-        help="success on taller blocks over many seeds (results/walk_blocks.*)",
-    )
-    p.add_argument("--quick", action="store_true", help="speed study, blocks: the short test mode")
-    return p
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``wbj walk``. Each one's default is None (or False) so that :func:`check`
+    can tell a given flag from an absent one."""
+    one = p.add_argument_group("one walk")
+    one.add_argument("--terrain", choices=("flat", "rough", "stairs"), default=None,
+                     help="the ground (default: flat)")  # fmt: skip
+    one.add_argument("--seed", type=int, default=None, metavar="N",
+                     help="rough terrain only: the terrain's seed (default: 0)")  # fmt: skip
+    one.add_argument("--steps", type=positive_int, default=None, metavar="K",
+                     help=f"crawl steps to walk (default: {FLAT_STEPS})")  # fmt: skip
+    one.add_argument("--controller", default=None, metavar="NAME",
+                     help="the controller (default: hybrid)")  # fmt: skip
+    one.add_argument("--option", choices=("plain", "feedforward", "potential"), default=None,
+                     help="the walk option (default: plain)")  # fmt: skip
+    one.add_argument("--engine", choices=ENGINES, default=None,
+                     help=f"the physics engine (default: {ENGINES[0]})")  # fmt: skip
+    one.add_argument("--gif", action="store_true",
+                     help="also write an animated GIF of the walk (OUT/figures/)")  # fmt: skip
+    both = p.add_argument_group("one walk and --blocks")
+    both.add_argument("--speed", type=_positive_float, default=None, metavar="V",
+                      help="forward speed of the gait, m/s (default: the gait's own)")  # fmt: skip
+    both.add_argument("--max-height", type=_height, default=None, metavar="H",
+                      help="rough terrain and --blocks: the highest block top, m (default: "
+                           "0.025; --blocks: 0.05)")  # fmt: skip
+    studies = p.add_argument_group("the walk studies")
+    mode = studies.add_mutually_exclusive_group()
+    mode.add_argument("--batch", action="store_true",
+                      help="the whole walk table: results/walk.csv, walk.md, figure 9")  # fmt: skip
+    mode.add_argument("--blocks", action="store_true",
+                      help="success on taller blocks, many seeds (results/walk_blocks.*)")  # fmt: skip
+    mode.add_argument("--speed-study", action="store_true",
+                      help="success against speed, every controller (results/walk_speed.*, "
+                           "figure 12)")  # fmt: skip
+    studies.add_argument("--seeds", type=positive_int, default=None, metavar="N",
+                         help=f"--batch, --blocks: rough terrains (default: {ROUGH_SEEDS}; "
+                              "--blocks: 20)")  # fmt: skip
+    studies.add_argument("--rough-steps", type=positive_int, default=None, metavar="K",
+                         help=f"--batch, --blocks: steps per rough walk (default: "
+                              f"{ROUGH_STEPS})")  # fmt: skip
+    studies.add_argument("--quick", action="store_true",
+                         help="--blocks, --speed-study: the short test mode")  # fmt: skip
+    studies.add_argument("--no-figure", action="store_true",
+                         help="--batch, --speed-study: skip the figure")  # fmt: skip
+    add_workers(studies, what="the studies: worker processes")
+    studies.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                         help="the studies: an existing Dask scheduler")  # fmt: skip
+    studies.add_argument("--store", default=None, metavar="DIR",
+                         help="the studies: keep the walks in DIR and resume")  # fmt: skip
+    add_out(p, "results/ and figures/ (one walk: only with --gif)")
+    add_progress(p)
+
+
+def mode_of(args: argparse.Namespace) -> str:
+    """``"walk"``, ``"batch"``, ``"blocks"`` or ``"speed_study"``."""
+    return next((m for m in STUDIES if getattr(args, m)), "walk")
+
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def check(args: argparse.Namespace) -> None:
+    """:class:`UsageError` for a flag that does not apply to the chosen mode or terrain."""
+    mode = mode_of(args)
+    for dest, modes in APPLIES.items():
+        if getattr(args, dest) not in (None, False) and mode not in modes:
+            where = " or ".join(_MODE_NAMES[m] for m in modes)
+            raise UsageError(f"{_flag(dest)} does not apply to {_MODE_NAMES[mode]} "
+                             f"(only to {where})")  # fmt: skip
+    if mode != "walk":
+        return
+    terrain = args.terrain or "flat"
+    for dest in ("seed", "max_height"):
+        if getattr(args, dest) is not None and terrain != "rough":
+            raise UsageError(f"{_flag(dest)} applies to --terrain rough only, not {terrain}")
+    if args.out is not None and not args.gif:
+        raise UsageError("--out applies to one walk only with --gif (one walk writes nothing "
+                         "else)")  # fmt: skip
+    if args.gif and (args.engine or ENGINES[0]) != "pybullet":
+        raise UsageError("--gif renders PyBullet worlds only (--engine pybullet)")
+
+
+def _speed_checked(speed: float | None) -> None:
+    """:class:`UsageError` unless the gait has a stride for ``speed``."""
+    if speed is None:
+        return
+    from wbj.locomotion.gait import stride_for_speed
+
+    try:
+        stride_for_speed(speed)
+    except ValueError as exc:
+        raise UsageError(f"--speed: {exc}") from None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m wbj walk``; returns the exit status."""
-    args = _parser().parse_args(argv)
-    out = Path(args.out)
+    parser = Parser(prog="python -m wbj walk", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the mode ``args`` choose (checked first: :func:`check`)."""
+    check(args)
+    _speed_checked(args.speed)
+    out, progress = out_of(args), progress_of(args)
     if args.speed_study:
         from wbj.experiments.walk_speed import main as speed_main
 
         store = Path(args.store) if args.store else None
-        return speed_main(out, args.quick, args.workers, store, not args.no_figure, args.scheduler)
-    if args.blocks:  # --seeds and --rough-steps: the batch's defaults (20 seeds, 12 steps)
-        from wbj.experiments.walk_blocks import MAX_HEIGHT
+        return speed_main(out, args.quick, args.workers, store, not args.no_figure, args.scheduler,
+                          progress=progress)  # fmt: skip
+    if args.blocks:  # --seeds and --rough-steps: the blocks study's defaults (20 seeds, 12 steps)
+        from wbj.experiments.walk_blocks import MAX_HEIGHT, SEEDS, STEPS
         from wbj.experiments.walk_blocks import main as blocks_main
 
         store = Path(args.store) if args.store else None
         height = MAX_HEIGHT if args.max_height is None else args.max_height
-        return blocks_main(out, args.quick, args.workers, store, args.scheduler, args.seeds,
-                           args.rough_steps, height, args.speed)  # fmt: skip
+        return blocks_main(out, args.quick, args.workers, store, args.scheduler,
+                           args.seeds or SEEDS, args.rough_steps or STEPS, height, args.speed,
+                           progress=progress)  # fmt: skip
     if args.batch:
         from wbj.experiments.walk_batch import batch_specs, run_batch, write_tables
 
-        specs = batch_specs(args.seeds, args.rough_steps)
+        specs = batch_specs(args.seeds or ROUGH_SEEDS, args.rough_steps or ROUGH_STEPS)
         workers = max(1, min(args.workers or os.cpu_count() or 1, len(specs)))
-        rows, wall = run_batch(specs, workers, scheduler=args.scheduler, store=args.store)
+        rows, wall = run_batch(specs, workers, progress, scheduler=args.scheduler, store=args.store)
         write_tables(rows, out / "results", wall, workers)
         print(f"wrote {out / 'results' / 'walk.csv'} and walk.md ({len(rows)} walks, {wall:.0f} s)")
         if not args.no_figure:
@@ -103,27 +224,34 @@ def main(argv: Sequence[str] | None = None) -> int:
         ok = sum(r.success for r in rows)
         print(f"walks={len(rows)} success={ok} wall_s={wall:.0f}")
         return 0
+    return _one_walk(args, out, progress)
+
+
+def _one_walk(args: argparse.Namespace, out: Path, progress: bool) -> int:
+    """One walk, its lines printed (the last one :meth:`WalkResult.last_line`)."""
+    from wbj.cli.progress import WalkProgress
     from wbj.locomotion.walk import walk
 
+    terrain, seed = args.terrain or "flat", args.seed or 0
+    steps, controller = args.steps or FLAT_STEPS, args.controller or "hybrid"
+    option, engine = args.option or "plain", args.engine or ENGINES[0]
     recorder = None
-    if args.gif and args.engine != "pybullet":
-        print("python -m wbj walk: --gif renders PyBullet worlds only", file=sys.stderr)
-        return 2
     if args.gif:
         from wbj.figures.gif import WalkGifRecorder
 
         recorder = WalkGifRecorder()
+    bar = WalkProgress(steps, enabled=progress, then=recorder)
     try:
-        result = walk(
-            args.terrain, args.seed, args.steps, args.controller, args.option,
-            on_sample=recorder, speed=args.speed, max_height=args.max_height, engine=args.engine,
-        )  # fmt: skip
-    except ValueError as exc:
-        print(f"python -m wbj walk: {exc}", file=sys.stderr)
-        return 2  # fmt: skip
+        with bar:
+            result = walk(
+                terrain, seed, steps, controller, option, on_sample=bar, speed=args.speed,
+                max_height=args.max_height, engine=engine,
+            )  # fmt: skip
+    except ValueError as exc:  # a controller name walk() does not know, a bad speed
+        raise UsageError(str(exc)) from None
     m = result.measures
-    print(f"walk: {args.terrain} terrain (seed {args.seed}), {args.controller}, {args.option}, "
-          f"{args.engine}")  # fmt: skip
+    where = f"rough terrain (seed {seed})" if terrain == "rough" else f"{terrain} terrain"
+    print(f"walk: {where}, {controller}, {option}, {engine}")
     print(f"time_s={m.duration_s:.2f} speed_m_s={m.speed_m_s:.4f} "
           f"max_stance_slip_m={m.max_stance_slip_m:.4f}")  # fmt: skip
     landed = result.landed_loads()
@@ -134,7 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if result.cause:
         print(f"stopped: {result.cause}")
     if recorder is not None:
-        name = f"walk_{args.terrain}_{args.controller}_{args.option}_seed{args.seed}.gif"
+        name = f"walk_{terrain}_{controller}_{option}_seed{seed}.gif"
         path = recorder.write(out / "figures" / name, result)
         print(f"wrote {path}")
     print(result.last_line())

@@ -187,6 +187,7 @@ def main(
     steps: int = STEPS,
     max_height: float = MAX_HEIGHT,
     speed: float | None = None,
+    progress: bool = False,
 ) -> int:
     """Run the blocks study and write ``OUT/results/walk_blocks.{csv,md}`` (at ``speed`` [m/s]:
     :func:`output_name`); the last line printed is ``walks=N success=K wall_s=S``. ``store``:
@@ -202,7 +203,7 @@ def main(
         study = blocks_study(seeds=seeds, steps=steps, max_height=max_height, speed=speed)
     start = time.perf_counter()
     frame, _, _ = run_complete(study, store=store, scheduler=scheduler, workers=workers,
-                               progress=False)  # fmt: skip
+                               progress=progress)  # fmt: skip
     wall = time.perf_counter() - start
     table = success_table(frame)
     results, name = out / "results", output_name(speed)

@@ -27,13 +27,13 @@ from contextlib import contextmanager
 from typing import NamedTuple
 
 import pandas as pd
-import pybullet
 
 from wbj.experiments import REPO_ROOT
 from wbj.locomotion.terrain import make_terrain
 from wbj.locomotion.walk import SETTLE_TIME, walk
 from wbj.model import Q_NOMINAL
 from wbj.sim import World
+from wbj.sim._pybullet import pybullet
 from wbj.sim.config import DEFAULT_CONFIG
 
 __all__ = ["WALKS", "ApiFloor", "WalkCost", "main", "measure_api_floor", "measure_walk",

@@ -209,6 +209,7 @@ def main(
     store: Path | None = None,
     figure: bool = True,
     scheduler: str | None = None,
+    progress: bool = False,
 ) -> int:
     """Run the speed study and write ``OUT/results/walk_speed.{csv,md}`` and
     ``OUT/figures/fig12_speed.{png,pdf}``; the last line printed is
@@ -228,7 +229,7 @@ def main(
     store = store or out / "results" / "walk_speed_store"  # kept: a re-run resumes
     start = time.perf_counter()
     frame, _, _ = run_complete(study, store=store, scheduler=scheduler, workers=workers,
-                               progress=False)  # fmt: skip
+                               progress=progress)  # fmt: skip
     wall = time.perf_counter() - start
     table = success_table(frame)
     sustained = sustained_speeds(table)

@@ -122,8 +122,7 @@ def draw_overlay(image: np.ndarray, commanded_px: np.ndarray | None = None,
 # ---------------------------------------------------------------------------- paper cases
 def _render_camera(x_b: np.ndarray, highlight_leg: str | None, size: tuple[int, int]):
     """The view and projection of :meth:`wbj.sim.World.render` for a body at ``x_b`` (3,) [m]."""
-    import pybullet as pb
-
+    from wbj.sim._pybullet import pybullet as pb
     from wbj.sim.camera import CameraImage
 
     target = np.array(x_b, dtype=float)

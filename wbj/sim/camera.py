@@ -6,8 +6,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import pybullet as pb
 
+from wbj.sim._pybullet import pybullet as pb
 from wbj.sim.world import World
 
 __all__ = ["CameraImage", "project", "side_view"]

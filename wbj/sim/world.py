@@ -16,10 +16,10 @@ from types import TracebackType
 from typing import NamedTuple, Protocol
 
 import numpy as np
-import pybullet as pb
 
 from wbj import model
 from wbj.io import write_text
+from wbj.sim._pybullet import pybullet as pb
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState, touches
 
