@@ -28,14 +28,18 @@ import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from wbj.cli.invoke import invoke
+from wbj.cli.options import Parser, add_progress, positive_int
 from wbj.controllers import make_tick, pack
 from wbj.controllers.gains import ControllerGains
 from wbj.model import Q_NOMINAL, STANCE_SETS
-from wbj.reference.control_law import CONTROLLERS, reference_tick
-from wbj.reference.sampling import State, random_states
+
+if TYPE_CHECKING:  # the reference needs Pinocchio (the peers extra): imported when it runs
+    from wbj.reference.sampling import State
 
 STANCE = ("FL", "BL", "BR")  # three stance feet, FR swinging
 AGREEMENT_TOL = 1e-9  # [rad/s], [m]
@@ -60,6 +64,8 @@ COB_OFFSET = np.array([0.004, -0.002, 0.011])  # [m] a COB-minus-COM reference o
 
 
 def _reference_call(controller: str, stance: Sequence[str], gains: ControllerGains):
+    from wbj.reference.control_law import reference_tick
+
     def call(st: State, R_ref: np.ndarray, q_0: np.ndarray):
         return reference_tick(
             controller,
@@ -81,6 +87,8 @@ def _reference_call(controller: str, stance: Sequence[str], gains: ControllerGai
 def check_agreement(states: Sequence[State], gains: ControllerGains) -> dict[str, float]:
     """Largest |wbj − reference| over ``states`` of ``qd_a``, ``com_world`` and ``swing_world``,
     per ``controller/stance`` (every controller of the reference, all five stance sets)."""
+    from wbj.reference.control_law import CONTROLLERS
+
     worst: dict[str, float] = {}
     for controller in CONTROLLERS:
         for stance in STANCE_SETS:
@@ -133,14 +141,38 @@ def _row(name: str, samples: np.ndarray) -> str:
     return f"{name:<28} {len(samples):>7d} {med:>11.1f} {p95:>11.1f}"
 
 
+DESCRIPTION = (
+    "Time the controller tick against the Pinocchio reference and the pink and PlaCo peers "
+    "(needs the peers extra: pip install 'wbj[peers]'). Prints only; exit status 1 if wbj and "
+    "the reference disagree."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj bench`` (no progress bar: it would perturb the timings, so
+    ``--no-progress`` changes nothing)."""
+    parser.add_argument("--quick", action="store_true", help="a few ticks only (for tests)")
+    parser.add_argument("--ticks", type=positive_int, default=10_000, metavar="N",
+                        help="timed ticks per controller (default: 10000)")  # fmt: skip
+    parser.add_argument("--peer-ticks", type=positive_int, default=2_000, metavar="N",
+                        help="timed steps per peer (default: 2000)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=2007,
+                        help="seed of the sampled states (default: 2007)")  # fmt: skip
+    add_progress(parser)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; returns the exit status (1 if wbj and the reference disagree)."""
-    parser = argparse.ArgumentParser(prog="python -m wbj bench", description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="a few ticks only (for tests)")
-    parser.add_argument("--ticks", type=int, default=10_000, help="timed ticks per controller")
-    parser.add_argument("--peer-ticks", type=int, default=2_000, help="timed steps per peer")
-    parser.add_argument("--seed", type=int, default=2007)
-    args = parser.parse_args(argv)
+    parser = Parser(prog="python -m wbj bench", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark with the parsed ``args``; its exit status."""
+    from wbj.reference.control_law import CONTROLLERS
+    from wbj.reference.sampling import random_states
+
     n_ticks, n_peer, warmup, n_states = args.ticks, args.peer_ticks, 200, N_STATES
     if args.quick:
         n_ticks, n_peer, warmup, n_states = 30, 10, 5, 5

@@ -25,11 +25,12 @@ __all__ = ["COMMANDS", "Command", "build_parser", "main", "version"]
 
 @dataclass(frozen=True)
 class Command:
-    """A subcommand: the module that defines ``add_arguments`` and ``run``, and one line of
-    help."""
+    """A subcommand: the module that defines ``add_arguments(parser)`` and the function
+    ``run(args) -> int`` (its name), and one line of help."""
 
     module: str
     summary: str
+    run: str = "run"
 
 
 COMMANDS: dict[str, Command] = {
@@ -44,7 +45,8 @@ COMMANDS: dict[str, Command] = {
                          "the paper's real-robot experiment: recorded commands replayed "
                          "(figure 6)"),
     "sensitivity": Command("wbj.experiments.sensitivity",
-                           "cases 1 and 2 with one model parameter changed at a time"),
+                           "cases 1 and 2 with one model parameter changed at a time",
+                           "run_command"),
     "mechanisms": Command("wbj.experiments.mechanisms",
                           "the measurements behind REPRODUCTION.md section 4"),
     "compare": Command("wbj.experiments.compare",
@@ -103,7 +105,7 @@ def _build(prog: str, command: str | None) -> tuple[Parser, argparse.ArgumentPar
             module = importlib.import_module(spec.module)
             sub.description = getattr(module, "DESCRIPTION", spec.summary)
             module.add_arguments(sub)
-            sub.set_defaults(run=module.run)
+            sub.set_defaults(run=getattr(module, spec.run))
             chosen = sub
     return parser, chosen
 

@@ -14,6 +14,7 @@ before any work, writing nothing.
 from __future__ import annotations
 
 import argparse
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
@@ -46,7 +47,12 @@ class Parser(argparse.ArgumentParser):
     status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: {' '.join(message.split())} (see --help)\n")
+        message = " ".join(message.split())
+        # "argument --workers/--processes: must be ..." -> "--workers must be ..."
+        found = re.fullmatch(r"argument (-[^/:\s]+)(?:/\S+)?: (must .*)", message)
+        if found:
+            message = f"{found[1]} {found[2]}"
+        self.exit(2, f"{self.prog}: {message} (see --help)\n")
 
 
 def whole_number(text: str, low: int) -> int:
@@ -54,11 +60,9 @@ def whole_number(text: str, low: int) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a whole number >= {low}, got {text!r}"
-        ) from None
+        raise argparse.ArgumentTypeError(f"must be a whole number >= {low}, got {text!r}") from None
     if value < low:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= {low}, got {value}")
+        raise argparse.ArgumentTypeError(f"must be a whole number >= {low}, got {value}")
     return value
 
 
@@ -75,12 +79,17 @@ def nonnegative_int(text: str) -> int:
 def directory(text: str) -> Path:
     """An argparse type: a directory, or a path where one can be made (no file on the way)."""
     if not text:
-        raise argparse.ArgumentTypeError("expected a directory, got an empty path")
+        raise argparse.ArgumentTypeError("must be a directory, got an empty path")
     path = Path(text)
     for part in (path, *path.parents):
-        if part.exists():
-            if not part.is_dir():
-                raise argparse.ArgumentTypeError(f"expected a directory, but {part} is a file")
+        try:
+            exists, is_dir = part.exists(), part.is_dir()
+        except OSError as exc:  # e.g. a name too long
+            why = exc.strerror or type(exc).__name__
+            raise argparse.ArgumentTypeError(f"must be a directory: {part}: {why}") from None
+        if exists:
+            if not is_dir:
+                raise argparse.ArgumentTypeError(f"must be a directory, but {part} is a file")
             break
     return path
 

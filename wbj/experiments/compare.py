@@ -40,8 +40,16 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import Case, lemniscate, paper_case
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    progress_of,
+)
 from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS
-from wbj.experiments import REPO_ROOT
 from wbj.experiments.study import Run, Store, Study
 from wbj.experiments.study.case_kind import build_case
 from wbj.experiments.study.driver import add_driver_options, run_complete
@@ -298,22 +306,32 @@ def write(runs: Sequence[Comparison], walks: pd.DataFrame, out: Path) -> list[Pa
     return paths + save_figure(figure(runs), out / "figures" / "fig8_controllers")
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m wbj compare [--quick] [--workers N] [--scheduler ADDRESS] [--store DIR]
-    [--out DIR]``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m wbj compare", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument(
-        "--out", type=Path, default=REPO_ROOT, help="writes DIR/results, DIR/figures"
-    )
-    parser.add_argument("--workers", type=int, default=2)
+DESCRIPTION = (
+    "Every controller, the paper's and beyond, on cases 1-4, custom cases and a flat walk: "
+    "OUT/results/compare.csv, compare.md and figure 8."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj compare``."""
+    add_out(parser)
+    add_workers(parser, 2, what="LocalCluster worker processes")
     parser.add_argument("--quick", action="store_true",
                         help=f"cases 2 and 4, {QUICK_CASE_TIME} s each (test mode)")  # fmt: skip
     add_driver_options(parser)
-    args = parser.parse_args(argv)
-    if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    add_progress(parser)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wbj compare [--quick] [--workers N] [--scheduler ADDRESS] [--store DIR]
+    [--out DIR]``."""
+    parser = Parser(prog="python -m wbj compare", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``wbj compare`` with the parsed ``args``; returns 0."""
     start = time.perf_counter()
     if args.quick:  # one flat step with the two new controllers
         spec = study(case_targets(True), CONTROLLERS, {"max_case_time": QUICK_CASE_TIME}, WALKS[:1],
@@ -321,9 +339,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         spec = study(case_targets(False), CONTROLLERS)
     frame, _, store = run_complete(spec, store=args.store, scheduler=args.scheduler,
-                                   workers=args.workers)  # fmt: skip
+                                   workers=args.workers, progress=progress_of(args))  # fmt: skip
     runs, walks = comparisons(spec, frame, store), walk_table(frame)
-    for path in write(runs, walks, args.out):
+    for path in write(runs, walks, out_of(args)):
         print(f"wrote {path}")
     print(table(runs).drop(columns=["fall_reason"]).to_string(index=False))
     print(walks.drop(columns=["cause"]).to_string(index=False))

@@ -29,14 +29,22 @@ import multiprocessing
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from wbj.cases import Case, paper_case
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    UsageError,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    progress_of,
+)
 from wbj.controllers import ALL_CONTROLLERS, DEFAULT_GAINS, ControllerGains
-from wbj.experiments import REPO_ROOT
 from wbj.io import write_text
 from wbj.model import JOINT_LOWER, JOINT_NAMES, JOINT_UPPER, LEGS
 
@@ -154,11 +162,22 @@ def time_scaling(processes: int = 2) -> pd.DataFrame:
     return pd.DataFrame(_pool(_rate_job, jobs, processes))
 
 
+PROGRESS = {"enabled": False}
+"""Whether :func:`_pool` shows a progress bar (the command line turns it on)."""
+
+
 def _pool(func, jobs: Sequence, processes: int) -> list[dict]:
-    if processes <= 1:
-        return [func(j) for j in jobs]
-    with multiprocessing.get_context("fork").Pool(processes) as pool:
-        return list(pool.imap(func, jobs))
+    from tqdm import tqdm
+
+    with tqdm(total=len(jobs), disable=not PROGRESS["enabled"], unit="run") as bar:
+        if processes <= 1:
+            return [bar.update(1) or func(j) for j in jobs]
+        with multiprocessing.get_context("fork").Pool(processes) as pool:
+            results = []
+            for row in pool.imap(func, jobs):
+                results.append(row)
+                bar.update(1)
+            return results
 
 
 def gain_sweep(processes: int = 2, gains: Sequence[float] = GAINS_K,
@@ -195,18 +214,39 @@ MEASUREMENTS = ("gain", "body", "case4", "rate")
 """The measurements of this driver, in the order they run without arguments."""
 
 
+DESCRIPTION = (
+    "The measurements behind REPRODUCTION.md section 4: the feedback gain's margin (gain), the "
+    "body's gain on the ground springs (body), case 4's stall (case4) and case 1's time scaling "
+    "(rate); OUT/results/<name>.csv and .md."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj mechanisms``."""
+    parser.add_argument("which", nargs="*", metavar="MEASUREMENT",
+                        help=f"{', '.join(MEASUREMENTS)} (default: all)")  # fmt: skip
+    add_out(parser, "results/")
+    add_workers(parser, 2, aliases=("--processes",), what="worker processes")
+    add_progress(parser)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mechanisms",
-                                     description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("which", nargs="*",
-                        help="gain, body, case4 or rate (default: all)")  # fmt: skip
-    parser.add_argument("--out", type=Path, default=REPO_ROOT)
-    parser.add_argument("--processes", type=int, default=2)
-    args = parser.parse_args(argv)
+    """``python -m wbj.experiments.mechanisms [gain] [body] [case4] [rate] [--out DIR]
+    [--workers N]``."""
+    parser = Parser(prog="python -m wbj.experiments.mechanisms", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the measurements ``args.which`` (default: all); returns 0."""
     unknown = [w for w in args.which if w not in MEASUREMENTS]
     if unknown:  # argparse's choices refuse an empty nargs="*" list, so checked here
-        parser.error(f"unknown measurement(s) {unknown}; choose from {MEASUREMENTS}")
-    results = Path(args.out) / "results"
+        raise UsageError(f"unknown measurement(s) {', '.join(unknown)}; choose from "
+                         f"{', '.join(MEASUREMENTS)}")  # fmt: skip
+    PROGRESS["enabled"] = progress_of(args)
+    args.processes = args.workers
+    results = out_of(args) / "results"
     for which in args.which or MEASUREMENTS:
         t0 = time.perf_counter()
         if which == "gain":

@@ -36,6 +36,16 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CLAIMS, PAPER_FIG1_RMS, paper_case
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    add_cases,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    progress_of,
+)
 from wbj.controllers import ALL_CONTROLLERS, CONTROLLERS
 from wbj.controllers.tick import controller_name
 from wbj.experiments.ensemble import default_margins, load_ensemble
@@ -419,36 +429,31 @@ def _order_key(r: SimResult) -> tuple[str, int]:
     return (r.case_name, order.get(r.controller, len(order)))
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m wbj reproduce [--case N] [--controller NAME] [--out DIR] [--workers N]
-    [--scheduler ADDRESS] [--store DIR] ...``; returns 0."""
-    parser = argparse.ArgumentParser(
-        prog="python -m wbj reproduce",
-        description="Run the paper's cases with every controller; write figures/ and results/.",
-    )
-    parser.add_argument("--case", type=int, action="append", choices=CASES,
-                        help="paper case (repeatable; default all four)")  # fmt: skip
+DESCRIPTION = (
+    "Run the paper's cases with the paper's three controllers (or those chosen); write figures "
+    "1-5 under OUT/figures and the runs, the summary and the claims with their margins and "
+    "spreads under OUT/results."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj reproduce``."""
+    add_cases(parser, CASES, default="all four")
     parser.add_argument("--controller", action="append", choices=ALL_CONTROLLERS,
-                        help="controller (repeatable; default the paper's three)")  # fmt: skip
+                        metavar="NAME", help="controller, one of " + ", ".join(ALL_CONTROLLERS)
+                        + " (repeatable; default: the paper's three)")  # fmt: skip
     parser.add_argument(
         "--model",
         default="stiff",
         choices=tuple(CONFIGS),
-        help="robot model (default: stiff; soft: the earlier compliant servo)",
+        metavar="NAME",
+        help="robot model, one of " + ", ".join(CONFIGS) + " (default: stiff; soft: the "
+        "earlier compliant servo)",
     )
     parser.add_argument("--engine", default="pybullet", choices=ENGINES,
                         help="physics engine (default: pybullet)")  # fmt: skip
-    parser.add_argument(
-        "--out",
-        default=str(REPO_ROOT),
-        help="output folder for figures/ and results/ (default: the repo root)",
-    )
-    parser.add_argument(
-        "--workers",
-        type=int,
-        default=os.cpu_count(),
-        help="LocalCluster worker processes (default: the number of CPUs)",
-    )
+    add_out(parser)
+    add_workers(parser, what="LocalCluster worker processes, at most one per run")
     add_driver_options(parser)
     parser.add_argument(
         "--quick",
@@ -456,22 +461,33 @@ def main(argv: Sequence[str] | None = None) -> int:
         help=f"short test mode: each case stopped after {QUICK_CASE_TIME} s",
     )
     parser.add_argument("--gif", action="store_true", help="also write an animated GIF per run")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
+    add_progress(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``wbj reproduce`` with the parsed ``args``; returns 0."""
     reproduce(
-        cases=tuple(args.case or CASES),
+        cases=tuple(args.cases or CASES),
         controllers=tuple(args.controller or REPRODUCED),
         model=args.model,
         engine=args.engine,
-        out=args.out,
+        out=out_of(args),
         workers=args.workers,
         quick=args.quick,
         gif=args.gif,
-        progress=not args.no_progress,
+        progress=progress_of(args),
         scheduler=args.scheduler,
         store=args.store,
     )
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wbj reproduce [--case N] [--controller NAME] [--out DIR] [--workers N]
+    [--scheduler ADDRESS] [--store DIR] ...``; returns the exit status."""
+    parser = Parser(prog="python -m wbj reproduce", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
 
 
 if __name__ == "__main__":

@@ -17,14 +17,21 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, Case, paper_case
-from wbj.experiments import REPO_ROOT
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    progress_of,
+)
 from wbj.experiments.study import Run, Study
 from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.figures.io import write_frame, write_text
@@ -99,9 +106,11 @@ def study() -> Study:
     return Study(tuple(runs), name="sensitivity")
 
 
-def run(workers: int | None = None, scheduler: str | None = None, store=None) -> pd.DataFrame:
-    """The table of :func:`study`: one row per run."""
-    frame, _, _ = run_complete(study(), store=store, scheduler=scheduler, workers=workers)
+def run(workers: int | None = None, scheduler: str | None = None, store=None,
+        progress: bool = True) -> pd.DataFrame:  # fmt: skip
+    """The table of :func:`study`: one row per run (``progress``: the study's bar)."""
+    frame, _, _ = run_complete(study(), store=store, scheduler=scheduler, workers=workers,
+                               progress=progress)  # fmt: skip
     peak = frame[["peak_torque_hip_roll", "peak_torque_hip_pitch", "peak_torque_knee"]]
     return pd.DataFrame({
         "variation": frame.variation, "run": frame.run, "controller": frame.controller,
@@ -125,17 +134,32 @@ def markdown(df: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m wbj sensitivity", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument("--out", type=Path, default=REPO_ROOT)
-    parser.add_argument("--workers", type=int, default=None)
+DESCRIPTION = (
+    "Cases 1 and 2 with one model parameter changed at a time (gains, servos, friction): "
+    "OUT/results/sensitivity.csv and sensitivity.md."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj sensitivity``."""
+    add_out(parser, "results/")
+    add_workers(parser, what="LocalCluster worker processes")
     add_driver_options(parser)
-    args = parser.parse_args(argv)
+    add_progress(parser)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m wbj sensitivity [--out DIR] [--workers N] ...``."""
+    parser = Parser(prog="python -m wbj sensitivity", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run_command, argv)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run ``wbj sensitivity`` with the parsed ``args``; returns 0."""
     start = time.perf_counter()
-    df = run(args.workers, args.scheduler, args.store)
-    results = args.out / "results"
+    df = run(args.workers, args.scheduler, args.store, progress_of(args))
+    results = out_of(args) / "results"
     write_frame(results / "sensitivity.csv", df)
     header = (
         "# Sensitivity to one parameter at a time\n\n"

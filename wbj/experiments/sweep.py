@@ -24,7 +24,16 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS
-from wbj.experiments import REPO_ROOT
+from wbj.cli.invoke import invoke
+from wbj.cli.options import (
+    Parser,
+    add_cases,
+    add_out,
+    add_progress,
+    add_workers,
+    out_of,
+    progress_of,
+)
 from wbj.experiments.study import Run, Study
 from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.figures.io import save_figure, write_frame, write_text
@@ -89,11 +98,13 @@ def sweep(
     scheduler=None,
     store=None,
     constant_rate=CONSTANT_RATE_CASES,
+    progress=True,
 ) -> list[SweepPoint]:
     """Run every (case, scale, controller) and return the points in (case, rate, scale,
-    controller) order."""
+    controller) order (``progress``: the study's bar)."""
     frame, _, _ = run_complete(study(cases, scales, controllers, protocol, extra, constant_rate),
-                               store=store, scheduler=scheduler, workers=workers)  # fmt: skip
+                               store=store, scheduler=scheduler, workers=workers,
+                               progress=progress)  # fmt: skip
     rates = frame["rate"] if "rate" in frame else pd.Series("quintic", index=frame.index)
     points = [
         SweepPoint(int(r.case.removeprefix("case")), float(r.scale),
@@ -176,21 +187,39 @@ def write(points: list[SweepPoint], out: Path) -> list[Path]:
     return paths + save_figure(figure(points), out / "figures" / "fig7_amplitude_sweep")
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m wbj sweep", description=__doc__.split("\n")[0])
-    parser.add_argument("--case", type=int, action="append", help="paper case (repeatable)")
-    parser.add_argument("--out", type=Path, default=REPO_ROOT)
-    parser.add_argument("--workers", type=int, default=None)
+DESCRIPTION = (
+    "Every controller on the paper's cases at 0.2-1.0 of their size (case 3 up to 4x, case 1 "
+    "also at a constant rate): OUT/results/sweep.csv, sweep.md and figure 7."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj sweep``."""
+    add_cases(parser, CASES)
+    add_out(parser)
+    add_workers(parser, what="LocalCluster worker processes")
     parser.add_argument("--quick", action="store_true", help="short runs (test mode)")
     add_driver_options(parser)
-    args = parser.parse_args(argv)
+    add_progress(parser)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m wbj sweep [--case N] [--out DIR] [--workers N] [--quick] ...``."""
+    parser = Parser(prog="python -m wbj sweep", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``wbj sweep`` with the parsed ``args``; returns 0."""
     protocol = {"max_case_time": 0.3} if args.quick else {}
     scales = (0.5, 1.0) if args.quick else SCALES
     start = time.perf_counter()
     extra = {} if args.quick else EXTRA_SCALES
-    points = sweep(tuple(args.case or CASES), scales, protocol=protocol, workers=args.workers,
-                   extra=extra, scheduler=args.scheduler, store=args.store)  # fmt: skip
-    for path in write(points, args.out):
+    points = sweep(tuple(args.cases or CASES), scales, protocol=protocol, workers=args.workers,
+                   extra=extra, scheduler=args.scheduler, store=args.store,
+                   progress=progress_of(args))  # fmt: skip
+    for path in write(points, out_of(args)):
         print(f"wrote {path}")
     print(table(points).to_string(index=False))
     print(f"sweep took {time.perf_counter() - start:.1f} s")

@@ -70,9 +70,9 @@ def _positive_float(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
     return value
 
 
@@ -82,7 +82,7 @@ def _height(text: str) -> float:
     except ValueError:
         value = math.nan
     if not (math.isfinite(value) and 0.0 <= value <= 0.1):
-        raise argparse.ArgumentTypeError(f"expected a height in [0, 0.1] m, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a height in [0, 0.1] m, got {text!r}")
     return value
 
 
@@ -116,7 +116,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     mode.add_argument("--batch", action="store_true",
                       help="the whole walk table: results/walk.csv, walk.md, figure 9")  # fmt: skip
     mode.add_argument("--blocks", action="store_true",
-                      help="success on taller blocks, many seeds (results/walk_blocks.*)")  # fmt: skip
+                      help="success on taller blocks (results/walk_blocks.*)")  # fmt: skip
     mode.add_argument("--speed-study", action="store_true",
                       help="success against speed, every controller (results/walk_speed.*, "
                            "figure 12)")  # fmt: skip

@@ -24,10 +24,13 @@ import argparse
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from typing import NamedTuple
 
 import pandas as pd
 
+from wbj.cli.invoke import invoke
+from wbj.cli.options import Parser, UsageError, add_progress, add_workers
 from wbj.experiments import REPO_ROOT
 from wbj.locomotion.terrain import make_terrain
 from wbj.locomotion.walk import SETTLE_TIME, walk
@@ -166,13 +169,47 @@ def table_floor(costs: Sequence[WalkCost], table: pd.DataFrame, workers: int = 2
     return TableFloor(steps, engine, workers, engine / workers)
 
 
+DESCRIPTION = (
+    "Where a walk's CPU time goes (PyBullet's step timed apart, one walk of each class of the "
+    "walk table) and the walk table's floor: its physics steps at that cost. Prints only."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj walk-cost``."""
+    add_workers(parser, 2, what="cores the walk table runs on")
+    parser.add_argument("--table", type=Path, default=None, metavar="FILE",
+                        help="the walk table (default: the checkout's results/walk.csv, else "
+                             "./results/walk.csv, which 'wbj walk --batch' writes)")  # fmt: skip
+    add_progress(parser)
+
+
+def _table_path(given: Path | None) -> Path:
+    """The walk table to read (:class:`UsageError` if there is none)."""
+    candidates = [given] if given is not None else [
+        REPO_ROOT / "results" / "walk.csv", Path.cwd() / "results" / "walk.csv"]  # fmt: skip
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise UsageError(f"--table must be a walk table (results/walk.csv, from 'wbj walk "
+                     f"--batch'), but {candidates[-1]} is not a file")  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Print the walks' costs and the table's floor; returns 0."""
-    parser = argparse.ArgumentParser(prog="python -m wbj.experiments.walk_cost",
-                                     description=__doc__.splitlines()[0])  # fmt: skip
-    parser.add_argument("--workers", type=int, default=2, help="cores the table runs on")
-    args = parser.parse_args(argv)
-    costs = [measure_walk(*w) for w in WALKS]
+    """Print the walks' costs and the table's floor; returns the exit status."""
+    parser = Parser(prog="python -m wbj.experiments.walk_cost", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Measure and print (the walk table read first); returns 0."""
+    walk_table = pd.read_csv(_table_path(args.table))
+    from tqdm import tqdm
+
+    from wbj.cli.options import progress_of
+
+    costs = [measure_walk(*w) for w in tqdm(WALKS, disable=not progress_of(args), unit="walk")]
     print("| walk | CPU [s] | physics steps | in the engine's step | engine per step [µs] "
           "| rest per step [µs] |")  # fmt: skip
     print("|---|---|---|---|---|---|")
@@ -180,7 +217,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"| {c.terrain} {c.controller} {c.option} | {c.cpu_s:.2f} | {c.physics_steps} "
               f"| {c.engine_s:.2f} s ({100 * c.engine_s / c.cpu_s:.0f} %) "
               f"| {c.engine_per_step_us:.0f} | {c.rest_per_step_us:.0f} |")  # fmt: skip
-    floor = table_floor(costs, pd.read_csv(REPO_ROOT / "results" / "walk.csv"), args.workers)
+    floor = table_floor(costs, walk_table, args.workers)
     print(f"walk table: ~{floor.physics_steps / 1e6:.2f} M physics steps; the engine's step "
           f"alone {floor.engine_cpu_s:.0f} CPU-s, {floor.wall_s / 60:.1f} min on "
           f"{floor.workers} cores")  # fmt: skip

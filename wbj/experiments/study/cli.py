@@ -15,64 +15,64 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING
+
+from wbj.cli.invoke import invoke, one_line
+from wbj.cli.options import Parser, UsageError, add_progress, progress_of
 
 if TYPE_CHECKING:
     from wbj.experiments.study.spec import Study
 
-__all__ = ["add_cluster_options", "main"]
+__all__ = ["DESCRIPTION", "add_arguments", "add_cluster_options", "main", "run"]
+
+DESCRIPTION = (
+    "Run a study of many runs (a TOML spec: cases or walks, controllers, robots) on a Dask "
+    "cluster, computing only the runs the store lacks; its table is DIR/runs.parquet. A spec "
+    "path that does not exist is looked up among the specs installed with wbj by its file name "
+    "(e.g. studies/ensemble.toml)."
+)
 
 
 def add_cluster_options(parser: argparse.ArgumentParser) -> None:
-    """``--scheduler`` and ``--workers``, as every driver takes them."""
+    """``--scheduler`` and ``--workers``, as every driver takes them (``--workers`` checked by
+    :func:`~wbj.experiments.study.runner.check_options`, in its words)."""
     parser.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
         help="an existing Dask scheduler (default: a LocalCluster on 127.0.0.1)",
     )
-    parser.add_argument("--workers", type=int, default=None,
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="LocalCluster worker processes (default: one per core)")  # fmt: skip
 
 
-class _Parser(argparse.ArgumentParser):
-    """An argument parser whose refusal is one line on stderr (the flag and what it expected),
-    status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: {message} (see --help)\n")
-
-
-def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m wbj study", description=__doc__.split("\n")[0])
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``wbj study``."""
     p.add_argument("spec", type=Path, help="the study, a TOML file")
-    p.add_argument("--store", type=Path, required=True,
-                   help="DIR: records and the study's table (runs.parquet)")  # fmt: skip
+    p.add_argument("--store", "--out", dest="store", type=Path, required=True, metavar="DIR",
+                   help="records and the study's table (runs.parquet)")  # fmt: skip
     add_cluster_options(p)
-    p.add_argument("--limit", type=int, default=None, help="compute at most K runs, then stop")
+    p.add_argument("--limit", type=int, default=None, metavar="K",
+                   help="compute at most K runs, then stop")  # fmt: skip
     p.add_argument("--engine", default=None, metavar="NAME",
                    help="run every run on this engine (pybullet or mujoco), whatever the spec "
                         "says")  # fmt: skip
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    return p
-
-
-def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    add_progress(p)
 
 
 def _checked_study(args: argparse.Namespace) -> Study:
     """The study of ``args``, its options checked first (ValueError: the first bad one)."""
+    from wbj.experiments.paths import resolve_spec
     from wbj.experiments.study.runner import check_options
     from wbj.experiments.study.spec import load_study
     from wbj.experiments.study.store import Store
 
     check_options(Store(args.store), args.workers, args.limit)
+    spec = resolve_spec(args.spec)
     try:
-        study = load_study(args.spec)
+        study = load_study(spec)
         if args.engine is not None:
             runs = tuple(dataclasses.replace(r, engine=args.engine) for r in study.runs)
             study = dataclasses.replace(study, runs=runs)
@@ -84,17 +84,23 @@ def _checked_study(args: argparse.Namespace) -> Study:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status (2: a bad spec or option, one line on stderr,
     nothing written)."""
-    args = _parser().parse_args(argv)
+    parser = Parser(prog="python -m wbj study", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check ``args`` and the spec, run the study and its report; returns 0 (a bad spec or
+    option: :class:`~wbj.cli.options.UsageError`)."""
     from wbj.experiments.study.runner import run_study
     from wbj.experiments.study.store import Store
 
     try:
         study = _checked_study(args)
     except ValueError as exc:
-        print(f"python -m wbj study: {_one_line(exc)}", file=sys.stderr)
-        return 2
+        raise UsageError(one_line(exc)) from None
     report = run_study(study, args.store, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.no_progress, limit=args.limit)  # fmt: skip
+                       progress=progress_of(args), limit=args.limit)  # fmt: skip
     print(f"wrote {Store(args.store).table_path(study.name)} ({len(report.frame)} rows)")
     if study.report:
         from wbj.experiments.study.kinds import resolve

@@ -32,13 +32,12 @@ def add_driver_options(parser: argparse.ArgumentParser, workers_default: int | N
         help="an existing Dask scheduler (default: a LocalCluster on 127.0.0.1)",
     )
     if not any("--workers" in a.option_strings for a in parser._actions):
-        parser.add_argument(
-            "--workers",
-            type=int,
-            default=workers_default,
-            help="LocalCluster worker processes (default: one per core)",
-        )
-    parser.add_argument("--store", type=Path, default=None, metavar="DIR",
+        from wbj.cli.options import add_workers
+
+        add_workers(parser, workers_default, what="LocalCluster worker processes")
+    from wbj.cli.options import directory
+
+    parser.add_argument("--store", type=directory, default=None, metavar="DIR",
                         help="keep the runs in DIR and compute only missing ones "
                              "(default: a temporary store)")  # fmt: skip
 
