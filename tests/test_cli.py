@@ -49,7 +49,6 @@ STUBS = [
     ("wbj.experiments.walk_cost", "measure_walk"),
     ("wbj.experiments.realrobot.cli", "experiment"),
     ("wbj.experiments.study.runner", "run_study"),
-    ("wbj.experiments.ensemble", "main"),
     ("wbj.reference.sampling", "random_states"),
 ]
 """Where each command's work starts."""

@@ -1,16 +1,17 @@
-"""``wbj ensemble``: :func:`wbj.experiments.ensemble.main` (whose module this command line leaves
-as it is), with the options every command spells the same way.
+"""``wbj ensemble``: what :func:`wbj.experiments.ensemble.main` does (that module is left as it
+is), with the options every command spells the same way.
 
 ``--out`` defaults to the current directory (the module's own ``main`` writes into the checkout
-it runs from), and the study specs it reads are found by :func:`~wbj.experiments.paths.study_spec`
-(the checkout's ``studies/``, else the installed copies) before it runs.
+it runs from), the study spec is found by :func:`~wbj.experiments.paths.study_spec` (the
+checkout's ``studies/``, else the installed copy), and the study shows its progress bar.
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 
-from wbj.cli.options import add_out, add_progress, add_workers, out_of
+from wbj.cli.options import add_out, add_progress, add_workers, out_of, progress_of
 
 __all__ = ["DESCRIPTION", "add_arguments", "run"]
 
@@ -34,15 +35,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run :func:`wbj.experiments.ensemble.main` on ``args``; its exit status."""
-    from wbj.experiments import ensemble
+    """Run the ensemble's study (computing only what its store lacks), then write its tables;
+    returns 0."""
+    from wbj.experiments.ensemble import SPECS, write_tables
     from wbj.experiments.paths import study_spec
+    from wbj.experiments.study.runner import run_study
+    from wbj.experiments.study.spec import load_study
 
-    spec = study_spec(ensemble.SPECS[args.engine].name)
-    ensemble.SPECS[args.engine] = spec  # the installed copy when there is no checkout
-    argv = ["--out", str(out_of(args)), "--engine", args.engine]
-    if args.workers is not None:
-        argv += ["--workers", str(args.workers)]
-    if args.scheduler is not None:
-        argv += ["--scheduler", args.scheduler]
-    return ensemble.main(argv)
+    start = time.perf_counter()
+    results = out_of(args) / "results"
+    if args.engine == "mujoco":
+        results = results / "mujoco" / "results"
+    study = load_study(study_spec(SPECS[args.engine].name))
+    report = run_study(study, results / "ensemble", scheduler=args.scheduler,
+                       workers=args.workers, progress=progress_of(args))  # fmt: skip
+    print(report.line())
+    paths = write_tables(report.frame, results, args.engine, time.perf_counter() - start)
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
