@@ -1,4 +1,5 @@
-"""The experiment drivers: what ``python -m wbj <command>`` runs, apart from the library they drive.
+"""The experiment drivers: what ``wbj <command>`` (:mod:`wbj.cli`) runs, apart from the library they
+drive.
 
 * :mod:`~wbj.experiments.reproduce` — the paper's figures 1–5, the summary and the claims;
 * :mod:`~wbj.experiments.sweep` — every controller over a range of case sizes (fig. 7);
@@ -16,4 +17,6 @@ Nothing in the library imports this package.
 from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-"""The checkout's root: the drivers' default ``--out`` (``figures/`` and ``results/`` below it)."""
+"""The checkout's root (in an installed copy: site-packages): where the committed results and
+the study specs are read from when wbj runs from a checkout. Never a default output: the
+commands write under ``--out``, the current directory by default (:mod:`wbj.experiments.paths`)."""
