@@ -197,3 +197,34 @@ def test_figure_bytes_are_deterministic():
     a, b = render(rows, *args), render(rows, *args)
     assert a == b
     assert a["png"].startswith(b"\x89PNG") and a["pdf"].startswith(b"%PDF")
+
+
+def _row(**kw) -> rr.RowResult:
+    base = dict(case="case2", mode=rr.FEEDBACK, sweep="servo delay", robot="nominal",
+                latency_ms=0.0, servo_delay_ms=20.0, rms_m=0.0, fell=False,
+                fall_time_s=float("nan"), fall_reason="", max_stance_slip_m=0.0,
+                body_rotation_rms_rad=0.0, oscillation_rms_rad=0.0, oscillation_joint="FL_knee",
+                oscillation_hz=0.0, squeeze_end_n=0.0, t_end_s=3.0, duration_s=3.0)  # fmt: skip
+    base.update(kw)
+    return rr.RowResult(**base)
+
+
+def test_a_fall_in_the_preparation_is_labelled_as_such():
+    from wbj.experiments.realrobot.tables import fell_text
+
+    assert fell_text(_row()) == "no"
+    assert fell_text(_row(fell=True, fall_time_s=0.0, fall_reason="body tilt")) == (
+        "**fell in its preparation**"
+    )
+    assert fell_text(_row(fell=True, fall_time_s=1.25, fall_reason="body tilt")) == (
+        "**fell 1.25 s**"
+    )
+
+
+def test_the_grid_engine_reaches_every_run():
+    from wbj.experiments.realrobot.stages import feedback_study, replay_study
+
+    grid = replace(rr.QUICK_GRID, engine="mujoco")
+    assert {r.engine for r in feedback_study(grid).runs} == {"mujoco"}
+    replays = replay_study(grid, {3: "k" * 32}, "/tmp/store").runs
+    assert {r.engine for r in replays} == {"mujoco"}

@@ -11,11 +11,12 @@ from wbj.experiments.realrobot.robots import FULL_GRID, QUICK_GRID
 from wbj.experiments.realrobot.stages import experiment
 from wbj.experiments.realrobot.tables import markdown_text, write_outputs
 from wbj.experiments.study.driver import add_driver_options
+from wbj.sim.engines import DEFAULT_ENGINE, ENGINES
 
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--workers P]
-    [--scheduler ADDRESS] [--store DIR]`` (``--processes`` is ``--workers``)."""
+    [--scheduler ADDRESS] [--store DIR] [--engine mujoco]`` (``--processes`` is ``--workers``)."""
     parser = argparse.ArgumentParser(
         prog="python -m wbj realrobot",
         description="Feedforward replay vs feedback on robots that differ from the nominal one.",
@@ -38,6 +39,8 @@ def main(argv: list[str] | None = None) -> int:
         choices=(1, 2, 3, 4),
         help="paper cases to run (default 1 2 3)",
     )
+    parser.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                        help="physics engine of every run (default pybullet)")  # fmt: skip
     parser.add_argument("--workers", "--processes", dest="workers", type=int, default=2,
                         help="LocalCluster worker processes (default 2)")  # fmt: skip
     add_driver_options(parser)
@@ -46,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     grid = QUICK_GRID if args.quick else FULL_GRID
     if args.cases:
         grid = replace(grid, cases=tuple(sorted(set(args.cases))))
+    grid = replace(grid, engine=args.engine)
     t0 = time.perf_counter()
     rows = experiment(grid, processes=args.workers, scheduler=args.scheduler, store=args.store,
                       progress=not args.no_progress)  # fmt: skip

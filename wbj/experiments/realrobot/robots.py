@@ -119,13 +119,15 @@ class RowResult:
 @dataclass(frozen=True)
 class Grid:
     """The experiment grid: cases, robots (:data:`ROBOTS`), feedback latencies [s] and servo
-    delays [s]; ``max_case_time`` [s] cuts every case short (quick mode) or ``None``."""
+    delays [s]; ``max_case_time`` [s] cuts every case short (quick mode) or ``None``;
+    ``engine``: the physics engine of every run (:data:`wbj.sim.ENGINES`)."""
 
     cases: tuple[int, ...] = (1, 2, 3)
     robots: tuple[str, ...] = tuple(ROBOTS)
     latencies: tuple[float, ...] = (0.010, 0.020, 0.040)
     servo_delays: tuple[float, ...] = (0.005, 0.010, 0.015, 0.020)
     max_case_time: float | None = None
+    engine: str = "pybullet"
 
 
 FULL_GRID = Grid()

@@ -15,7 +15,7 @@ from wbj.experiments.realrobot.robots import CONTROLLER, FEEDFORWARD, NOMINAL, M
 from wbj.model import JOINT_NAMES
 from wbj.protocol import DEFAULT_PROTOCOL, Protocol
 from wbj.results import SimResult
-from wbj.sim import World
+from wbj.sim import make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.state import MeasuredState
 from wbj.simulation import CaseReferences, RunLog, case_references, is_fallen, prepare, world_tick
@@ -34,6 +34,7 @@ def feedback_run(
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
     stop_after_fall: bool = True,
+    engine: str = "pybullet",
 ) -> Recording:
     """The hybrid controller on ``case`` on the robot of ``mismatch``, with the command it sent.
 
@@ -42,9 +43,10 @@ def feedback_run(
     that of ``wbj.simulation.run(case, "hybrid")``. The logged tracked point is measured on the
     current state, against the current reference. With ``stop_after_fall=False`` the whole case
     is simulated even after a fall (a command for every sample, for a replay); the metrics, which
-    end at the fall, are the same either way.
+    end at the fall, are the same either way. ``engine``: the physics engine
+    (:data:`wbj.sim.ENGINES`).
     """
-    with World(mismatch.sim_config(sim_config)) as world:
+    with make_world(mismatch.sim_config(sim_config), engine) as world:
         drive = prepare(world, case, protocol, gains)
         refs = case_references(world, case, protocol)
         meter = _meter(case, gains, refs)
@@ -108,6 +110,7 @@ def replay(
     gains: ControllerGains = DEFAULT_GAINS,
     sim_config: SimConfig = DEFAULT_CONFIG,
     protocol: Protocol = DEFAULT_PROTOCOL,
+    engine: str = "pybullet",
 ) -> SimResult:
     """Open-loop replay of a servo command on ``case``, on the robot of ``mismatch`` (its latency
     is ignored: there is no feedback); the result's controller is ``"feedforward"``.
@@ -117,12 +120,13 @@ def replay(
     ``q_cmd`` (:func:`finite_difference_velocity` from the preparation's last command), or the
     given (n, 12) array (e.g. :attr:`Recording.qd_cmd`, to reproduce a recording bitwise). The
     replay covers ``min(n, case samples)`` samples and stops ``protocol.stop_after_fall`` after a
-    fall, like every run. ``gains`` only set the (unused for control) measuring tick.
+    fall, like every run. ``gains`` only set the (unused for control) measuring tick;
+    ``engine``: the physics engine (:data:`wbj.sim.ENGINES`).
     """
     q_cmd = np.asarray(q_cmd, dtype=float)
     if q_cmd.ndim != 2 or q_cmd.shape[1] != 12 or not np.all(np.isfinite(q_cmd)):
         raise ValueError(f"q_cmd must be a finite (n, 12) array, got shape {q_cmd.shape}")
-    with World(mismatch.sim_config(sim_config)) as world:
+    with make_world(mismatch.sim_config(sim_config), engine) as world:
         drive = prepare(world, case, protocol, gains)
         dt = world.config.dt
         refs = case_references(world, case, protocol)

@@ -118,8 +118,8 @@ def run_feedback(run: Run) -> Outcome:
     (:class:`Command`), the recording that stage 2 replays."""
     case, protocol, sim = paper_case(run.target), run.run_protocol(), run.sim_config()
     recording = feedback_run(case, _mismatch(run), gains=run.controller_gains(), sim_config=sim,
-                             protocol=protocol,
-                             stop_after_fall=not run.option("record"))  # fmt: skip
+                             protocol=protocol, stop_after_fall=not run.option("record"),
+                             engine=run.engine)  # fmt: skip
     command = None
     if run.option("record"):
         command = Command(recording.q_cmd, recording.qd_cmd, recording.q_cmd_start)
@@ -135,7 +135,7 @@ def run_replay(run: Run) -> Outcome:
     store = Store(dict(run.labels)["recordings"])
     command = Command.load(command_path(store.results, run.option("recording")))
     result = replay(case, command.q_cmd, mismatch=_mismatch(run), gains=run.controller_gains(),
-                    sim_config=sim, protocol=protocol)  # fmt: skip
+                    sim_config=sim, protocol=protocol, engine=run.engine)  # fmt: skip
     return Outcome(_metrics(result, case, protocol.max_case_time))
 
 
@@ -196,7 +196,7 @@ def feedback_study(grid: Grid) -> Study:
         Run(kind=FEEDBACK_KIND, target=p.case_number, controller=CONTROLLER,
             sim=_sim(p.mismatch), protocol=_protocol(grid.max_case_time),
             options={"latency": p.mismatch.latency, "record": p.mismatch == NOMINAL},
-            labels={"robot": p.mismatch.robot, "sweep": p.sweep})
+            labels={"robot": p.mismatch.robot, "sweep": p.sweep}, engine=grid.engine)
         for p in plan(grid)[0]
     ]  # fmt: skip
     return Study(tuple(runs), name="realrobot feedback")
@@ -210,7 +210,8 @@ def replay_study(grid: Grid, recordings: dict[int, str], store: str | Path) -> S
         Run(kind=REPLAY_KIND, target=p.case_number, controller=CONTROLLER,
             sim=_sim(p.mismatch), protocol=_protocol(grid.max_case_time),
             options={"recording": recordings[p.case_number]},
-            labels={"robot": p.mismatch.robot, "sweep": p.sweep, "recordings": root})
+            labels={"robot": p.mismatch.robot, "sweep": p.sweep, "recordings": root},
+            engine=grid.engine)
         for p in plan(grid)[1]
     ]  # fmt: skip
     return Study(tuple(runs), name="realrobot replays")
