@@ -158,19 +158,21 @@ def test_command_line_dispatch(capsys):
 
 
 def test_the_ensemble_is_read_from_out_or_else_from_the_checkout(tmp_path):
-    """``reproduce --out DIR`` of the default robot takes its spreads from ``DIR/results`` when an
-    ensemble is there, and from the committed ``results/ensemble.csv`` otherwise."""
+    """``reproduce --out DIR`` of the default robot takes its ensemble from ``DIR/results`` when
+    one is there, and from the committed one of its engine otherwise."""
     from wbj.experiments import REPO_ROOT
 
-    assert rep._ensemble_dir(tmp_path) == REPO_ROOT / "results"
-    (tmp_path / "ensemble.csv").write_text("key,default,spread\n")
-    assert rep._ensemble_dir(tmp_path) == tmp_path
+    assert rep._ensemble_dir(tmp_path, "pybullet") == REPO_ROOT / "results"
+    assert rep._ensemble_dir(tmp_path, "mujoco") == REPO_ROOT / "results" / "mujoco" / "results"
+    (tmp_path / "ensemble.csv").write_text("key,claim_id,case,stiff,margin_low,margin_high\n")
+    assert rep._ensemble_dir(tmp_path, "pybullet") == tmp_path
     assert (REPO_ROOT / "results" / "ensemble.csv").exists()
+    assert (REPO_ROOT / "results" / "ensemble_events.csv").exists()
 
 
 def _assert_committed_verdicts(claims_csv) -> None:
     """``claims_csv`` gives every verdict of the committed ``results/claims.csv``, each margin
-    moved by less than half of its ensemble spread."""
+    moved by less than half of its range over the ensemble (``margin_high - margin_low``)."""
     from wbj.experiments import REPO_ROOT
 
     here = pd.read_csv(claims_csv).set_index("claim_id")
@@ -178,9 +180,10 @@ def _assert_committed_verdicts(claims_csv) -> None:
     assert list(here.index) == list(committed.index)
     assert here["verdict"].to_dict() == committed["verdict"].to_dict()
     for claim, row in committed.iterrows():
-        if math.isfinite(row["margin"]) and math.isfinite(row["spread"]):
+        if math.isfinite(row["margin"]):
             moved = abs(here.loc[claim, "margin"] - row["margin"])
-            assert moved <= 0.5 * row["spread"], (claim, moved, row["spread"])
+            width = row["margin_high"] - row["margin_low"]
+            assert moved <= 0.5 * width, (claim, moved, width)
 
 
 def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
@@ -188,7 +191,7 @@ def test_the_committed_verdicts_come_out_on_this_machine(tmp_path):
 
     Bitwise on the machine that made it; on another CPU the runs move by round-off
     (REPRODUCTION.md section 4.6), which every verdict must survive, and which must move each
-    margin by less than half of what the ensemble of plausible robots moves it (its spread)."""
+    margin by less than half of its range over the ensemble of plausible robots and replicas."""
     rep.reproduce(out=tmp_path, workers=2, progress=False)
     _assert_committed_verdicts(tmp_path / "results" / "claims.csv")
 

@@ -4,6 +4,7 @@ case, standing still under control, and the contact consistency of each controll
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import wbj
@@ -147,18 +148,20 @@ def test_stance_foot_velocity_each_controller_implies(stance):
     assert residual["centering"] > 1e-3
 
 
-# The paper's claims that hold on the default stiff model (results/claims.md); a regression that
-# flips one of them fails here. The others are reported, not asserted (REPRODUCTION.md says why).
-HOLDING_CLAIMS = (
-    ("1", "partial IK reasonably good; the centering appears to interfere"),
-    ("2", "ZMP strays far from the COM projection with centering, stays close with hybrid"),
-)  # case 4's joint-limit claim is "partly" since case 4 ends in a shin contact (REPRODUCTION §4.5)
-
-
-def test_the_claims_that_hold_on_the_default_model_still_hold():
+def test_the_robust_verdicts_hold_on_the_default_robot_alone():
+    """Every verdict of the committed ``results/claims.csv`` that is robust over the ensemble
+    (reproduced or partly: the ranking on the paper's side on every sample; not reproduced with
+    a loss on every sample) is that sample's verdict too on the default robot alone, run here.
+    A regression that flips one fails; the indistinguishable ones are reported, not asserted
+    (REPRODUCTION.md says why)."""
+    from wbj.experiments import REPO_ROOT
     from wbj.report import claim_checks
 
+    committed = pd.read_csv(REPO_ROOT / "results" / "claims.csv").set_index("claim_id")
+    robust = committed[committed["verdict"].isin(["reproduced", "partly"])
+                       | (committed["margin_high"] < 0)]  # fmt: skip
+    assert "c2-zmp-strays" not in robust.index  # indistinguishable over the ensemble
     runs = {(n, c): _run(n, c) for n in (1, 2, 3, 4) for c in CONTROLLERS}
-    verdicts = {(c.case, c.claim): c.verdict for c in claim_checks(runs)}
-    for key in HOLDING_CLAIMS:
-        assert verdicts[key] == "reproduced", key
+    alone = {c.claim_id: c.verdict for c in claim_checks(runs)}
+    for claim_id, row in robust.iterrows():
+        assert alone[claim_id] == row["verdict"], claim_id
