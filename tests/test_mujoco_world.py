@@ -280,3 +280,18 @@ def test_the_configs_mismatches_reach_the_mujoco_robot() -> None:
     assert np.abs(err - err_pb).max() < 1e-3 * STEP  # as PyBullet's delayed servo
     with pytest.raises(ValueError, match="rolling_friction"):
         MujocoWorld(replace(DEFAULT_CONFIG, rolling_friction=0.01))
+
+
+def test_impratio_is_the_knee_of_the_committed_creep_curve():
+    """MuJoCo's impratio is chosen by the stand-still creep alone (issue 26): the committed
+    measurement's knee is the value every MuJoCo run uses."""
+    import pandas as pd
+
+    from wbj.experiments import REPO_ROOT
+    from wbj.experiments.mujoco_creep import Creep, choose
+    from wbj.sim.mujoco_params import DEFAULT_MUJOCO
+
+    table = pd.read_csv(REPO_ROOT / "results" / "mujoco" / "results" / "creep.csv")
+    rows = [Creep(*r) for r in table.itertuples(index=False)]
+    assert choose(rows) == DEFAULT_MUJOCO.impratio
+    assert choose([Creep(1.0, 2e-6, 0.0), Creep(3.0, 1.02e-6, 0.0), Creep(10.0, 1e-6, 0.0)]) == 3.0

@@ -37,7 +37,11 @@ class MujocoParams:
     feet over g. The impedance ``solimp`` is held constant at ``contact_impedance``.
 
     Friction. Pyramidal cones soften friction more than elliptic ones; ``impratio`` makes
-    friction stiffer than the normal direction.
+    friction stiffer than the normal direction. It is chosen by the stand-still creep alone
+    (:mod:`wbj.experiments.mujoco_creep`, ``results/mujoco/results/creep.md``): three stance feet
+    held still creep 2.6 µm at 1, 1.2 µm at 3, 0.85 µm at 10 and within 2 % of that at 30 and
+    100; 10 is the knee (the smallest value within 5 % of the least creep). A controller's slip
+    never entered the choice.
     """
 
     integrator: str = "implicitfast"  # MuJoCo's implicit-in-velocity integrator, no Coriolis
@@ -45,7 +49,7 @@ class MujocoParams:
     contact_mass: float = 0.9634  # [kg] calibrated: standing penetration equals PyBullet's
     contact_impedance: float = 0.9  # [-] solimp dmin = dmax
     cone: str = "elliptic"  # friction cone
-    impratio: float = 10.0  # [-] friction-to-normal impedance ratio
+    impratio: float = 10.0  # [-] friction-to-normal impedance ratio: the creep's knee (above)
     solver_iterations: int = 100  # [-] Newton iterations (MuJoCo's default)
     solver_tolerance: float = 1e-10  # [-]
 
