@@ -21,6 +21,7 @@ from wbj.experiments.realrobot.robots import FULL_GRID, QUICK_GRID
 from wbj.experiments.realrobot.stages import experiment
 from wbj.experiments.realrobot.tables import markdown_text, write_outputs
 from wbj.experiments.study.driver import add_driver_options
+from wbj.sim.engines import DEFAULT_ENGINE, ENGINES
 
 __all__ = ["DESCRIPTION", "add_arguments", "main", "run"]
 
@@ -40,6 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="small grid, cases cut at 0.3 s (a smoke test, not a result)",
     )
     add_cases(parser, (1, 2, 3, 4), default="1 2 3")
+    parser.add_argument("--engine", choices=ENGINES, default=DEFAULT_ENGINE,
+                        help="physics engine of every run (default: pybullet)")  # fmt: skip
     add_workers(parser, 2, aliases=("--processes",), what="LocalCluster worker processes")
     add_driver_options(parser)
     add_progress(parser)
@@ -47,7 +50,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m wbj realrobot [--out DIR] [--quick] [--cases N ...] [--workers P]
-    [--scheduler ADDRESS] [--store DIR]`` (``--processes`` is ``--workers``)."""
+    [--scheduler ADDRESS] [--store DIR] [--engine mujoco]`` (``--processes`` is
+    ``--workers``)."""
     parser = Parser(prog="python -m wbj realrobot", description=DESCRIPTION)
     add_arguments(parser)
     return invoke(parser, run, argv)
@@ -58,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     grid = QUICK_GRID if args.quick else FULL_GRID
     if args.cases:
         grid = replace(grid, cases=tuple(sorted(set(args.cases))))
+    grid = replace(grid, engine=args.engine)
     t0 = time.perf_counter()
     rows = experiment(grid, processes=args.workers, scheduler=args.scheduler, store=args.store,
                       progress=progress_of(args))  # fmt: skip
