@@ -49,19 +49,22 @@ STUBS = [
     ("wbj.experiments.walk_cost", "measure_walk"),
     ("wbj.experiments.realrobot.cli", "experiment"),
     ("wbj.experiments.study.runner", "run_study"),
+    ("wbj.experiments.mujoco_creep", "creep"),
+    ("wbj.experiments.engines", "read_claims"),
     ("wbj.reference.sampling", "random_states"),
 ]
 """Where each command's work starts."""
 
 
 @pytest.fixture(scope="module")
-def stubbed():
-    """Every command's work replaced by :func:`_reached`."""
+def stubbed(sandbox):
+    """Every command's work replaced by :func:`_reached`, in the sandbox (the default --out)."""
     import importlib
 
     with pytest.MonkeyPatch.context() as patch:
         for module, name in STUBS:
             patch.setattr(importlib.import_module(module), name, _reached)
+        patch.chdir(sandbox[0])
         yield
 
 
@@ -185,6 +188,8 @@ ACCEPTED = [
     "study {spec} --store {missing} --limit 0 --workers 1",
     "study {spec} --out {missing} --quiet",
     "bench --quick",
+    "engines --out {dir}",
+    "mujoco-creep --out {dir} --quiet",
 ]
 """Command lines whose options pass: each reaches its work (the stand-in)."""
 
@@ -208,15 +213,14 @@ def test_help_and_version_exit_0(capsys):
 def test_every_command_has_the_shared_options(capsys):
     """``--no-progress`` and ``--quiet`` everywhere; ``--workers`` wherever a command runs more
     than one process; ``--out`` wherever it writes files (``study``'s is ``--store``)."""
-    printing = {"walk-cost", "bench"}  # print only; bench's timings run in this process
+    printing = {"walk-cost", "bench"}  # print only
+    one_process = {"bench", "engines", "mujoco-creep"}  # in this process (bench: its timings)
     for name in cli.COMMANDS:
         assert cli.main([name, "--help"]) == 0
         text = capsys.readouterr().out
         assert "--no-progress" in text and "--quiet" in text, name
-        if name not in printing:
-            assert "--out" in text, name
-        if name != "bench":
-            assert "--workers" in text, name
+        assert ("--out" in text) == (name not in printing), name
+        assert ("--workers" in text) == (name not in one_process), name
 
 
 def test_the_banner_is_not_printed(tmp_path):

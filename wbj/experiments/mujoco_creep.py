@@ -17,13 +17,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Sequence
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from wbj.experiments import REPO_ROOT
+from wbj.cli.invoke import invoke
+from wbj.cli.options import Parser, add_out, add_progress, out_of, progress_of
 from wbj.io import write_text
 
 __all__ = ["IMPRATIOS", "Creep", "creep", "main"]
@@ -105,16 +105,32 @@ def choose(rows: Sequence[Creep]) -> float:
     return min(r.impratio for r in rows if r.creep_m <= (1.0 + PLATEAU) * best)
 
 
+DESCRIPTION = (
+    "MuJoCo's impratio chosen by the stand-still creep alone: the case-2 preparation held on "
+    "MuJoCo at each impratio; OUT/results/mujoco/results/creep.csv and creep.md."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``wbj mujoco-creep``."""
+    add_out(parser, "results/mujoco/results/creep.csv and creep.md")
+    add_progress(parser)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Measure the creep at every impratio of :data:`IMPRATIOS`, write the tables."""
-    parser = argparse.ArgumentParser(prog="python -m wbj.experiments.mujoco_creep",
-                                     description=__doc__.split("\n")[0])  # fmt: skip
-    parser.add_argument("--out", type=Path, default=REPO_ROOT,
-                        help="writes OUT/results/mujoco/results/creep.{csv,md}")  # fmt: skip
-    args = parser.parse_args(argv)
-    rows = [creep(x) for x in IMPRATIOS]
+    parser = Parser(prog="python -m wbj.experiments.mujoco_creep", description=DESCRIPTION)
+    add_arguments(parser)
+    return invoke(parser, run, argv)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Measure and write (under ``--out``); returns 0."""
+    from tqdm import tqdm
+
+    rows = [creep(x) for x in tqdm(IMPRATIOS, disable=not progress_of(args), unit="impratio")]
     chosen = choose(rows)
-    results = Path(args.out) / "results" / "mujoco" / "results"
+    results = out_of(args) / "results" / "mujoco" / "results"
     table = pd.DataFrame(rows)
     write_text(results / "creep.csv", table.to_csv(index=False, float_format="%.6g"))
     write_text(results / "creep.md", markdown_text(rows, chosen))
