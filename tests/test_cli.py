@@ -120,6 +120,8 @@ REFUSALS = [
     ("walk --batch --quick",
      "wbj walk: --quick does not apply to --batch (only to --blocks or --speed-study)"),
     ("walk --steps 0", "wbj walk: --steps must be a whole number >= 1, got 0 (see --help)"),
+    ("walk --controller bogus", "wbj walk: --controller: unknown controller 'bogus'; choose "
+     "one of ('partial-ik', 'partial-ik-com', 'centering', 'hybrid', 'task-priority', 'hqp')"),
     ("walk --gif --engine mujoco",
      "wbj walk: --gif renders PyBullet worlds only (--engine pybullet)"),
     ("walk --batch --workers 0",
@@ -199,6 +201,20 @@ def test_every_command_and_flag_the_readme_uses_is_accepted(stubbed, sandbox, li
     _, names = sandbox
     status, _, err = _main(_fill(line.split(), names))
     assert status == "reached", err
+
+
+def test_quiet_prints_only_the_last_line(stubbed, monkeypatch, capsys):
+    from wbj.experiments import walk
+
+    def three_lines(args, out, progress):
+        assert progress is False  # --quiet: no bar either
+        print("one\ntwo")
+        print("steps=4 distance_m=0.1")
+        return 0
+
+    monkeypatch.setattr(walk, "_one_walk", three_lines)
+    assert cli.main(["walk", "--quiet"]) == 0
+    assert capsys.readouterr().out == "steps=4 distance_m=0.1\n"
 
 
 def test_help_and_version_exit_0(capsys):

@@ -167,6 +167,13 @@ def check(args: argparse.Namespace) -> None:
                          "else)")  # fmt: skip
     if args.gif and (args.engine or ENGINES[0]) != "pybullet":
         raise UsageError("--gif renders PyBullet worlds only (--engine pybullet)")
+    if args.controller is not None:
+        from wbj.controllers.tick import controller_name
+
+        try:
+            controller_name(args.controller)
+        except ValueError as exc:
+            raise UsageError(f"--controller: {exc}") from None
 
 
 def _speed_checked(speed: float | None) -> None:
