@@ -61,7 +61,12 @@ def claim_map_figure(claims: pd.DataFrame, verdicts: pd.DataFrame, units: pd.Dat
                 bars.barh(i, share, left=left, color=colour, edgecolor="white", height=0.8,
                           label=verdict if i == 0 else None)  # fmt: skip
                 left += share
-            holds = claims.loc[claims["claim_id"] == claim_id, "holds_fraction"].iloc[0]
+            row = claims.loc[claims["claim_id"] == claim_id].iloc[0]
+            holds = row["holds_fraction"]
+            if "holds_low" in row and not np.isnan(row["holds_low"]):  # its 95 % interval
+                bars.errorbar(holds, i, xerr=[[holds - row["holds_low"]],
+                                              [row["holds_high"] - holds]],
+                              fmt="none", ecolor="black", elinewidth=0.9, capsize=2.5)  # fmt: skip
             bars.text(1.01, i, f"{100 * holds:.0f} % of {len(v)}", va="center", fontsize=7)
         bars.set_yticks(y, ids, fontsize=7)
         bars.set_xlim(0, 1.22)
@@ -87,8 +92,9 @@ def claim_map_figure(claims: pd.DataFrame, verdicts: pd.DataFrame, units: pd.Dat
         bar = fig.colorbar(image, ax=heat, fraction=0.03, pad=0.01)
         bar.set_label("holds: upper minus lower half of the range [% points]", fontsize=7)
         fig.suptitle(f"Which LittleDog makes the paper true? The {n_robots} plausible robots "
-                     f"(all three complete case 1) of {n_robots_label(n_sampled)}; framed: the "
-                     "parameters that decide each claim (Morris μ*)", fontsize=9.5)  # fmt: skip
+                     f"(all three complete case 1) of {n_robots_label(n_sampled)}\nwhiskers: the "
+                     "holds share's 95 % interval; framed: the parameters that decide each claim "
+                     "(Morris μ*)", fontsize=9.5)  # fmt: skip
     return fig
 
 

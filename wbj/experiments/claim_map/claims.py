@@ -30,8 +30,8 @@ from wbj.report import (
     is_decidable,
 )
 
-__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "robot_verdicts",
-           "verdict_table"]  # fmt: skip
+__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "replica_verdicts",
+           "robot_verdicts", "verdict_table"]  # fmt: skip
 
 HOLDS = "reproduced"
 Rows = Mapping[tuple[int, str], Mapping[str, Any]]
@@ -109,15 +109,29 @@ def _valid(row: Mapping[str, Any]) -> bool:
     return ok and not pd.isna(row.get("rms_m"))
 
 
-def verdict_table(frame: pd.DataFrame) -> pd.DataFrame:
-    """One row per robot (``frame``'s ``robot`` label), one column per claim id: the verdicts
-    of :func:`robot_verdicts` (``None`` where not decided)."""
+def _replicas(frame: pd.DataFrame) -> pd.Series:
+    """Each row's replica (0 where the frame has no ``replica`` column or the row none)."""
+    if "replica" not in frame:
+        return pd.Series(0, index=frame.index)
+    return pd.to_numeric(frame["replica"], errors="coerce").fillna(0).astype(int)
+
+
+def replica_verdicts(frame: pd.DataFrame) -> pd.DataFrame:
+    """One row per robot and replica (index ``(robot, replica)``; replica 0 where the frame has
+    none), one column per claim id: the verdicts of :func:`robot_verdicts`."""
     out = []
-    for robot, rows in frame.groupby("robot", sort=True):
+    frame = frame.assign(replica=_replicas(frame))
+    for (robot, replica), rows in frame.groupby(["robot", "replica"], sort=True):
         by_run = {(int(str(r["case"]).removeprefix("case")), r["controller"]): r
                   for r in rows.to_dict("records")}  # fmt: skip
-        out.append({"robot": robot, **robot_verdicts(by_run)})
-    return pd.DataFrame(out).set_index("robot")
+        out.append({"robot": robot, "replica": int(replica), **robot_verdicts(by_run)})
+    return pd.DataFrame(out).set_index(["robot", "replica"])
+
+
+def verdict_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """One row per robot (``frame``'s ``robot`` label), one column per claim id: the verdicts
+    of :func:`robot_verdicts` on its design's run (replica 0; ``None`` where not decided)."""
+    return replica_verdicts(frame[_replicas(frame) == 0]).droplevel("replica")
 
 
 def claim_texts() -> dict[str, str]:

@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, paper_case
-from wbj.experiments.claim_map.claims import HOLDS, claim_texts, verdict_table
+from wbj.experiments.claim_map.claims import HOLDS, claim_texts, replica_verdicts, verdict_table
 from wbj.experiments.claim_map.design import robot_runs
 from wbj.experiments.claim_map.identify import (
     READINGS,
@@ -55,6 +55,7 @@ from wbj.experiments.claim_map.sensitivity import (
     robot_measures,
 )
 from wbj.experiments.claim_map.space import PARAMETER_NAMES, SPACE, robot_inputs
+from wbj.experiments.claim_map.uncertainty import flip_rate, holds_interval, holds_share
 from wbj.io import write_bytes, write_text
 from wbj.report import CLAIM_IDS
 
@@ -102,17 +103,29 @@ def _fraction(v: pd.Series, verdict: str) -> float:
 
 
 def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFrame,
-                 plausible: pd.Series) -> pd.DataFrame:  # fmt: skip
+                 plausible: pd.Series,
+                 replicas: pd.DataFrame | None = None) -> pd.DataFrame:  # fmt: skip
     """``claims.csv``: per claim, the fraction of the plausible robots (:func:`plausible_robots`)
-    on which it holds and how many decided it, the parameters that decide it over the whole
-    space (Morris ``mu_star`` of its 0/1 verdict), the fraction of plausible robots in the lower
-    / upper half of each, and the fraction over every sampled robot."""
+    on which it holds (each robot counting the share of its replicas on which it holds) with
+    its 95 % interval over the robots and their replicas (``holds_low``, ``holds_high``,
+    :func:`~.uncertainty.holds_interval`), how many robots decided it, the share of them whose
+    replicas disagree (``roundoff_flip_rate``; NaN with one replica per robot), the parameters
+    that decide it over the whole space (Morris ``mu_star`` of its 0/1 verdict, above twice the
+    replicas' noise floor where measured), the fraction of plausible robots in the lower / upper
+    half of each, and the fraction over every sampled robot. ``replicas``:
+    :func:`~.claims.replica_verdicts` (default: ``verdicts`` as replica 0)."""
     texts = claim_texts()
+    if replicas is None:
+        replicas = verdicts.assign(replica=0).set_index("replica", append=True)
     rows = []
     keep = plausible[plausible].index
+    n_replicas = int(replicas.groupby(level=0).size().max()) if len(replicas) else 0
     for claim_id in CLAIM_IDS:
         every = verdicts[claim_id].dropna()
         v = every[every.index.isin(keep)]
+        mine = replicas[claim_id][replicas.index.get_level_values(0).isin(keep)]
+        share = holds_share(mine)
+        interval = holds_interval(mine)
         top = deciding(indices, f"holds:{claim_id}")
         where = []
         for name, _ in top:
@@ -120,7 +133,9 @@ def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFr
             where.append(f"{name}: {100 * low:.0f} % low / {100 * high:.0f} % high")
         rows.append({
             "claim_id": claim_id, "claim": texts[claim_id],
-            "holds_fraction": _fraction(v, HOLDS), "n_robots": len(v),
+            "holds_fraction": float(share.mean()) if len(share) else math.nan,
+            "holds_low": interval.low, "holds_high": interval.high, "n_robots": len(v),
+            "n_replicas": n_replicas, "roundoff_flip_rate": flip_rate(mine),
             "deciding_parameters": "; ".join(f"{n} (mu* {m:.2f})" for n, m in top)
             or "none (the verdict is the same on every robot)",
             "partly_fraction": _fraction(v, "partly"),
@@ -254,13 +269,14 @@ def decide(frame: pd.DataFrame) -> Decided:
     """Every robot's verdicts (:func:`~.claims.verdict_table`), the Morris indices of every
     measure and the claims table, from ``robots.parquet``'s frame."""
     verdicts = verdict_table(frame)
+    replicas = replica_verdicts(frame)
     units, trajectories = _units(frame)
     plausible = plausible_robots(frame)
     measures = robot_measures(frame, verdicts)
     measures["plausible"] = plausible.astype(float).reindex(measures.index)
     indices = morris_table(units, trajectories, measures, design_levels(units))
     return Decided(verdicts, units, plausible, indices,
-                   claims_frame(verdicts, indices, units, plausible))  # fmt: skip
+                   claims_frame(verdicts, indices, units, plausible, replicas))  # fmt: skip
 
 
 def _write_decided(decided: Decided, store: Path) -> list[Path]:
