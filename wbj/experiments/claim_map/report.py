@@ -55,7 +55,12 @@ from wbj.experiments.claim_map.sensitivity import (
     robot_measures,
 )
 from wbj.experiments.claim_map.space import PARAMETER_NAMES, SPACE, robot_inputs
-from wbj.experiments.claim_map.uncertainty import flip_rate, holds_interval, holds_share
+from wbj.experiments.claim_map.uncertainty import (
+    flip_rate,
+    holds_interval,
+    holds_share,
+    noise_floor,
+)
 from wbj.io import write_bytes, write_text
 from wbj.report import CLAIM_IDS
 
@@ -103,8 +108,8 @@ def _fraction(v: pd.Series, verdict: str) -> float:
 
 
 def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFrame,
-                 plausible: pd.Series,
-                 replicas: pd.DataFrame | None = None) -> pd.DataFrame:  # fmt: skip
+                 plausible: pd.Series, replicas: pd.DataFrame | None = None,
+                 delta: float | None = None) -> pd.DataFrame:  # fmt: skip
     """``claims.csv``: per claim, the fraction of the plausible robots (:func:`plausible_robots`)
     on which it holds (each robot counting the share of its replicas on which it holds) with
     its 95 % interval over the robots and their replicas (``holds_low``, ``holds_high``,
@@ -113,7 +118,8 @@ def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFr
     that decide it over the whole space (Morris ``mu_star`` of its 0/1 verdict, above twice the
     replicas' noise floor where measured), the fraction of plausible robots in the lower / upper
     half of each, and the fraction over every sampled robot. ``replicas``:
-    :func:`~.claims.replica_verdicts` (default: ``verdicts`` as replica 0)."""
+    :func:`~.claims.replica_verdicts` (default: ``verdicts`` as replica 0); ``delta``: the
+    design's Morris step, for the noise floor."""
     texts = claim_texts()
     if replicas is None:
         replicas = verdicts.assign(replica=0).set_index("replica", append=True)
@@ -126,7 +132,10 @@ def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFr
         mine = replicas[claim_id][replicas.index.get_level_values(0).isin(keep)]
         share = holds_share(mine)
         interval = holds_interval(mine)
-        top = deciding(indices, f"holds:{claim_id}")
+        holds = (replicas[claim_id] == HOLDS).astype(float).where(replicas[claim_id].notna())
+        noise = noise_floor(holds, delta) if delta else math.nan
+        top = deciding(indices, f"holds:{claim_id}",
+                       floor=0.0 if math.isnan(noise) else 2.0 * noise)  # fmt: skip
         where = []
         for name, _ in top:
             low, high = conditional_holds(v, units, name)
@@ -136,6 +145,7 @@ def claims_frame(verdicts: pd.DataFrame, indices: pd.DataFrame, units: pd.DataFr
             "holds_fraction": float(share.mean()) if len(share) else math.nan,
             "holds_low": interval.low, "holds_high": interval.high, "n_robots": len(v),
             "n_replicas": n_replicas, "roundoff_flip_rate": flip_rate(mine),
+            "noise_floor_mu_star": noise,
             "deciding_parameters": "; ".join(f"{n} (mu* {m:.2f})" for n, m in top)
             or "none (the verdict is the same on every robot)",
             "partly_fraction": _fraction(v, "partly"),
@@ -274,9 +284,11 @@ def decide(frame: pd.DataFrame) -> Decided:
     plausible = plausible_robots(frame)
     measures = robot_measures(frame, verdicts)
     measures["plausible"] = plausible.astype(float).reindex(measures.index)
-    indices = morris_table(units, trajectories, measures, design_levels(units))
+    levels = design_levels(units)
+    indices = morris_table(units, trajectories, measures, levels)
+    delta = levels / (2 * (levels - 1))  # the Morris step in the unit cube
     return Decided(verdicts, units, plausible, indices,
-                   claims_frame(verdicts, indices, units, plausible, replicas))  # fmt: skip
+                   claims_frame(verdicts, indices, units, plausible, replicas, delta))  # fmt: skip
 
 
 def _write_decided(decided: Decided, store: Path) -> list[Path]:

@@ -89,12 +89,15 @@ def morris_table(units: pd.DataFrame, trajectories: pd.Series, measures: pd.Data
     return pd.DataFrame(rows)
 
 
-def deciding(table: pd.DataFrame, measure: str, share: float = 0.5,
-             most: int = 3) -> list[tuple[str, float]]:  # fmt: skip
+def deciding(table: pd.DataFrame, measure: str, share: float = 0.5, most: int = 3,
+             floor: float = 0.0) -> list[tuple[str, float]]:  # fmt: skip
     """The parameters that decide ``measure``: those whose ``mu_star`` is at least ``share`` of
-    the largest (at most ``most``, largest first), with their ``mu_star``; none if nothing moves
-    it."""
+    the largest and above ``floor`` (twice round-off's own ``mu_star``, where the replicas
+    measure it: :func:`~.uncertainty.noise_floor`; at most ``most``, largest first), with their
+    ``mu_star``; none if nothing moves it."""
     rows = table[table["measure"] == measure].sort_values("mu_star", ascending=False)
+    if floor > 0.0:
+        rows = rows[rows["mu_star"] > floor]
     if rows.empty or rows["mu_star"].iloc[0] <= 0.0:
         return []
     top = rows["mu_star"].iloc[0]
