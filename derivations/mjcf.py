@@ -1,4 +1,5 @@
-"""Write the LittleDog MJCF (``wbj/assets/littledog*.xml``) from :mod:`wbj.model`.
+"""Write the LittleDog MJCF (``wbj/assets/littledog*.xml``) from :mod:`wbj.model`, and any
+robot's simulation MJCF from its :class:`wbj.robots.Robot` (:func:`robot_mjcf_text`).
 
 The MuJoCo model is generated, like the URDFs (:mod:`derivations.urdf`), so that the kinematic and
 inertial numbers exist in one place only. It has:
@@ -27,8 +28,13 @@ Deterministic: every number is written as its shortest round-trip decimal.
 from __future__ import annotations
 
 import math
+from pathlib import Path
+
+import numpy as np
 
 from wbj import model
+from wbj.robots import collision
+from wbj.robots.description import CollisionShape, LegChain, LinkInertia, RobotDescription
 from wbj.sim import mujoco_params
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.mujoco_params import DEFAULT_MUJOCO, MujocoParams, contact_solref, servo_solref
@@ -168,6 +174,162 @@ def mjcf_text(
     out += [f"{h}</equality>\n", f"{h}<actuator>\n"]
     for j, name in enumerate(model.JOINT_NAMES):
         tau = config.torque_limit[j]
+        out.append(
+            f'{h}{h}<motor name="{name}" joint="{name}" forcerange="{_n(-tau)} {_n(tau)}"/>\n'
+        )
+    out += [f"{h}</actuator>\n", "</mujoco>\n"]
+    return "".join(out)
+
+
+# --- any robot: wbj's simulation MJCF of a wbj.robots.Robot -------------------------------------
+#
+# Beside LittleDog's writer above (which stays written from wbj.model, see derivations/urdf.py for
+# why): the same model structure (free base, explicit inertials, hinges, contact classes, foot
+# geoms and sites ``<slot>_foot``, the servo equalities and motors, the ground and the option
+# line of the simulation configuration) for any robot, every number exact.
+
+BASE_CLEARANCE = 0.01  # [m] the base starts this far above the lowest foot at zero joint angles
+
+
+def quaternion(rotation: np.ndarray) -> np.ndarray:
+    """(4,) unit quaternion ``(w, x, y, z)`` of a rotation (3, 3), ``w >= 0`` (Shepperd)."""
+    R = np.asarray(rotation, dtype=float)
+    trace = R[0, 0] + R[1, 1] + R[2, 2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif R[0, 0] >= R[1, 1] and R[0, 0] >= R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif R[1, 1] >= R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+    out = np.array(q)
+    return -out if out[0] < 0.0 else out
+
+
+def _full_inertial(inertia: LinkInertia) -> str:
+    I = np.asarray(inertia.inertia, dtype=float)  # noqa: E741 - the inertia tensor's usual name
+    full = (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2])
+    return f'<inertial pos="{_v(inertia.com)}" mass="{_n(inertia.mass)}" fullinertia="{_v(full)}"/>'
+
+
+def _robot_geom(shape: CollisionShape, name: str) -> str:
+    """One collision geom (``contact`` class) of ``shape``, in its owner body's frame."""
+    if shape.kind == "box":
+        size = _v(s / 2 for s in shape.size)
+    elif shape.kind == "cylinder":
+        size = f"{_n(shape.size[0])} {_n(shape.size[1] / 2)}"
+    elif shape.kind == "sphere":
+        size = _n(shape.size[0])
+    else:
+        raise ValueError(f"link {shape.link!r}: no primitive {shape.kind!r} in wbj's models")
+    material = "foot" if shape.source == collision.POINT_FOOT_RULE else "body"
+    return (
+        f'<geom name="{name}" class="contact" type="{shape.kind}" size="{size}" '
+        f'pos="{_v(shape.center)}" quat="{_v(quaternion(shape.rotation))}" '
+        f'material="{material}" {ROBOT_COLLISION}/>'
+    )
+
+
+def _range(chain: LegChain, k: int) -> str:
+    lower, upper = float(chain.lower[k]), float(chain.upper[k])
+    if math.isfinite(lower) and math.isfinite(upper):
+        return f' range="{_n(lower)} {_n(upper)}"'
+    return ' limited="false"'
+
+
+def robot_mjcf_text(
+    robot: RobotDescription,
+    config: SimConfig = DEFAULT_CONFIG,
+    params: MujocoParams = DEFAULT_MUJOCO,
+    foot_radius: float = collision.POINT_FOOT_RADIUS,
+) -> str:
+    """wbj's simulation MJCF of ``robot`` as a string; deterministic.
+
+    The bodies, inertias, joints and collision primitives of
+    :func:`derivations.urdf.robot_urdf_text` (bodies at their joints in body axes, full
+    inertias, the point feet of :func:`wbj.robots.collision.simulation_shapes`: geoms and sites
+    ``<slot>_foot``), the option line, contact classes and ground of ``config`` and ``params``
+    as LittleDog's, a servo equality per joint at ``robot.q_nominal`` and a motor per joint
+    limited to ``robot.effort``. The base starts :data:`BASE_CLEARANCE` above the lowest foot
+    at zero joint angles."""
+    shapes = collision.simulation_shapes(robot, foot_radius)
+    names: dict[int, str] = {}
+    for k, shape in enumerate(shapes):
+        point = shape.source == collision.POINT_FOOT_RULE
+        names[id(shape)] = f"{shape.owner[:2]}_foot" if point else f"{shape.link}_{k}"
+
+    def geoms(owner: str, indent: str) -> list[str]:
+        return [f"{indent}{_robot_geom(s, names[id(s)])}\n" for s in shapes if s.owner == owner]
+
+    feet_z = [float((c.hip + c.offsets.sum(axis=0))[2]) for c in robot.chains]
+    base_z = round(BASE_CLEARANCE - min(feet_z) + foot_radius, 3)
+    k_contact, b_contact = contact_solref(config, params)
+    imp = params.contact_impedance
+    mu = config.foot_friction
+    h = "  "
+    out = [
+        f"<!-- {robot.name}: wbj's simulation model, written by derivations/mjcf.py from\n",
+        f"     wbj.robots.load() of {Path(robot.urdf_path).name}, wbj/sim/config.py and\n",
+        "     wbj/sim/mujoco_params.py. Description sha256\n",
+        f"     {robot.model_hash}. Do not edit: run\n",
+        "     `python -m derivations --robot NAME` instead. SI units; body frame x forward,\n",
+        "     y left, z up; point feet. -->\n",
+        f'<mujoco model="{robot.identifier}">\n',
+        f'{h}<compiler angle="radian" autolimits="true" inertiafromgeom="false"/>\n',
+        f'{h}<option timestep="{_n(config.dt)}" gravity="0 0 {_n(-config.gravity)}" '
+        f'integrator="{params.integrator}" cone="{params.cone}" '
+        f'impratio="{_n(params.impratio)}" iterations="{params.solver_iterations}" '
+        f'tolerance="{_n(params.solver_tolerance)}"/>\n',
+        f"{h}<default>\n",
+        f'{h}{h}<default class="contact">\n',
+        f'{h}{h}{h}<geom condim="3" friction="{_n(mu)} 0 0" '
+        f'solref="{_n(k_contact)} {_n(b_contact)}" solimp="{_n(imp)} {_n(imp)} 0.001 0.5 2"/>\n',
+        f"{h}{h}</default>\n",
+        f"{h}</default>\n",
+        f"{h}<asset>\n",
+        f'{h}{h}<material name="body" rgba="0.55 0.55 0.6 1"/>\n',
+        f'{h}{h}<material name="foot" rgba="0.1 0.1 0.1 1"/>\n',
+        f'{h}{h}<material name="ground" rgba="0.62 0.72 0.55 1"/>\n',
+        f"{h}</asset>\n",
+        f"{h}<worldbody>\n",
+        f'{h}{h}<geom name="ground" class="contact" type="plane" size="0 0 1" '
+        f'material="ground" {GROUND_COLLISION}/>\n',
+        f'{h}{h}<body name="{robot.root_link}" pos="0 0 {_n(base_z)}">\n',
+        f'{h}{h}{h}<freejoint name="root"/>\n',
+        f"{h}{h}{h}{_full_inertial(robot.body)}\n",
+        *geoms("body", h * 3),
+    ]
+    for chain in robot.chains:
+        origins = (chain.hip, chain.offsets[0], chain.offsets[1])
+        for k in range(3):
+            d = h * (3 + k)
+            out += [
+                f'{d}<body name="{chain.link_names[k]}" pos="{_v(origins[k])}">\n',
+                f'{d}{h}<joint name="{chain.joint_names[k]}" axis="{_v(chain.axes[k])}"'
+                f"{_range(chain, k)}/>\n",
+                f"{d}{h}{_full_inertial(chain.links[k])}\n",
+                *geoms(f"{chain.slot}:{k}", d + h),
+            ]
+        d = h * 6
+        out.append(
+            f'{d}<site name="{chain.slot}_foot" pos="{_v(chain.offsets[2])}" size="0.002"/>\n'
+        )
+        out += [f"{h * (5 - k)}</body>\n" for k in range(3)]
+    out += [f"{h}{h}</body>\n", f"{h}</worldbody>\n", f"{h}<equality>\n"]
+    servo_k, servo_b = servo_solref(config)
+    for name, q in zip(robot.joint_names, robot.q_nominal, strict=True):
+        out.append(
+            f'{h}{h}<joint name="{name}" joint1="{name}" '
+            f'polycoef="{_n(q)} 0 0 0 0" solref="{_n(servo_k)} {_n(servo_b)}" '
+            f'solimp="{_n(params.servo_impedance)} {_n(params.servo_impedance)} 0.001 0.5 2"/>\n'
+        )
+    out += [f"{h}</equality>\n", f"{h}<actuator>\n"]
+    for name, tau in zip(robot.joint_names, robot.effort, strict=True):
         out.append(
             f'{h}{h}<motor name="{name}" joint="{name}" forcerange="{_n(-tau)} {_n(tau)}"/>\n'
         )

@@ -1,4 +1,5 @@
-"""Write the LittleDog URDF (``wbj/assets/littledog.urdf``) from the numbers in :mod:`wbj.model`.
+"""Write the LittleDog URDF (``wbj/assets/littledog.urdf``) from the numbers in :mod:`wbj.model`,
+and any robot's simulation URDF from its :class:`wbj.robots.Robot` (:func:`robot_urdf_text`).
 
 The URDF is generated, not hand-written, so that the kinematic and inertial numbers exist in one
 place only. Every link carries its real ``<inertial>`` (PyBullet gives a link without one a mass of
@@ -12,9 +13,15 @@ primitives for the TinyRenderer snapshots.
 
 from __future__ import annotations
 
+import hashlib
 import math
+from pathlib import Path
+
+import numpy as np
 
 from wbj import model
+from wbj.robots import collision
+from wbj.robots.description import CollisionShape, LegChain, LinkInertia, RobotDescription
 
 BODY_BOX = model.BODY_BOX  # [m] visual and collision box of the body
 LEG_RADIUS = model.LEG_RADIUS  # [m] visual cylinder radius of the leg links
@@ -172,5 +179,152 @@ def urdf_text(foot: str = "point") -> str:
                 effort[2],
             ),
         ]
+    parts.append("</robot>\n")
+    return "".join(parts)
+
+
+# --- any robot: wbj's simulation URDF of a wbj.robots.Robot -------------------------------------
+#
+# LittleDog's files above stay written from wbj.model (its numbers' one home, at 6 significant
+# digits, with its visual segments): its Robot is read back from that very file
+# (wbj.robots.load("littledog")), so writing the file from the Robot would make the file its own
+# source. The general writer below takes any Robot, LittleDog's included, and writes every number
+# as its shortest round-trip decimal, so the model carries the description exactly.
+
+
+def number(x: float) -> str:
+    """Shortest decimal that reads back as the same float (``-0`` written as ``0``)."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    text = repr(x)
+    return text[:-2] if text.endswith(".0") else text
+
+
+def vector(xyz) -> str:
+    """Numbers separated by spaces, each :func:`number`."""
+    return " ".join(number(x) for x in xyz)
+
+
+def rpy(rotation: np.ndarray) -> np.ndarray:
+    """(3,) [rad] URDF roll-pitch-yaw of a rotation (3, 3): ``R = R_z(y) R_y(p) R_x(r)``; at
+    pitch ±π/2 the roll is taken as 0."""
+    R = np.asarray(rotation, dtype=float)
+    cos_pitch = math.hypot(R[0, 0], R[1, 0])
+    pitch = math.atan2(-R[2, 0], cos_pitch)
+    if cos_pitch < 1e-12:
+        return np.array([0.0, pitch, math.atan2(-R[0, 1], R[1, 1])])
+    return np.array([math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])])
+
+
+def _shape_geometry(shape: CollisionShape) -> str:
+    if shape.kind == "box":
+        return f'<box size="{vector(shape.size)}"/>'
+    if shape.kind == "cylinder":
+        radius, length = shape.size
+        return f'<cylinder radius="{number(radius)}" length="{number(length)}"/>'
+    if shape.kind == "sphere":
+        return f'<sphere radius="{number(shape.size[0])}"/>'
+    raise ValueError(f"link {shape.link!r}: no primitive {shape.kind!r} in wbj's models")
+
+
+def _shape(shape: CollisionShape, tag: str, material: str) -> str:
+    colour = f'      <material name="{material}"/>\n' if tag == "visual" else ""
+    return (
+        f"    <{tag}>\n"
+        f'      <origin xyz="{vector(shape.center)}" rpy="{vector(rpy(shape.rotation))}"/>\n'
+        f"      <geometry>{_shape_geometry(shape)}</geometry>\n"
+        f"{colour}"
+        f"    </{tag}>\n"
+    )
+
+
+def _full_inertial(inertia: LinkInertia) -> str:
+    I = np.asarray(inertia.inertia, dtype=float)  # noqa: E741 - the inertia tensor's usual name
+    return (
+        "    <inertial>\n"
+        f'      <origin xyz="{vector(inertia.com)}" rpy="0 0 0"/>\n'
+        f'      <mass value="{number(inertia.mass)}"/>\n'
+        f'      <inertia ixx="{number(I[0, 0])}" ixy="{number(I[0, 1])}" '
+        f'ixz="{number(I[0, 2])}" iyy="{number(I[1, 1])}" iyz="{number(I[1, 2])}" '
+        f'izz="{number(I[2, 2])}"/>\n'
+        "    </inertial>\n"
+    )
+
+
+def _robot_link(name: str, inertia: LinkInertia, shapes: list[CollisionShape]) -> str:
+    foot = [s.source == collision.POINT_FOOT_RULE for s in shapes]
+    visuals = [
+        _shape(s, "visual", "foot" if f else "robot") for s, f in zip(shapes, foot, strict=True)
+    ]
+    return (
+        f'  <link name="{name}">\n'
+        + _full_inertial(inertia)
+        + "".join(visuals)
+        + "".join(_shape(s, "collision", "") for s in shapes)
+        + "  </link>\n"
+    )
+
+
+def _robot_joint(chain: LegChain, k: int, parent: str) -> str:
+    name = chain.joint_names[k]
+    origin = chain.hip if k == 0 else chain.offsets[k - 1]
+    lower, upper = float(chain.lower[k]), float(chain.upper[k])
+    effort, velocity = float(chain.effort[k]), float(chain.velocity[k])
+    if not (math.isfinite(effort) and math.isfinite(velocity)):
+        raise ValueError(
+            f"joint {name!r} has no effort or velocity limit (URDF <limit> needs both); give "
+            "them with wbj.robots.load(..., overrides=...)"
+        )
+    continuous = not (math.isfinite(lower) and math.isfinite(upper))
+    bounds = "" if continuous else f'lower="{number(lower)}" upper="{number(upper)}" '
+    return (
+        f'  <joint name="{name}" type="{"continuous" if continuous else "revolute"}">\n'
+        f'    <parent link="{parent}"/>\n'
+        f'    <child link="{chain.link_names[k]}"/>\n'
+        f'    <origin xyz="{vector(origin)}" rpy="0 0 0"/>\n'
+        f'    <axis xyz="{vector(chain.axes[k])}"/>\n'
+        f'    <limit {bounds}effort="{number(effort)}" velocity="{number(velocity)}"/>\n'
+        "  </joint>\n"
+    )
+
+
+def robot_urdf_text(
+    robot: RobotDescription, foot_radius: float = collision.POINT_FOOT_RADIUS
+) -> str:
+    """wbj's simulation URDF of ``robot`` as a string; deterministic.
+
+    One link per body of the description (the root link with everything welded to it, and the
+    link each leg joint moves, lumped), each link frame at its joint in body axes (the joint
+    origins are ``h``, ``d_1``, ``d_2``, no rotation; the axes the description's exact ones), the
+    full inertia of every link, the joints' limits, efforts and velocities, and the collision
+    primitives of :func:`wbj.robots.collision.simulation_shapes` (point feet of ``foot_radius``
+    [m] at the foot points; the same shapes as visuals). No meshes, no fixed joints."""
+    shapes = collision.simulation_shapes(robot, foot_radius)
+
+    def owned(owner: str) -> list[CollisionShape]:
+        return [s for s in shapes if s.owner == owner]
+
+    parts = [
+        '<?xml version="1.0"?>\n',
+        f"<!-- {robot.name}: wbj's simulation model, written by derivations/urdf.py from\n",
+        f"     wbj.robots.load() of {Path(robot.urdf_path).name} (sha256 "
+        f"{hashlib.sha256(Path(robot.urdf_path).read_bytes()).hexdigest()}).\n",
+        f"     Description sha256 {robot.model_hash}. Do not edit: run\n",
+        "     `python -m derivations --robot NAME` instead. SI units; body frame x forward,\n",
+        "     y left, z up; point feet. -->\n",
+        f'<robot name="{robot.identifier}">\n',
+        '  <material name="robot"><color rgba="0.55 0.55 0.6 1"/></material>\n',
+        '  <material name="foot"><color rgba="0.1 0.1 0.1 1"/></material>\n',
+        _robot_link(robot.root_link, robot.body, owned("body")),
+    ]
+    for chain in robot.chains:
+        for k in range(3):
+            parts.append(
+                _robot_link(chain.link_names[k], chain.links[k], owned(f"{chain.slot}:{k}"))
+            )
+        for k in range(3):
+            parent = robot.root_link if k == 0 else chain.link_names[k - 1]
+            parts.append(_robot_joint(chain, k, parent))
     parts.append("</robot>\n")
     return "".join(parts)

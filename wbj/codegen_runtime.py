@@ -286,14 +286,75 @@ class FastFunction:
         self._eval()
 
 
-def compiled(f: ca.Function) -> ca.Function:
-    """``f`` (a function built at run time, e.g. a robot's kinematics, :mod:`wbj.robots`) as
-    compiled C, or ``f`` itself under the pure backend (:func:`backend`).
+def cache_dir() -> Path:
+    """The compile cache: ``$WBJ_CACHE_DIR``, else ``~/.cache/wbj`` (not created here)."""
+    return _cache_dir()
 
-    The C is CasADi's code for ``f``, compiled once per machine with :data:`COMPILE_FLAGS` into
+
+@contextmanager
+def locked(path: Path):
+    """Hold the exclusive lock of ``path`` (its ``.lock`` file, created with its folder), as
+    every build of the cache does: a second process blocks until the first is done."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with _locked(path):
+        yield
+
+
+def library_for(source: bytes, stem: str) -> Path:
+    """Where the library of the C ``source`` is cached: ``<cache>/<stem>_<key>.so``, the key
+    the SHA-256 of the source and :data:`COMPILE_FLAGS` (a changed source, or other flags, gets
+    a new library)."""
+    key = hashlib.sha256(source)
+    key.update(" ".join(COMPILE_FLAGS).encode())
+    return _cache_dir() / f"{stem}_{key.hexdigest()[:16]}.so"
+
+
+def build_library(source: bytes, stem: str) -> Path | None:
+    """The compiled library of the C ``source`` (:func:`library_for`), built now with
+    :data:`COMPILE_FLAGS` if it is not cached: atomically, under its lock file, so concurrent
+    processes build it once and never load a partial file. ``None`` when there is no compiler.
+
+    Raises:
+        CompileError: the compiler failed on the source.
+    """
+    library = library_for(source, stem)
+    if library.exists():
+        return library
+    compiler = _compiler()
+    if compiler is None:
+        return None
+    with locked(library):
+        if library.exists():
+            return library
+        fd, c_path = tempfile.mkstemp(dir=library.parent, suffix=".c.tmp")
+        os.close(fd)
+        Path(c_path).write_bytes(source)
+        fd, so_tmp = tempfile.mkstemp(dir=library.parent, suffix=".so.tmp")
+        os.close(fd)
+        try:
+            result = subprocess.run(
+                [compiler, *COMPILE_FLAGS, "-x", "c", "-o", so_tmp, c_path, "-lm"],
+                capture_output=True,
+                text=True,
+            )
+            if result.returncode != 0:
+                raise CompileError(f"compiling {stem!r} failed:\n{result.stdout}{result.stderr}")
+            os.replace(so_tmp, library)
+        finally:
+            Path(c_path).unlink(missing_ok=True)
+            Path(so_tmp).unlink(missing_ok=True)
+    return library
+
+
+def compiled(f: ca.Function) -> ca.Function:
+    """``f`` (a function built at run time) as compiled C, or ``f`` itself under the pure
+    backend (:func:`backend`) or without a compiler.
+
+    The C is CasADi's code for ``f``, compiled once per machine by :func:`build_library` into
     the cache directory as ``wbj_rt_<name>_<key>.so``, the key the SHA-256 of that source and
-    the flags (so a robot whose numbers change gets a new library); built atomically under the
-    same lock files as the generated units.
+    the flags (so a function whose numbers change gets a new library). A robot's own code is
+    generated into files first (:mod:`wbj.robots.code`) and compiled by the same
+    :func:`build_library`.
 
     Raises:
         CompileError: the compiler failed on the source (never expected: the code is CasADi's).
@@ -306,33 +367,5 @@ def compiled(f: ca.Function) -> ca.Function:
         cg.add(f)
         cg.generate(tmp + os.sep)
         source = (Path(tmp) / name).read_bytes()
-    key = hashlib.sha256(source)
-    key.update(" ".join(COMPILE_FLAGS).encode())
-    library = _cache_dir() / f"wbj_rt_{f.name()}_{key.hexdigest()[:16]}.so"
-    if not library.exists():
-        compiler = _compiler()
-        if compiler is None:
-            return f
-        library.parent.mkdir(parents=True, exist_ok=True)
-        with _locked(library):
-            if not library.exists():
-                fd, c_path = tempfile.mkstemp(dir=library.parent, suffix=".c.tmp")
-                os.close(fd)
-                Path(c_path).write_bytes(source)
-                fd, so_tmp = tempfile.mkstemp(dir=library.parent, suffix=".so.tmp")
-                os.close(fd)
-                try:
-                    result = subprocess.run(
-                        [compiler, *COMPILE_FLAGS, "-x", "c", "-o", so_tmp, c_path, "-lm"],
-                        capture_output=True,
-                        text=True,
-                    )
-                    if result.returncode != 0:
-                        raise CompileError(
-                            f"compiling {f.name()!r} failed:\n{result.stdout}{result.stderr}"
-                        )
-                    os.replace(so_tmp, library)
-                finally:
-                    Path(c_path).unlink(missing_ok=True)
-                    Path(so_tmp).unlink(missing_ok=True)
-    return ca.external(f.name(), str(library))
+    library = build_library(source, f"wbj_rt_{f.name()}")
+    return f if library is None else ca.external(f.name(), str(library))

@@ -10,18 +10,30 @@ The rule, scaled by the robot's ``leg_length`` L (thigh plus shank, [m]):
 - the body without a primitive gets a box spanning the abduction joints in x and y, height
   :data:`BODY_HEIGHT_RATIO` · L, centred on the body origin;
 - the abduction link (joint 0) gets none (a motor block at the body's corner).
+
+wbj's simulation models (:func:`simulation_shapes`, written by ``derivations/urdf.py`` and
+``derivations/mjcf.py``) carry these shapes with the feet replaced: a vendor's foot sphere (a
+shank sphere holding the foot point: centred on it, or touching it from above as ANYmal's) is
+dropped and every foot is a sphere of
+:data:`POINT_FOOT_RADIUS` at its foot point, the paper's point foot.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from wbj.robots.description import CollisionShape, LegChain
+from wbj import model
+from wbj.robots.description import CollisionShape, LegChain, RobotDescription
 from wbj.robots.tree import Tree
 
 LEG_RADIUS_RATIO = 0.05  # leg cylinder radius / leg length
 FOOT_GAP_RATIO = 0.05  # shank cylinder's gap to the foot / leg length
 BODY_HEIGHT_RATIO = 0.3  # body box height / leg length
+POINT_FOOT_RADIUS = model.FOOT_RADIUS  # [m] the point foot's sphere (LittleDog's, 1 mm)
+FOOT_SPHERE_TOLERANCE = 1e-6  # [m] slack of "a shank sphere holding the foot point"
+POINT_FOOT_RULE = (
+    "point foot: a sphere of POINT_FOOT_RADIUS at the foot point (wbj.robots.collision)"
+)
 
 
 def _z_to(direction: np.ndarray) -> np.ndarray:
@@ -90,3 +102,42 @@ def collision_shapes(
             rule = "rule: shank cylinder, knee towards the foot (wbj.robots.collision)"
             shapes.append(_segment(f"{c.slot}:2", links[2], np.zeros(3), end, radius, rule))
     return tuple(shapes), meshes
+
+
+def foot_point(chain: LegChain) -> np.ndarray:
+    """(3,) [m] the foot point relative to the knee joint, body axes at zero (``d_3``)."""
+    return np.asarray(chain.offsets[2], dtype=float).copy()
+
+
+def simulation_shapes(
+    robot: RobotDescription, foot_radius: float = POINT_FOOT_RADIUS
+) -> tuple[CollisionShape, ...]:
+    """The collision shapes of wbj's simulation models of ``robot``: ``robot.collisions``
+    without the vendor's foot spheres, then one point-foot sphere of ``foot_radius`` [m] per
+    slot (owner ``"<slot>:2"``, link the shank's, centre ``d_3``), in slot order. A foot sphere
+    is a sphere on the shank that holds the foot point (its centre at most its radius plus
+    :data:`FOOT_SPHERE_TOLERANCE` from it)."""
+    feet = {f"{c.slot}:2": foot_point(c) for c in robot.chains}
+
+    def is_foot(shape: CollisionShape) -> bool:
+        foot = feet.get(shape.owner)
+        return (
+            shape.kind == "sphere"
+            and foot is not None
+            and float(np.linalg.norm(shape.center - foot)) <= shape.size[0] + FOOT_SPHERE_TOLERANCE
+        )
+
+    kept = [s for s in robot.collisions if not is_foot(s)]
+    points = [
+        CollisionShape(
+            f"{c.slot}:2",
+            c.link_names[2],
+            "sphere",
+            (float(foot_radius),),
+            foot_point(c),
+            np.eye(3),
+            POINT_FOOT_RULE,
+        )
+        for c in robot.chains
+    ]
+    return (*kept, *points)

@@ -64,7 +64,8 @@ class LegChain:
     ``axes[k]`` the unit axis of joint k; ``axis_signs[k]`` +1 or -1 (sign of its x component
     for the abduction, y for flexion and knee); ``hip`` [m]; ``offsets[k]`` [m] ``d_{k+1}``;
     ``links[k]`` the link that joint k moves, COM relative to joint k's position; ``lower``,
-    ``upper`` [rad], ``effort`` [N m], ``velocity`` [rad/s] per joint.
+    ``upper`` [rad], ``effort`` [N m], ``velocity`` [rad/s] per joint; ``link_names[k]`` the
+    URDF link joint k moves (its child link; links welded below it are lumped into it).
     """
 
     slot: str
@@ -79,6 +80,7 @@ class LegChain:
     effort: np.ndarray
     velocity: np.ndarray
     foot_link: str
+    link_names: tuple[str, str, str] = ("", "", "")
 
     def joint_positions(self) -> np.ndarray:
         """(3, 3) [m] the three joints' positions in the body frame at zero, rows."""
@@ -171,6 +173,26 @@ class RobotDescription:
         for c in self.chains:
             arrays += [c.axes, c.hip, c.offsets]
             arrays += [np.concatenate([[k.mass], k.com]) for k in c.links]
+        for a in arrays:
+            h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+        return h.hexdigest()
+
+    @functools.cached_property
+    def model_hash(self) -> str:
+        """SHA-256 (hex) of every number and name wbj's generated files of this robot depend on
+        (:attr:`description_hash`'s, plus inertias, limits, efforts, velocities, the standing
+        posture, collision shapes and the joint, link and foot names): the key of its code in
+        the compile cache and the ``description_sha256`` of its manifest."""
+        h = hashlib.sha256(self.description_hash.encode())
+        names = [self.root_link, *self.joint_names, *self.foot_links]
+        names += [n for c in self.chains for n in c.link_names]
+        arrays = [self.body.inertia, self.q_nominal, self.lower, self.upper]
+        arrays += [self.effort, self.velocity]
+        arrays += [k.inertia for c in self.chains for k in c.links]
+        for shape in self.collisions:
+            names += [shape.owner, shape.link, shape.kind]
+            arrays += [np.array(shape.size), shape.center, shape.rotation]
+        h.update("\0".join(names).encode())
         for a in arrays:
             h.update(np.ascontiguousarray(a, dtype=float).tobytes())
         return h.hexdigest()

@@ -3,7 +3,8 @@
 The same equations as LittleDog's generated ``jacobians_<stance>`` (``derivations/wholebody.py``'s
 :func:`~derivations.wholebody.whole_body`), assembled on the robot's symbolic kinematics
 (:func:`wbj.robots.kinematics.symbolic_kinematics`) into one CasADi function per stance set,
-built on first use and compiled into the compile cache (:func:`wbj.codegen_runtime.compiled`).
+all five in one compilation unit of the robot's code (:mod:`wbj.robots.code`: written into the
+compile cache on first use, compiled once per machine).
 Arguments, shapes, results and input checks as :mod:`wbj.jacobians`: ``R_b`` (3, 3)
 world-from-body, ``q_a`` (12,) [rad] in ``robot.joint_names`` order, ``stance`` three or four
 slots; each Jacobian (3, 12).
@@ -18,8 +19,9 @@ import casadi as ca
 import numpy as np
 
 from wbj import validation
-from wbj.codegen_runtime import FastFunction, compiled
+from wbj.codegen_runtime import FastFunction
 from wbj.model import LEGS, N_JOINTS
+from wbj.robots import code
 from wbj.robots.description import RobotDescription
 from wbj.robots.kinematics import symbolic_kinematics
 
@@ -67,7 +69,10 @@ class RobotJacobians:
         q = validation.as_array(q_a, (N_JOINTS,), "q_a")
         f = self._functions.get(legs)
         if f is None:
-            built = compiled(jacobians_function(self.robot, legs))
+            name = f"jacobians_{self.robot.identifier}_{'_'.join(legs)}"
+            built = code.function(
+                self.robot, "jacobians", name, lambda: jacobians_function(self.robot, legs)
+            )
             f = self._functions[legs] = FastFunction(built.name(), built=built)
         f.inputs[0][:] = R.ravel(order="F")
         f.inputs[1][:] = q

@@ -3,12 +3,13 @@
 
 The general leg is derived once per process (sympy, every number a symbol, ~3 s; the CasADi
 function ``general_leg``); a robot's function is that leg called at each leg's numbers, built in
-memory the first time its kinematics are used (~10 ms; the symbolic terms are cached per
-process by the robot's name and description hash and shared with :mod:`wbj.robots.jacobians`),
-compiled to C into the compile cache once per machine (:func:`wbj.codegen_runtime.compiled`,
-keyed by the C source's hash; CasADi's virtual machine under ``WBJ_BACKEND=casadi``) and called
-through CasADi's buffer interface. The methods have the signatures, shapes and input checks of
-:mod:`wbj.kinematics` (LittleDog's, which keeps its committed generated code).
+memory (~10 ms; the symbolic terms are cached per process by the robot's name and description
+hash and shared with :mod:`wbj.robots.jacobians`). Its C code is written into the compile cache
+the first time its kinematics are used and compiled once per machine (:mod:`wbj.robots.code`;
+a later process loads the library without deriving anything; CasADi's virtual machine under
+``WBJ_BACKEND=casadi``), and called through CasADi's buffer interface. The methods have the
+signatures, shapes and input checks of :mod:`wbj.kinematics` (LittleDog's, which keeps its
+committed generated code).
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ import casadi as ca
 import numpy as np
 
 from wbj import validation
-from wbj.codegen_runtime import FastFunction, compiled
+from wbj.codegen_runtime import FastFunction
 from wbj.model import N_JOINTS
+from wbj.robots import code
 from wbj.robots.description import LegChain, RobotDescription
 
 if TYPE_CHECKING:
@@ -128,7 +130,12 @@ class RobotKinematics:
 
     def __init__(self, robot: RobotDescription) -> None:
         self.robot = robot
-        function = compiled(kinematics_function(robot))
+        function = code.function(
+            robot,
+            "kinematics",
+            f"kinematics_{robot.identifier}",
+            lambda: kinematics_function(robot),
+        )
         self._f = FastFunction(function.name(), built=function)
 
     def _evaluate(self, q_a) -> FastFunction:

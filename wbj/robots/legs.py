@@ -136,6 +136,7 @@ def _chain(tree: Tree, slot: str, bodies: list[str], foot: str | None) -> LegCha
         effort=np.array([_limit(j.effort, np.nan) for j in joints]),
         velocity=np.array([_limit(j.velocity, np.nan) for j in joints]),
         foot_link=foot_link,
+        link_names=(bodies[0], bodies[1], bodies[2]),
     )
 
 
