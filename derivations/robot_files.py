@@ -4,10 +4,19 @@
 ``--out`` the files go to the robot's folder in the compile cache
 (:func:`wbj.robots.code.code_dir`, under its lock), where the first use of the robot's kinematics
 would write the same code: running the command there prepares a machine.
+
+:func:`load_in_engines` loads the written models in PyBullet and MuJoCo (what the tests and
+notebook 07 check: each engine's total mass and anything it printed or warned).
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+import tempfile
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import NamedTuple
 
@@ -53,3 +62,80 @@ def write_robot(robot: RobotDescription, out_dir: Path | None = None) -> RobotFi
         with codegen_runtime.locked(out_dir):
             return _write(robot, out_dir)
     return _write(robot, Path(out_dir))
+
+
+MUJOCO_STEPS = 100  # steps of 1 ms taken after loading (the robot falls; nothing may warn)
+
+
+@contextlib.contextmanager
+def captured_output() -> Iterator[list[str]]:
+    """Everything written to the file descriptors 1 and 2 inside the block (a C library's
+    output too), as a one-element list filled on exit."""
+    text: list[str] = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield text
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+            sink.seek(0)
+            text.append(sink.read().decode(errors="replace"))
+
+
+class EngineLoad(NamedTuple):
+    """The simulation models as each engine loads them: ``pybullet_mass`` [kg] the sum of
+    ``getDynamicsInfo`` masses over the base and links (DIRECT mode, inertias from the file),
+    ``pybullet_joints`` its joint names, ``pybullet_output`` what it printed while loading;
+    ``mujoco_mass`` [kg] ``mj_getTotalmass``, ``mujoco_output`` what it printed or warned while
+    compiling and stepping, ``mujoco_warnings`` the nonzero ``data.warning`` counters after
+    :data:`MUJOCO_STEPS` steps (by warning index)."""
+
+    pybullet_mass: float
+    pybullet_joints: tuple[str, ...]
+    pybullet_output: str
+    mujoco_mass: float
+    mujoco_output: str
+    mujoco_warnings: dict[int, int]
+
+
+def load_in_engines(files: RobotFiles) -> EngineLoad:
+    """Load ``files.urdf`` in PyBullet and ``files.mjcf`` in MuJoCo (then step it)."""
+    import mujoco
+    import pybullet as pb
+
+    cid = pb.connect(pb.DIRECT)
+    try:
+        with captured_output() as pb_output:
+            body = pb.loadURDF(
+                str(files.urdf), flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
+            )
+        n = pb.getNumJoints(body, physicsClientId=cid)
+        pb_mass = sum(pb.getDynamicsInfo(body, k, physicsClientId=cid)[0] for k in range(-1, n))
+        joints = tuple(pb.getJointInfo(body, j, physicsClientId=cid)[1].decode() for j in range(n))
+    finally:
+        pb.disconnect(cid)
+    with warnings.catch_warnings(record=True) as caught, captured_output() as mj_output:
+        warnings.simplefilter("always")
+        model = mujoco.MjModel.from_xml_path(str(files.mjcf))
+        data = mujoco.MjData(model)
+        for _ in range(MUJOCO_STEPS):
+            mujoco.mj_step(model, data)
+    mj_text = mj_output[0] + "".join(f"{w.category.__name__}: {w.message}\n" for w in caught)
+    counters = {i: int(w.number) for i, w in enumerate(data.warning) if w.number}
+    return EngineLoad(
+        float(pb_mass),
+        joints,
+        pb_output[0],
+        float(mujoco.mj_getTotalmass(model)),
+        mj_text,
+        counters,
+    )

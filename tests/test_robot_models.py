@@ -3,13 +3,17 @@
 For each example-robot-data quadruped (solo12 and a1 by default, the other seven ``slow``):
 
 - the generated URDF against the vendor's, both read by Pinocchio as free-floating models: the
-  joint-space mass matrix ``M(q)`` (18 × 18, joints matched by name) at seeded configurations
-  inside the limits (placeholder limits clipped to ±π) and a seeded base pose, to 1e-9
-  relative to its largest entry; the total mass to 1e-9 kg;
+  joint-space mass matrix ``M(q)`` (18 × 18, joints matched by name) at 20 seeded
+  configurations inside the limits (placeholder limits clipped to ±π), each with a seeded base
+  pose, to 1e-9 relative to its largest entry; the total mass to 1e-9 kg
+  (:func:`wbj.reference.robot_checks.mass_matrix_error`); the generated MJCF's mass matrix in
+  MuJoCo (``mj_fullM``, base at the identity orientation) against the same, to 1e-9
+  (:func:`~wbj.reference.robot_checks.mujoco_mass_matrix_error`);
 - both engines load the generated models with the robot's mass (PyBullet's ``getDynamicsInfo``
   summed over the links, MuJoCo's ``mj_getTotalmass``), and without a warning (PyBullet: its
-  output while loading, captured at the file descriptors; MuJoCo: Python warnings while
-  compiling and ``data.warning`` after stepping);
+  output while loading, captured at the file descriptors; MuJoCo: output and Python warnings
+  while compiling and 100 steps, and ``data.warning``;
+  :func:`derivations.robot_files.load_in_engines`);
 - the files are deterministic: the command run in a fresh process (another hash seed) writes the
   same bytes as :func:`derivations.robot_files.write_robot` in this one.
 
@@ -19,29 +23,23 @@ compile cache on first use, with its manifest; the command's arguments.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import subprocess
 import sys
-import tempfile
-import warnings
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
-from derivations.robot_files import RobotFiles, write_robot
+from derivations.robot_files import RobotFiles, load_in_engines, write_robot
 from wbj import robots
+from wbj.reference.robot_checks import mass_matrix_error, mujoco_mass_matrix_error
 
 ROOT = Path(__file__).resolve().parents[1]
 REL_TOL = 1e-9  # M(q) relative to its largest entry
 MASS_TOL = 1e-9  # [kg]
 N_SAMPLES = 20
-SANE_RANGE = np.pi  # [rad] placeholder limits are clipped to ±SANE_RANGE
-MARGIN = 1e-3  # [rad] samples stay this far inside the limits
-MUJOCO_STEPS = 100
 
 DEFAULT = ("solo12", "a1")
 SLOW = ("go1", "go2", "laikago", "b1", "anymal_b", "anymal_c", "hyq")
@@ -62,128 +60,59 @@ def generated(tmp_path_factory):
     return get
 
 
-def mass_matrix_error(vendor: str, ours: str, joint_names, lower, upper, seed: int = 2007):
-    """The worst ``max |M_ours - M_vendor| / max |M_vendor|`` over seeded configurations, and
-    both total masses [kg] (Pinocchio's models of the two URDFs)."""
-    models = [pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) for path in (vendor, ours)]
-    datas = [m.createData() for m in models]
-    joints = [[m.joints[m.getJointId(n)] for n in joint_names] for m in models]
-    v_order = [np.r_[np.arange(6), [j.idx_v for j in js]] for js in joints]
-    lo = np.maximum(lower, -SANE_RANGE) + MARGIN
-    hi = np.minimum(upper, SANE_RANGE) - MARGIN
-    rng = np.random.default_rng(seed)
-    worst = 0.0
-    for _ in range(N_SAMPLES):
-        q_a = rng.uniform(lo, hi)
-        base = rng.normal(size=7)
-        base[3:] /= np.linalg.norm(base[3:])
-        matrices = []
-        for model, data, js, order in zip(models, datas, joints, v_order, strict=True):
-            q = pin.neutral(model)
-            q[:7] = base
-            q[[j.idx_q for j in js]] = q_a
-            M = pin.crba(model, data, q)
-            M = np.triu(M) + np.triu(M, 1).T
-            matrices.append(M[np.ix_(order, order)])
-        want, got = matrices
-        worst = max(worst, float(np.abs(got - want).max() / np.abs(want).max()))
-    masses = [float(sum(i.mass for i in m.inertias)) for m in models]
-    return worst, masses[0], masses[1]
-
-
 @pytest.mark.parametrize("name", ALL)
 def test_mass_matrix_matches_the_vendors_urdf(generated, name):
     robot, files = generated(name)
-    err, vendor_mass, our_mass = mass_matrix_error(
-        robot.urdf_path, str(files.urdf), robot.joint_names, robot.lower, robot.upper
-    )
-    print(f"{name}: M(q) relative error {err:.1e}")
-    assert err <= REL_TOL
-    assert abs(our_mass - vendor_mass) <= MASS_TOL
-    assert abs(our_mass - robot.mass) <= MASS_TOL
+    check = mass_matrix_error(robot, files.urdf, n=N_SAMPLES)
+    print(f"{name}: M(q) relative error {check.relative_error:.1e}")
+    assert check.relative_error <= REL_TOL
+    assert abs(check.model_mass - check.vendor_mass) <= MASS_TOL
+    assert abs(check.model_mass - robot.mass) <= MASS_TOL
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_mujocos_mass_matrix_of_the_mjcf_matches_the_vendors_urdf(generated, name):
+    robot, files = generated(name)
+    check = mujoco_mass_matrix_error(robot, files.mjcf, n=N_SAMPLES)
+    print(f"{name}: MuJoCo M(q) relative error {check.relative_error:.1e}")
+    assert check.relative_error <= REL_TOL
+    assert abs(check.model_mass - check.vendor_mass) <= MASS_TOL
 
 
 def test_littledogs_general_model_matches_its_asset(tmp_path):
     """The general writer on ``load("littledog")`` against LittleDog's committed URDF (written
     from wbj.model by the LittleDog path, which stays)."""
     robot = robots.load("littledog")
-    files = write_robot(robot, tmp_path)
-    err, asset_mass, our_mass = mass_matrix_error(
-        robot.urdf_path, str(files.urdf), robot.joint_names, robot.lower, robot.upper
-    )
-    assert err <= REL_TOL
-    assert abs(our_mass - asset_mass) <= MASS_TOL
-
-
-@contextlib.contextmanager
-def captured_output():
-    """Everything written to file descriptors 1 and 2 inside the block (C code's output too),
-    as a one-element list filled on exit."""
-    text: list[str] = []
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = os.dup(1), os.dup(2)
-    with tempfile.TemporaryFile() as sink:
-        os.dup2(sink.fileno(), 1)
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield text
-        finally:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            os.close(saved[0])
-            os.close(saved[1])
-            sink.seek(0)
-            text.append(sink.read().decode(errors="replace"))
+    check = mass_matrix_error(robot, write_robot(robot, tmp_path).urdf, n=N_SAMPLES)
+    assert check.relative_error <= REL_TOL
+    assert abs(check.model_mass - check.vendor_mass) <= MASS_TOL
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_pybullet_loads_the_model_with_the_robots_mass(generated, name):
-    import pybullet as pb
-
-    robot, files = generated(name)
-    cid = pb.connect(pb.DIRECT)
-    try:
-        with captured_output() as output:
-            body = pb.loadURDF(
-                str(files.urdf), flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
-            )
-        links = range(-1, pb.getNumJoints(body, physicsClientId=cid))
-        mass = sum(pb.getDynamicsInfo(body, k, physicsClientId=cid)[0] for k in links)
-        names = [
-            pb.getJointInfo(body, j, physicsClientId=cid)[1].decode()
-            for j in range(pb.getNumJoints(body, physicsClientId=cid))
-        ]
-    finally:
-        pb.disconnect(cid)
-    assert output[0] == ""
-    assert abs(mass - robot.mass) <= MASS_TOL
-    assert sorted(names) == sorted(robot.joint_names)
-
-
-@pytest.mark.parametrize("name", ALL)
-def test_mujoco_loads_the_model_with_the_robots_mass(generated, name):
+def test_both_engines_load_the_models_with_the_robots_mass(generated, name):
     import mujoco
 
     robot, files = generated(name)
-    with warnings.catch_warnings(record=True) as caught, captured_output() as output:
-        warnings.simplefilter("always")
-        model = mujoco.MjModel.from_xml_path(str(files.mjcf))
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        for _ in range(MUJOCO_STEPS):
-            mujoco.mj_step(model, data)
-    assert not caught and output[0] == ""
-    assert [w.number for w in data.warning] == [0] * len(data.warning)
-    assert np.all(np.isfinite(data.qpos))
-    assert abs(mujoco.mj_getTotalmass(model) - robot.mass) <= MASS_TOL
+    loaded = load_in_engines(files)
+    assert loaded.pybullet_output == ""
+    assert abs(loaded.pybullet_mass - robot.mass) <= MASS_TOL
+    assert sorted(loaded.pybullet_joints) == sorted(robot.joint_names)
+    assert loaded.mujoco_output == "" and loaded.mujoco_warnings == {}
+    assert abs(loaded.mujoco_mass - robot.mass) <= MASS_TOL
+    model = mujoco.MjModel.from_xml_path(str(files.mjcf))
     for slot in robot.legs:
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{slot}_foot") >= 0
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{slot}_foot") >= 0
     for joint in robot.joint_names:
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint) >= 0
+
+
+def test_the_engine_check_sees_pybullets_warnings(tmp_path):
+    """The capture works: the vendor's A1 (a base link without <inertial>) makes PyBullet warn."""
+    robot = robots.load("a1")
+    files = RobotFiles([], Path(robot.urdf_path), tmp_path / "unused.xml")
+    (tmp_path / "unused.xml").write_text('<mujoco model="empty"/>')
+    assert "No inertial data" in load_in_engines(files).pybullet_output
 
 
 @pytest.mark.parametrize("name", ALL)

@@ -15,7 +15,7 @@ committed generated code).
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -56,6 +56,37 @@ def general_leg_function() -> ca.Function:
     outputs = [sympy_to_casadi(m, symbols, x) for m in (leg.foot, leg.foot_jacobian)]
     outputs += [sympy_to_casadi(m, symbols, x) for m in leg.link_coms]
     return ca.Function("general_leg", [q, p], outputs)
+
+
+class LegExpression(NamedTuple):
+    """One leg's chain in closed form at its robot's numbers, for reading (sympy): ``q`` (3, 1)
+    the joint symbols, ``foot`` FP_L,i (3, 1) [m], ``jacobian`` J_leg,i = ∂FP_L,i/∂q_i (3, 3)
+    [m/rad]."""
+
+    q: Any
+    foot: Any
+    jacobian: Any
+
+
+DISPLAY_ZERO = 1e-9  # a number below this (an axis component ~1e-12 off ±x/±y) shows as 0
+
+
+def leg_expression(robot: RobotDescription, slot: str, digits: int = 6) -> LegExpression:
+    """``derivations.legs.general_leg`` at ``slot``'s numbers, each rounded to ``digits``
+    significant digits (|x| < :data:`DISPLAY_ZERO` as 0), simplified: the chain as a reader
+    sees it (seconds of sympy; the kinematics use the exact numbers, never this)."""
+    import sympy as sp
+
+    from derivations import legs
+
+    leg = legs.general_leg()
+    values = leg_parameters(robot.chain(slot))
+    numbers = {
+        symbol: (0 if abs(v) < DISPLAY_ZERO else sp.Float(float(v), digits))
+        for symbol, v in zip(leg.parameters, values, strict=True)
+    }
+    foot = sp.simplify(leg.foot.subs(numbers))
+    return LegExpression(leg.q, foot, foot.jacobian(leg.q))
 
 
 def leg_parameters(chain: LegChain) -> np.ndarray:
