@@ -11,7 +11,15 @@ Modules, in the order of the paper:
 - :mod:`derivations.controllers` — one controller tick (eq. 2–3, 17 and the joint-limit task) as one
   CasADi function per controller and stance set (``docs/control_law.md``);
 - :mod:`derivations.codegen` — writes ``wbj/generated/`` deterministically;
-- :mod:`derivations.urdf` — writes ``wbj/assets/littledog.urdf`` from :mod:`wbj.model`.
+- :mod:`derivations.urdf`, :mod:`derivations.mjcf` — write ``wbj/assets/littledog*.urdf`` and
+  ``littledog*.xml`` from :mod:`wbj.model`, and any robot's simulation URDF and MJCF from its
+  :class:`wbj.robots.Robot` (``robot_urdf_text``, ``robot_mjcf_text``);
+- :mod:`derivations.robot_code` — any robot's CasADi code (C, header, manifest), for
+  ``python -m derivations --robot`` and for :mod:`wbj.robots.code` (the compile cache, on first
+  use);
+- :mod:`derivations.robot_files` — one robot's code and models into a folder, and the engines'
+  view of them (``load_in_engines``).
 
-Run ``python -m derivations`` to regenerate everything.
+Run ``python -m derivations`` to regenerate LittleDog's committed files, ``python -m derivations
+--robot NAME_OR_PATH [--out DIR]`` to write one robot's.
 """

@@ -156,6 +156,8 @@ def test_code_is_written_into_the_cache_on_first_use(monkeypatch, tmp_path):
     from wbj.robots import code
     from wbj.robots.kinematics import kinematics_function
 
+    if codegen_runtime.backend() != "compiled":
+        pytest.skip("the pure CasADi backend builds the functions in memory, writes no code")
     monkeypatch.setenv("WBJ_CACHE_DIR", str(tmp_path))
     robot = robots.load("solo12")
     q = robot.q_nominal + 0.1
@@ -165,13 +167,12 @@ def test_code_is_written_into_the_cache_on_first_use(monkeypatch, tmp_path):
     assert folder.name.startswith("solo12_") and (folder / "manifest.json").is_file()
     expected = np.array(kinematics_function(robot)(q)[0]).T
     np.testing.assert_allclose(feet, expected, rtol=0, atol=1e-15)
-    if codegen_runtime.backend() == "compiled":
-        (library,) = tmp_path.glob("wbj_solo12_kinematics_*.so")
-        stamp = (folder / "manifest.json").stat().st_mtime_ns, library.stat().st_mtime_ns
-        code._LIBRARIES.clear()
-        robots.load("solo12").kinematics.feet_body(q)  # cached: nothing written again
-        after = (folder / "manifest.json").stat().st_mtime_ns, library.stat().st_mtime_ns
-        assert after == stamp
+    (library,) = tmp_path.glob("wbj_solo12_kinematics_*.so")
+    stamp = (folder / "manifest.json").stat().st_mtime_ns, library.stat().st_mtime_ns
+    code._LIBRARIES.clear()
+    robots.load("solo12").kinematics.feet_body(q)  # cached: nothing written again
+    after = (folder / "manifest.json").stat().st_mtime_ns, library.stat().st_mtime_ns
+    assert after == stamp
 
 
 def test_the_commands_arguments():
