@@ -255,8 +255,9 @@ def robot_mjcf_text(
     inertias, the point feet of :func:`wbj.robots.collision.simulation_shapes`: geoms and sites
     ``<slot>_foot``), the option line, contact classes and ground of ``config`` and ``params``
     as LittleDog's, a servo equality per joint at ``robot.q_nominal`` and a motor per joint
-    limited to ``robot.effort``. The base starts :data:`BASE_CLEARANCE` above the lowest foot
-    at zero joint angles."""
+    limited to ``robot.effort``. The body never collides with a thigh (vendors' shapes overlap
+    at the hip; MuJoCo already skips a body and its child, the hip link). The base starts
+    :data:`BASE_CLEARANCE` above the lowest foot at zero joint angles."""
     shapes = collision.simulation_shapes(robot, foot_radius)
     names: dict[int, str] = {}
     for k, shape in enumerate(shapes):
@@ -320,7 +321,10 @@ def robot_mjcf_text(
             f'{d}<site name="{chain.slot}_foot" pos="{_v(chain.offsets[2])}" size="0.002"/>\n'
         )
         out += [f"{h * (5 - k)}</body>\n" for k in range(3)]
-    out += [f"{h}{h}</body>\n", f"{h}</worldbody>\n", f"{h}<equality>\n"]
+    out += [f"{h}{h}</body>\n", f"{h}</worldbody>\n", f"{h}<contact>\n"]
+    for chain in robot.chains:  # the body and a thigh meet at the hip (MuJoCo skips parent-child)
+        out.append(f'{h}{h}<exclude body1="{robot.root_link}" body2="{chain.link_names[1]}"/>\n')
+    out += [f"{h}</contact>\n", f"{h}<equality>\n"]
     servo_k, servo_b = servo_solref(config)
     for name, q in zip(robot.joint_names, robot.q_nominal, strict=True):
         out.append(

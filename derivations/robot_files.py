@@ -20,11 +20,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
+
 from derivations.mjcf import robot_mjcf_text
 from derivations.urdf import robot_urdf_text
 from wbj import codegen_runtime
 from wbj.io import write_bytes
-from wbj.robots import code
+from wbj.robots import code, collision
 from wbj.robots.description import RobotDescription
 
 
@@ -139,3 +141,83 @@ def load_in_engines(files: RobotFiles) -> EngineLoad:
         mj_text,
         counters,
     )
+
+
+STANDING_DEPTH = 1e-4  # [m] how far the lowest foot is pressed into the ground for the check
+
+
+class StandingContacts(NamedTuple):
+    """What touches at the standing posture, the robot level with its lowest foot pressed
+    :data:`STANDING_DEPTH` into a ground plane: ``mujoco`` the geom pairs in contact (sorted
+    names; ``<slot>_foot`` are the point feet); ``pybullet_ground`` for each PyBullet contact with
+    the ground, the slot whose foot point it is at (within the foot radius plus 1 mm), else the
+    link's name; ``pybullet_self`` the link pairs in contact with each other (self-collision on,
+    parent and child excluded, as :class:`wbj.sim.World` loads LittleDog). Contacts are points of
+    zero or negative distance (PyBullet also lists nearer ones)."""
+
+    mujoco: tuple[tuple[str, str], ...]
+    pybullet_ground: tuple[str, ...]
+    pybullet_self: tuple[tuple[str, str], ...]
+
+
+def _base_height(robot: RobotDescription, foot_radius: float) -> float:
+    feet = robot.kinematics.feet_body(robot.q_nominal)
+    return float(-feet[:, 2].min() + foot_radius - STANDING_DEPTH)
+
+
+def standing_contacts(
+    robot: RobotDescription, files: RobotFiles, foot_radius: float = collision.POINT_FOOT_RADIUS
+) -> StandingContacts:
+    """The contacts of both engines' models of ``robot`` at ``robot.q_nominal`` (see
+    :class:`StandingContacts`); ``foot_radius`` [m] the models' point feet's."""
+    import mujoco
+    import pybullet as pb
+
+    height = _base_height(robot, foot_radius)
+    model = mujoco.MjModel.from_xml_path(str(files.mjcf))
+    data = mujoco.MjData(model)
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
+    data.qpos[:] = 0.0
+    data.qpos[2], data.qpos[3] = height, 1.0
+    data.qpos[model.jnt_qposadr[ids]] = robot.q_nominal
+    mujoco.mj_forward(model, data)
+
+    def geom(g: int) -> str:
+        return mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom {g}"
+
+    pairs = sorted(tuple(sorted((geom(c.geom1), geom(c.geom2)))) for c in data.contact[: data.ncon])
+    feet = robot.kinematics.world_points(np.array([0.0, 0.0, height]), np.eye(3), robot.q_nominal)
+    cid = pb.connect(pb.DIRECT)
+    try:
+        plane = pb.createMultiBody(
+            0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid
+        )
+        flags = (
+            pb.URDF_USE_INERTIA_FROM_FILE
+            | pb.URDF_USE_SELF_COLLISION
+            | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+        )
+        body = pb.loadURDF(str(files.urdf), [0, 0, height], flags=flags, physicsClientId=cid)
+        names = {-1: robot.root_link}
+        for j in range(pb.getNumJoints(body, physicsClientId=cid)):
+            info = pb.getJointInfo(body, j, physicsClientId=cid)
+            names[j] = info[12].decode()
+            slot = robot.joint_names.index(info[1].decode())
+            pb.resetJointState(body, j, robot.q_nominal[slot], physicsClientId=cid)
+        pb.performCollisionDetection(physicsClientId=cid)
+        ground = []
+        for c in pb.getContactPoints(body, plane, physicsClientId=cid):
+            if c[8] > 0.0:  # PyBullet also lists points closer than its threshold
+                continue
+            gaps = np.linalg.norm(feet.feet_world - np.array(c[5]), axis=1)
+            near = int(np.argmin(gaps))
+            at_foot = gaps[near] <= foot_radius + 1e-3
+            ground.append(robot.legs[near] if at_foot else names[c[3]])
+        own = {
+            tuple(sorted((names[c[3]], names[c[4]])))
+            for c in pb.getContactPoints(body, body, physicsClientId=cid)
+            if c[8] <= 0.0
+        }
+    finally:
+        pb.disconnect(cid)
+    return StandingContacts(tuple(pairs), tuple(sorted(ground)), tuple(sorted(own)))

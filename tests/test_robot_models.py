@@ -14,6 +14,8 @@ For each example-robot-data quadruped (solo12 and a1 by default, the other seven
   output while loading, captured at the file descriptors; MuJoCo: output and Python warnings
   while compiling and 100 steps, and ``data.warning``;
   :func:`derivations.robot_files.load_in_engines`);
+- the robot stands on its four point feet: at the standing posture only the ``<slot>_foot``
+  spheres touch the ground, in both engines (:func:`derivations.robot_files.standing_contacts`);
 - the files are deterministic: the command run in a fresh process (another hash seed) writes the
   same bytes as :func:`derivations.robot_files.write_robot` in this one.
 
@@ -32,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from derivations.robot_files import RobotFiles, load_in_engines, write_robot
+from derivations.robot_files import RobotFiles, load_in_engines, standing_contacts, write_robot
 from wbj import robots
 from wbj.reference.robot_checks import mass_matrix_error, mujoco_mass_matrix_error
 
@@ -105,6 +107,20 @@ def test_both_engines_load_the_models_with_the_robots_mass(generated, name):
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{slot}_foot") >= 0
     for joint in robot.joint_names:
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint) >= 0
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_the_robot_stands_on_its_four_point_feet(generated, name):
+    """At the standing posture, the lowest foot 0.1 mm into the ground, only the point feet touch
+    it in both engines; MuJoCo finds no other contact (body and thighs excluded in the MJCF),
+    PyBullet none but body-thigh pairs (its URDF cannot exclude them; the world must)."""
+    robot, files = generated(name)
+    contacts = standing_contacts(robot, files)
+    assert list(contacts.mujoco) == sorted((f"{slot}_foot", "ground") for slot in robot.legs)
+    assert sorted(set(contacts.pybullet_ground)) == sorted(robot.legs)
+    assert set(contacts.pybullet_ground) <= set(robot.legs)
+    thighs = {tuple(sorted((robot.root_link, c.link_names[1]))) for c in robot.chains}
+    assert set(contacts.pybullet_self) <= thighs
 
 
 def test_the_engine_check_sees_pybullets_warnings(tmp_path):

@@ -91,17 +91,17 @@ def robot_code(robot: RobotDescription) -> RobotCode:
     return RobotCode(directory, manifest)
 
 
-_LIBRARIES: dict[tuple[str, str, str], Path | None] = {}
+_LIBRARIES: dict[tuple[str, str], Path | None] = {}
 
 
 def library(robot: RobotDescription, unit: str) -> Path | None:
     """The compiled library of ``robot``'s ``unit`` (generated and built on first use); ``None``
-    without a C compiler. Looked up once per process.
+    without a C compiler. Looked up once per process and cache folder.
 
     Raises:
         wbj.codegen_runtime.CompileError: the compiler failed.
     """
-    key = (robot.name, robot.model_hash, unit)
+    key = (str(code_dir(robot)), unit)  # the cache folder (it moves with $WBJ_CACHE_DIR)
     if key not in _LIBRARIES:
         source = robot_code(robot).source(unit).read_bytes()
         _LIBRARIES[key] = codegen_runtime.build_library(source, f"wbj_{robot.identifier}_{unit}")

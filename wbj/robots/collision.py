@@ -109,15 +109,58 @@ def foot_point(chain: LegChain) -> np.ndarray:
     return np.asarray(chain.offsets[2], dtype=float).copy()
 
 
+def _trimmed(shape: CollisionShape, foot: np.ndarray, gap: float) -> CollisionShape | None:
+    """``shape`` (on a shank) ending short of ``foot`` along its long axis (a box's longest side,
+    a cylinder's axis) by ``gap`` [m] or twice its cross-section's half-width, whichever is
+    larger (so its rim stays above the foot while the shank leans less than atan 2 ≈ 63° from
+    the vertical), its far end kept; a sphere within ``gap`` of the foot, or a shape that would
+    vanish, is dropped (``None``); a shape already short enough is kept."""
+    if shape.kind == "sphere":
+        clear = float(np.linalg.norm(shape.center - foot)) - shape.size[0] >= gap
+        return shape if clear else None
+    if shape.kind == "cylinder":
+        axis, half, cross = shape.rotation[:, 2], shape.size[1] / 2, shape.size[0]
+    else:
+        k = int(np.argmax(shape.size))
+        axis, half = shape.rotation[:, k], shape.size[k] / 2
+        cross = max(v for i, v in enumerate(shape.size) if i != k) / 2
+    along = float(axis @ (foot - shape.center))
+    side = 1.0 if along >= 0 else -1.0
+    reach = abs(along) - max(gap, 2 * cross)  # how far, from the centre towards the foot
+    if half <= reach:
+        return shape
+    new_half = (half + reach) / 2
+    if new_half <= 0:
+        return None
+    center = shape.center + side * axis * (reach - half) / 2
+    if shape.kind == "cylinder":
+        size = (shape.size[0], 2 * new_half)
+    else:
+        size = tuple(2 * new_half if i == k else v for i, v in enumerate(shape.size))
+    return CollisionShape(
+        shape.owner, shape.link, shape.kind, size, center, shape.rotation, shape.source + SHANK_TRIM
+    )
+
+
+SHANK_TRIM = "; trimmed to end short of the foot (wbj.robots.collision.simulation_shapes)"
+
+
 def simulation_shapes(
     robot: RobotDescription, foot_radius: float = POINT_FOOT_RADIUS
 ) -> tuple[CollisionShape, ...]:
     """The collision shapes of wbj's simulation models of ``robot``: ``robot.collisions``
-    without the vendor's foot spheres, then one point-foot sphere of ``foot_radius`` [m] per
-    slot (owner ``"<slot>:2"``, link the shank's, centre ``d_3``), in slot order. A foot sphere
-    is a sphere on the shank that holds the foot point (its centre at most its radius plus
-    :data:`FOOT_SPHERE_TOLERANCE` from it)."""
+    without the vendor's foot spheres and with the other shank shapes ending short of the foot,
+    then one point-foot sphere of ``foot_radius`` [m] per slot (owner ``"<slot>:2"``, link the
+    shank's, centre ``d_3``), in slot order: the foot is the shank's lowest point, as the mesh
+    rule's shank cylinder and LittleDog's ``SHIN_FOOT_GAP`` make it.
+
+    A foot sphere is a sphere on the shank that holds the foot point (its centre at most its
+    radius plus :data:`FOOT_SPHERE_TOLERANCE` from it). Every other shank shape is trimmed to
+    end :data:`FOOT_GAP_RATIO` · ``robot.leg_length`` (or twice its half-width) short of the
+    foot along its long axis (:func:`_trimmed`; vendors' shank boxes and cylinders end at the
+    foot point: their edges, not the point foot, would touch the ground when the shank leans)."""
     feet = {f"{c.slot}:2": foot_point(c) for c in robot.chains}
+    gap = FOOT_GAP_RATIO * robot.leg_length
 
     def is_foot(shape: CollisionShape) -> bool:
         foot = feet.get(shape.owner)
@@ -127,7 +170,16 @@ def simulation_shapes(
             and float(np.linalg.norm(shape.center - foot)) <= shape.size[0] + FOOT_SPHERE_TOLERANCE
         )
 
-    kept = [s for s in robot.collisions if not is_foot(s)]
+    kept = []
+    for shape in robot.collisions:
+        if is_foot(shape):
+            continue
+        if shape.owner in feet:
+            trimmed = _trimmed(shape, feet[shape.owner], gap)
+            if trimmed is not None:
+                kept.append(trimmed)
+        else:
+            kept.append(shape)
     points = [
         CollisionShape(
             f"{c.slot}:2",
