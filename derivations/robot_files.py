@@ -6,7 +6,8 @@
 would write the same code: running the command there prepares a machine.
 
 :func:`load_in_engines` loads the written models in PyBullet and MuJoCo (what the tests and
-notebook 07 check: each engine's total mass and anything it printed or warned).
+notebook 07 check: each engine's total mass and anything it printed or warned);
+:func:`standing_contacts` lists what touches at the standing posture in each.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from wbj import codegen_runtime
 from wbj.io import write_bytes
 from wbj.robots import code, collision
 from wbj.robots.description import RobotDescription
+from wbj.robots.robot import Robot
 
 
 class RobotFiles(NamedTuple):
@@ -160,13 +162,13 @@ class StandingContacts(NamedTuple):
     pybullet_self: tuple[tuple[str, str], ...]
 
 
-def _base_height(robot: RobotDescription, foot_radius: float) -> float:
+def _base_height(robot: Robot, foot_radius: float) -> float:
     feet = robot.kinematics.feet_body(robot.q_nominal)
     return float(-feet[:, 2].min() + foot_radius - STANDING_DEPTH)
 
 
 def standing_contacts(
-    robot: RobotDescription, files: RobotFiles, foot_radius: float = collision.POINT_FOOT_RADIUS
+    robot: Robot, files: RobotFiles, foot_radius: float = collision.POINT_FOOT_RADIUS
 ) -> StandingContacts:
     """The contacts of both engines' models of ``robot`` at ``robot.q_nominal`` (see
     :class:`StandingContacts`); ``foot_radius`` [m] the models' point feet's."""
