@@ -32,6 +32,8 @@ class WalkTrace(NamedTuple):
     phase: np.ndarray  # (N,) int, index into PHASES
     step: np.ndarray  # (N,) int, the step being made
     non_foot_contact: np.ndarray  # (N,) bool
+    q_a: np.ndarray | None = None  # (N, 12) [rad] measured joints (None: a trace made without)
+    contact_force: np.ndarray | None = None  # (N, 4, 3) [N] ground force on each foot, world
 
 
 class WalkLog:
@@ -69,6 +71,8 @@ class WalkLog:
                 PHASES.index(phase),
                 step,
                 bool(state.non_foot_contact),
+                np.array(state.q_a, dtype=float),
+                np.array(state.contact_force, dtype=float),
             )
         )
 
@@ -90,6 +94,8 @@ class WalkLog:
             phase=np.array(cols[9]),
             step=np.array(cols[10]),
             non_foot_contact=np.array(cols[11]),
+            q_a=np.array(cols[12]),
+            contact_force=np.array(cols[13]),
         )
 
 
@@ -108,4 +114,6 @@ def _empty_trace() -> WalkTrace:
         phase=np.zeros(0, dtype=int),
         step=np.zeros(0, dtype=int),
         non_foot_contact=np.zeros(0, dtype=bool),
+        q_a=np.zeros((0, 12)),
+        contact_force=np.zeros((0, 4, 3)),
     )
