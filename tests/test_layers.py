@@ -28,6 +28,7 @@ PARTS: dict[str, tuple[str, ...]] = {
     "simulation": ("simulation", "compliance", "timing"),
     "locomotion": ("locomotion",),
     "figures": ("figures",),
+    "replay": ("replay",),
     "experiments": ("experiments", "bench", "__main__"),
 }
 """Each part of the design's layer picture, as the subpackages and top-level modules of ``wbj``
@@ -41,11 +42,16 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("results",),  # SimResult and the claims
     ("simulation",),  # the 1 kHz loop
     ("locomotion",),  # the crawl on the same ticks
-    ("figures",),  # every figure
+    ("figures", "replay"),  # every figure; the 3D replays
     ("experiments",),  # the drivers
 )
 """Parts, lowest layer first. Parts that share a layer are siblings and never import each
 other."""
+
+DOORS: dict[tuple[str, str], str] = {
+    ("wbj.results", "wbj.replay"): "SimResult.to_html, deferred: a thin door to the replay",
+}
+"""The only imports allowed up a layer, each deferred inside one method, with its reason."""
 
 RANK = {part: rank for rank, parts in enumerate(LAYERS) for part in parts}
 PART_OF = {piece: part for part, pieces in PARTS.items() for piece in pieces}
@@ -104,7 +110,7 @@ def test_no_import_runs_up_or_across_a_layer() -> None:
             dest = _part(target)
             if dest is None or dest == source:
                 continue
-            if RANK[dest] >= RANK[source]:
+            if RANK[dest] >= RANK[source] and (module, target) not in DOORS:
                 bad.append(f"{module} -> {target} ({source}: layer {RANK[source]}, "
                            f"{dest}: layer {RANK[dest]})")  # fmt: skip
     assert not bad, "imports up or across a layer:\n" + "\n".join(sorted(bad))

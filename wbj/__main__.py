@@ -1,5 +1,6 @@
 """``python -m wbj <command>``: the drivers of :mod:`wbj.experiments` (``reproduce``, ``sweep``,
-``realrobot``, ``sensitivity``, ``compare``, ``walk``, ``study``) and ``bench``."""
+``realrobot``, ``sensitivity``, ``compare``, ``walk``, ``study``), ``bench`` and ``view`` (a 3D
+replay, :mod:`wbj.replay`)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ _COMMANDS = {
     "compare": "every controller, paper's and beyond, on cases 1-4 and custom cases",
     "walk": "a crawl on flat or rough terrain; --batch: the whole table results/walk.*",
     "study": "a study of many runs (a TOML spec) on a Dask cluster: DIR/runs.parquet",
+    "view": "open a 3D replay (--html of reproduce or walk) in the browser",
 }
 
 
@@ -63,6 +65,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from wbj.experiments import realrobot
 
         return realrobot.main(rest)
+    if command == "view":
+        from wbj.replay import view
+
+        return view.main(rest)
     print(f"unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
     return 2
 

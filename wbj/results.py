@@ -305,6 +305,21 @@ class SimResult:
         write_text(self.sidecar_path(csv_path), text_json)
         write_text(csv_path, text_csv)
 
+    def to_html(
+        self,
+        path: str | os.PathLike[str],
+        fps: float = 30.0,
+        *,
+        engine: str | None = None,
+        robot: str | None = None,
+    ) -> Path:
+        """Write a self-contained 3D replay of this run to HTML ``path``, ``fps`` frames per
+        second of robot time; ``engine``, ``robot`` name them in its caption. A thin door to
+        :func:`wbj.replay.to_html` (imported here, on use: the replay module reads results)."""
+        from wbj.replay import to_html
+
+        return to_html(self, path, fps, engine=engine, robot=robot)
+
     @classmethod
     def from_csv(cls, path: str | os.PathLike[str]) -> SimResult:
         """Read a result written by :meth:`to_csv` (the CSV and its JSON sidecar)."""

@@ -443,8 +443,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--gif", action="store_true", help="also write an animated GIF per run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--html",
+        default=None,
+        metavar="DIR",
+        help="also write a 3D replay of each run: DIR/case{N}_{controller}.html",
+    )
     args = parser.parse_args(argv)
-    reproduce(
+    html_dir = None if args.html is None else Path(args.html)
+    if html_dir is not None:
+        if html_dir.exists() and not html_dir.is_dir():
+            parser.error(f"--html {html_dir}: not a folder")
+        html_dir.mkdir(parents=True, exist_ok=True)
+    results = reproduce(
         cases=tuple(args.case or CASES),
         controllers=tuple(args.controller or REPRODUCED),
         model=args.model,
@@ -457,6 +468,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         scheduler=args.scheduler,
         store=args.store,
     )
+    if html_dir is not None:
+        from wbj.replay import to_html
+
+        for r in results:
+            path = html_dir / f"{r.case_name}_{r.controller}.html"
+            to_html(r, path, engine=args.engine, robot=f"LittleDog ({args.model} model)")
+        print(f"replays: {len(results)} files -> {html_dir} (python -m wbj view {html_dir})")
     return 0
 
 

@@ -49,6 +49,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--option", choices=("plain", "feedforward", "potential"), default="plain")
     p.add_argument("--out", default=str(REPO_ROOT), help="writes OUT/results/ and OUT/figures/")
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the walk")
+    p.add_argument("--html", default=None, metavar="PATH", help="also write a 3D replay (HTML)")
+    p.add_argument("--fps", type=float, default=30.0, help="--html: frames per second")
     p.add_argument("--batch", action="store_true", help="run the whole table (results/walk.*)")
     p.add_argument("--seeds", type=int, default=ROUGH_SEEDS, help="batch: rough seeds")
     p.add_argument("--rough-steps", type=int, default=ROUGH_STEPS, help="batch: steps per walk")
@@ -109,6 +111,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.gif and args.engine != "pybullet":
         print("python -m wbj walk: --gif renders PyBullet worlds only", file=sys.stderr)
         return 2
+    if args.html is not None:
+        from wbj.replay.html import check_target
+
+        try:
+            check_target(args.html)  # before the walk, not after it
+        except ValueError as exc:
+            print(f"python -m wbj walk: {exc}", file=sys.stderr)
+            return 2
     if args.gif:
         from wbj.figures.gif import WalkGifRecorder
 
@@ -137,6 +147,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         name = f"walk_{args.terrain}_{args.controller}_{args.option}_seed{args.seed}.gif"
         path = recorder.write(out / "figures" / name, result)
         print(f"wrote {path}")
+    if args.html is not None:
+        from wbj.replay import walk_to_html
+
+        print(f"wrote {walk_to_html(result, args.html, args.fps, engine=args.engine)}")
     print(result.last_line())
     return 0
 

@@ -63,8 +63,14 @@ def walk_to_html(result, path: str | os.PathLike[str], fps: float = DEFAULT_FPS,
     return write_page(path, [run_from_walk(result, fps, engine=engine)], fps)
 
 
-def compare_html(results: Sequence, path: str | os.PathLike[str], fps: float = DEFAULT_FPS, *,
-                 engine: str | None = None, titles: Sequence[str] | None = None) -> Path:  # fmt: skip
+def compare_html(
+    results: Sequence,
+    path: str | os.PathLike[str],
+    fps: float = DEFAULT_FPS,
+    *,
+    engine: str | None = None,
+    titles: Sequence[str] | None = None,
+) -> Path:
     """Write several runs side by side in one file, on one clock (e.g. partial IK and hybrid on
     case 1): run ``k`` stands :data:`~wbj.replay.meshcat_scene.SPACING` [m] beside run 0."""
     results = list(results)

@@ -204,9 +204,10 @@ class Browser:
 
     def settle(self, frames: int = 3) -> None:
         """Let the page draw ``frames`` animation frames."""
-        self.evaluate("new Promise(function (done) { var n = %d; (function f() {"
-                      " if (n-- <= 0) { done(true); } else { requestAnimationFrame(f); } })(); })"
-                      % int(frames))  # fmt: skip
+        self.evaluate(
+            f"new Promise(function (done) {{ var n = {int(frames)}; (function f() {{"
+            " if (n-- <= 0) { done(true); } else { requestAnimationFrame(f); } })(); })"
+        )
 
     def screenshot(self) -> np.ndarray:
         """(H, W, 3) uint8 the page as drawn now."""

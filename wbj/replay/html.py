@@ -189,9 +189,8 @@ def _caption_html(runs: Sequence[ReplayRun]) -> str:
             for a, text in run.caption
         )
         where = f" ({sides[k]})" if len(runs) > 1 else ""
-        blocks.append(
-            f'<div class="wbj-run"><b>{html.escape(run.title)}</b>{where}<table>{rows}</table></div>'
-        )
+        head = f"<b>{html.escape(run.title)}</b>{where}"
+        blocks.append(f'<div class="wbj-run">{head}<table>{rows}</table></div>')
     return "".join(blocks)
 
 
@@ -244,8 +243,9 @@ def page_html(runs: Sequence[ReplayRun], fps: float, *, autoplay: bool = False) 
 def iframe_html(page: str, height: int = 520) -> str:
     """``page`` inline in an ``<iframe srcdoc>`` (for Jupyter: scripts run in their own frame)."""
     return (
-        f'<iframe srcdoc="{html.escape(page, quote=True)}" style="width:100%;height:{int(height)}px;'
-        'border:1px solid #ddd" sandbox="allow-scripts"></iframe>'
+        f'<iframe srcdoc="{html.escape(page, quote=True)}" '
+        f'style="width:100%;height:{int(height)}px;border:1px solid #ddd" '
+        'sandbox="allow-scripts"></iframe>'
     )
 
 

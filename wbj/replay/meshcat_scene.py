@@ -40,7 +40,7 @@ from wbj.metrics.support import support_polygon
 from wbj.model import BODY_BOX, LEG_RADIUS, LEGS
 from wbj.replay.scene import ReplayRun, common_duration, feet_world, leg_segments
 
-__all__ = ["FORCE_SCALE", "LAYERS", "SPACING", "Command", "scene_commands", "scene_centre"]
+__all__ = ["FORCE_SCALE", "LAYERS", "SPACING", "Command", "scene_centre", "scene_commands"]
 
 Command = dict[str, Any]
 """One meshcat command, lowered (``{"type": "set_object", "path": ..., ...}``)."""
@@ -51,6 +51,8 @@ SPACING = 0.45  # [m] runs side by side: run k is moved k * SPACING along world 
 FORCE_SCALE = 0.01  # [m/N] arrow length per newton (a foot's static share, 6.7 N: 6.7 cm)
 FOOT_DRAW_RADIUS = 0.008  # [m] the drawn foot sphere (the point foot's contact radius is 1 mm)
 _MIN_ARROW = 0.05  # [N] shorter forces draw no arrow
+_X90 = Rotation.from_euler("x", 90, degrees=True).as_quat()  # (4,) y axis onto z
+_UP_1MM = np.array([0.0, 0.0, 0.001])  # [m]
 _COLOURS = {
     "body": 0x4A6FA5,
     "hip": 0x777777,
@@ -133,8 +135,8 @@ class _BoolTrack(animation.AnimationTrack):
 def _visible_track(t: np.ndarray, shown: np.ndarray) -> _BoolTrack:
     shown = np.asarray(shown, dtype=bool)
     keep = np.r_[True, shown[1:] != shown[:-1]]
-    frames = list(t[keep]) + [float(t[-1])]
-    values = list(shown[keep]) + [bool(shown[-1])]
+    frames = [*t[keep].tolist(), float(t[-1])]
+    values = [*shown[keep].tolist(), bool(shown[-1])]
     return _BoolTrack("visible", "boolean", frames, values)
 
 
@@ -242,14 +244,14 @@ def _run_commands(
     out.append(
         _set_object(f"{root}/com/ground", g.Cylinder(0.002, 0.012), _material(_COLOURS["com"]))
     )
-    clips.add(f"{root}/com/ground", position=ground + [0, 0, 0.001],
-              quaternion=np.tile(Rotation.from_euler("x", 90, degrees=True).as_quat(), (n, 1)))  # fmt: skip
+    flat = np.tile(_X90, (n, 1))  # the disc's axis (y) turned up (z)
+    clips.add(f"{root}/com/ground", position=ground + _UP_1MM, quaternion=flat)
     drop = np.maximum(com[:, 2] - gz, 1e-4)
     out.append(
         _set_object(f"{root}/com/drop", g.Cylinder(1.0, 0.0015), _material(_COLOURS["com"], 0.6))
     )
-    clips.add(f"{root}/com/drop", position=(com + ground) / 2,
-              quaternion=_y_to(com - ground + [0, 0, 1e-9]), scale=np.c_[np.ones(n), drop, np.ones(n)])  # fmt: skip
+    clips.add(f"{root}/com/drop", position=(com + ground) / 2, quaternion=_y_to(com - ground),
+              scale=np.c_[np.ones(n), drop, np.ones(n)])  # fmt: skip
 
     # support polygon of the feet down: up to four hull edges
     edges = np.zeros((n, 4, 2, 3))
@@ -290,8 +292,8 @@ def _run_commands(
         tip = base + f * FORCE_SCALE
         path = f"{root}/forces/{leg}/shaft"
         out.append(_set_object(path, g.Cylinder(1.0, 0.002), _material(_COLOURS["force"])))
-        clips.add(path, position=(base + tip) / 2, quaternion=u,
-                  scale=np.c_[np.ones(n), length, np.ones(n)], visible=mag > _MIN_ARROW)  # fmt: skip
+        clips.add(path, position=(base + tip) / 2, quaternion=u, visible=mag > _MIN_ARROW,
+                  scale=np.c_[np.ones(n), length, np.ones(n)])  # fmt: skip
         path = f"{root}/forces/{leg}/head"
         head = g.Cylinder(0.012, radiusTop=0.0, radiusBottom=0.005)
         out.append(_set_object(path, head, _material(_COLOURS["force"])))
@@ -312,7 +314,7 @@ def _run_commands(
             path = f"{root}/fall/{name}"
             out.append(_set_object(path, geometry, _material(_COLOURS["fall"], 0.55)))
             pos = np.tile(p + offset, (n, 1))
-            quat = np.tile(Rotation.from_euler("x", 90, degrees=True).as_quat(), (n, 1))
+            quat = np.tile(_X90, (n, 1))
             clips.add(path, position=pos, quaternion=quat, visible=after)
     return out
 
@@ -320,7 +322,8 @@ def _run_commands(
 # ---------------------------------------------------------------------------- the scene
 def scene_centre(runs: Sequence[ReplayRun]) -> np.ndarray:
     """(3,) [m] the point the camera orbits: the runs' mean body position (run offsets in)."""
-    centres = [np.nanmean(r.x_b, axis=0) + [0.0, k * SPACING, 0.0] for k, r in enumerate(runs)]
+    centres = [np.nanmean(r.x_b, axis=0) + np.array([0.0, k * SPACING, 0.0])
+               for k, r in enumerate(runs)]  # fmt: skip
     c = np.mean(centres, axis=0)
     c[2] = 0.6 * c[2]
     return c

@@ -104,7 +104,7 @@ def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError("the run has no samples: nothing to replay")
     if not np.all(np.isfinite(t)):
         raise ValueError("the run's sample times are not all finite")
-    n = int(math.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
+    n = math.floor((t[-1] - t[0]) * fps + 1e-9) + 1
     times = t[0] + np.arange(n) / fps
     index = np.clip(np.searchsorted(t, times + 1e-9, side="right") - 1, 0, len(t) - 1)
     return times, index
@@ -236,8 +236,6 @@ def run_from_walk(
     the ZMP is the centre of pressure of the logged contact forces; the terrain's blocks come
     from ``result.terrain_map``. Needs a trace with joint angles (``trace.q_a``, logged by every
     walk since the replay module). Raises ``ValueError`` for a walk with no samples."""
-    from wbj.locomotion.walk import AFTER_FALL
-
     trace = result.trace
     t = np.asarray(trace.t, dtype=float)
     times, idx = frame_indices(t, fps)
@@ -251,11 +249,15 @@ def run_from_walk(
         force[:, :, 2] = np.asarray(trace.normal_force, dtype=float)
     down = force[:, :, 2] > DOWN_FORCE
     cop = metrics.center_of_pressure(force, point)
-    fall_time = fall_point = None
-    if result.fell and len(t) > 1:
-        dt = float(t[1] - t[0])
-        k = max(0, len(t) - round(AFTER_FALL / dt) - 1)  # as walk's first fall sample
-        fall_time = float(t[k])
+    fall_time = fall_point = fall_reason = None
+    if result.fell:  # the first sample the fall rule (wbj.metrics.detect_fall) flags
+        fall = metrics.detect_fall(
+            t, np.asarray(trace.R_b), np.asarray(trace.non_foot_contact, dtype=bool),
+            np.asarray(trace.body_height, dtype=float),
+        )  # fmt: skip
+        fall_time = float(fall.time) if fall.fell else float(t[-1])
+        fall_reason = fall.reason if fall.fell else result.cause
+        k = int(np.clip(np.searchsorted(t, fall_time - 1e-12), 0, len(t) - 1))
         fall_point = np.asarray(trace.x_b[k], dtype=float).copy()
     m = result.measures
     terrain_name = (
@@ -267,7 +269,7 @@ def run_from_walk(
         ("robot", "LittleDog (drawn from wbj.model)"),
         ("engine", engine or "not recorded in the result"),
         ("distance", f"{m.distance_m * 100:.1f} cm at {m.speed_m_s * 100:.2f} cm/s"),
-        ("fall", _fall_text(result.fell, fall_time, result.cause) if result.fell else "no fall"),
+        ("fall", _fall_text(result.fell, fall_time, fall_reason)),
         ("min COM margin", _mm(m.min_margin_m)),
         ("max stance slip", _mm(m.max_stance_slip_m)),
         ("stopped", result.cause or "no: every step done"),
@@ -290,7 +292,7 @@ def run_from_walk(
         reference=np.asarray(trace.com_ref, dtype=float).copy(),
         actual=np.asarray(trace.com, dtype=float).copy(),
         fall_time=fall_time,
-        fall_reason=result.cause if result.fell else None,
+        fall_reason=fall_reason,
         fall_point=fall_point,
         terrain=tuple(boxes()) if boxes is not None else (),
     )
