@@ -69,6 +69,7 @@ class Browser:
         self.timeout = float(timeout)
         self.width, self.height = int(width), int(height)
         self.console_errors: list[str] = []
+        self.requests: list[str] = []  # every URL the page asked for
         self._profile = tempfile.mkdtemp(prefix="wbj-chromium-")
         to_child_r, self._to_child = os.pipe()
         self._from_child, from_child_w = os.pipe()
@@ -97,7 +98,7 @@ class Browser:
             self._session = self._call(
                 "Target.attachToTarget", {"targetId": target, "flatten": True}
             )["sessionId"]
-            for domain in ("Page", "Runtime", "Log"):
+            for domain in ("Page", "Runtime", "Log", "Network"):
                 self.send(f"{domain}.enable")
             self.send("Emulation.setDeviceMetricsOverride", {"width": self.width,
                       "height": self.height, "deviceScaleFactor": 1, "mobile": False})  # fmt: skip
@@ -139,6 +140,8 @@ class Browser:
             d = params.get("exceptionDetails", {})
             text = d.get("exception", {}).get("description") or d.get("text", "")
             self.console_errors.append(f"exception: {text}")
+        elif method == "Network.requestWillBeSent":
+            self.requests.append(params.get("request", {}).get("url", ""))
         elif method == "Log.entryAdded" and params.get("entry", {}).get("level") == "error":
             self.console_errors.append(f"log: {params['entry'].get('text', '')}")
 

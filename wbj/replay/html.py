@@ -5,7 +5,7 @@ The page needs no server and no network: every script is inline (meshcat's ``mai
 which bundles three.js, both MIT-licensed), the data is inline, nothing is fetched. It plays
 from disk in any current browser and inline in Jupyter (:func:`iframe_html`: an ``<iframe
 srcdoc>``). For tests and screenshots the page exposes ``window.wbjReplay`` (``seek(t)``,
-``play()``, ``pause()``, ``setSpeed(s)``, ``setLayer(name, on)``, ``project(xyz, run)``,
+``play()``, ``pause()``, ``setSpeed(s)``, ``setLayer(name, on)``, ``project(xyz, run)`` (world point [m] of run ``run`` to page pixels),
 ``time()``, ``duration``, ``ready``).
 """
 
@@ -138,8 +138,9 @@ _APP = """
   function project(xyz, run) {
     var c = viewer.camera;
     c.updateMatrixWorld(true);
+    viewer.scene.updateMatrixWorld(true);  // meshcat turns its z-up world into three.js's y-up
     var v = new MeshCat.THREE.Vector3(xyz[0], xyz[1] + (run || 0) * meta.spacing, xyz[2]);
-    v.project(c);
+    v.applyMatrix4(viewer.scene.matrixWorld).project(c);
     var r = viewer.renderer.domElement.getBoundingClientRect();
     return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height];
   }

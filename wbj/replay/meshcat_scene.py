@@ -228,7 +228,7 @@ def _run_commands(
         _set_object(f"{root}/terrain/ground", g.Box([2 * span_x, ground_width, 0.002]),
                     _material(_COLOURS["ground"]))
     )  # fmt: skip
-    out.append(_translation(f"{root}/terrain/ground", (0.0, 0.0, -0.001)))
+    out.append(_translation(f"{root}/terrain/ground", (0.0, 0.0, -0.0015)))  # top 0.5 mm down
     for k, box in enumerate(run.terrain):
         path = f"{root}/terrain/block{k}"
         colour = int(
