@@ -32,8 +32,13 @@ MAX_BYTES_15S = 10 * 1024 * 1024  # [bytes] the issue's limit for a 15 s case at
 
 
 # ---------------------------------------------------------------------------- results to replay
-def synthetic_result(duration: float = 1.0, dt: float = 0.001, travel: float = 0.08,
-                     fall_at: float | None = None, name: str = "synthetic") -> SimResult:  # fmt: skip
+def synthetic_result(
+    duration: float = 1.0,
+    dt: float = 0.001,
+    travel: float = 0.08,
+    fall_at: float | None = None,
+    name: str = "synthetic",
+) -> SimResult:
     """A SimResult from made-up logs: LittleDog in its nominal posture, its body moving
     ``travel`` [m] along x over ``duration`` [s]; from ``fall_at`` [s] on it is pitched 60 deg
     (a tilt fall)."""
@@ -54,8 +59,8 @@ def synthetic_result(duration: float = 1.0, dt: float = 0.001, travel: float = 0
     case = Case(name=name, stance=LEGS, tracked="com", duration=duration,
                 trajectory=lambda s: np.array([travel * s / duration, 0.0, 0.0]))  # fmt: skip
     return SimResult.from_logs(
-        case, "hybrid", t=t, desired=com + [0.0, 0.002, 0.0], actual=com, com=com, q_a=q_a,
-        q_cmd=q_a, tau=np.zeros((n, 12)), x_b=x_b, body_height=x_b[:, 2], R_b=R_b,
+        case, "hybrid", t=t, desired=com + np.array([0.0, 0.002, 0.0]), actual=com, com=com,
+        q_a=q_a, q_cmd=q_a, tau=np.zeros((n, 12)), x_b=x_b, body_height=x_b[:, 2], R_b=R_b,
         contact_force=force, contact_point=feet, non_foot_contact=np.zeros(n, dtype=bool),
         torque_limit=TORQUE_LIMIT,
     )  # fmt: skip

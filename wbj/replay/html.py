@@ -4,9 +4,9 @@ base64 msgpack commands, a small control bar), and its writers.
 The page needs no server and no network: every script is inline (meshcat's ``main.min.js``,
 which bundles three.js, both MIT-licensed), the data is inline, nothing is fetched. It plays
 from disk in any current browser and inline in Jupyter (:func:`iframe_html`: an ``<iframe
-srcdoc>``). For tests and screenshots the page exposes ``window.wbjReplay`` (``seek(t)``,
-``play()``, ``pause()``, ``setSpeed(s)``, ``setLayer(name, on)``, ``project(xyz, run)`` (world point [m] of run ``run`` to page pixels),
-``time()``, ``duration``, ``ready``).
+srcdoc>``). For tests and screenshots the page exposes ``window.wbjReplay``: ``seek(t)`` [s],
+``play()``, ``pause()``, ``setSpeed(s)``, ``setLayer(name, on)``, ``project(xyz, run)`` (a world
+point [m] of run ``run`` to page pixels), ``time()``, ``duration``, ``ready``.
 """
 
 from __future__ import annotations

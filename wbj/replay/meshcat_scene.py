@@ -26,19 +26,23 @@ dicts. Every uuid is derived from the object's path, so the same run gives the s
 from __future__ import annotations
 
 import uuid as _uuid
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import umsgpack
-from meshcat import animation, commands
-from meshcat import geometry as g
-from meshcat.path import Path
 from scipy.spatial.transform import Rotation
 
 from wbj.metrics.support import support_polygon
 from wbj.model import BODY_BOX, LEG_RADIUS, LEGS
 from wbj.replay.scene import ReplayRun, common_duration, feet_world, leg_segments
+
+with warnings.catch_warnings():  # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop
+    warnings.simplefilter("ignore", DeprecationWarning)
+    from meshcat import animation, commands
+    from meshcat import geometry as g
+    from meshcat.path import Path
 
 __all__ = ["FORCE_SCALE", "LAYERS", "SPACING", "Command", "scene_centre", "scene_commands"]
 
