@@ -96,6 +96,10 @@ class Replay:
         self.height = int(height)
         self.html = page_html(self.runs, self.fps)
 
+    def __repr__(self) -> str:
+        titles = ", ".join(r.title for r in self.runs)
+        return f"Replay({titles}: {len(self.runs[0].t)} frames at {self.fps:g} per second)"
+
     def _repr_html_(self) -> str:
         return iframe_html(self.html, self.height)
 

@@ -40,12 +40,15 @@ def _viewer_js() -> str:
 
 
 def _camera(runs: Sequence[ReplayRun]) -> dict[str, list[float]]:
-    """Orbit target and eye offset [m, world]: in front of the robots, from above and one side."""
+    """Orbit target and eye offset [m, world]: one run from its right side, above and ahead;
+    several from ahead (run 0 on the left), so that they stand side by side."""
     target = scene_centre(runs)
     travel = max(float(np.ptp(r.x_b[:, 0])) for r in runs)
     width = (len(runs) - 1) * SPACING
     d = 0.45 + 0.55 * max(travel, width)
-    return {"target": target.tolist(), "eye": [0.55 * d, -0.95 * d, 0.5 * d]}
+    if len(runs) > 1:  # from the front: the runs (apart along y) stand side by side on screen
+        return {"target": target.tolist(), "eye": [1.0 * d, -0.1 * d, 0.45 * d]}
+    return {"target": target.tolist(), "eye": [0.55 * d, -0.95 * d, 0.42 * d]}
 
 
 def _meta(runs: Sequence[ReplayRun], fps: float) -> dict:
