@@ -203,7 +203,8 @@ def _run_commands(
 
     # robot: body, legs, feet
     path = f"{root}/robot/body"
-    out.append(_set_object(path, g.Box(list(BODY_BOX)), _material(_COLOURS["body"])))
+    # translucent, so that the COM and its paths inside the box show
+    out.append(_set_object(path, g.Box(list(BODY_BOX)), _material(_COLOURS["body"], 0.6)))
     clips.add(path, position=x_b, quaternion=Rotation.from_matrix(R_b).as_quat())
     seg = leg_segments(x_b, R_b, q_a)  # (F, 4, 3, 2, 3)
     for i, leg in enumerate(LEGS):
