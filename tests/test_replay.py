@@ -329,3 +329,16 @@ def test_two_runs_side_by_side_share_one_clock(browser, tmp_path, moving, fallin
     assert browser.evaluate("getComputedStyle(document.getElementById('wbj-banner')).display") == (
         "block"
     )
+
+
+def test_reproduce_writes_one_replay_per_run(tmp_path, capsys):
+    from wbj.experiments import reproduce
+
+    html = tmp_path / "html"
+    argv = ["--quick", "--case", "1", "--controller", "hybrid", "--workers", "1", "--no-progress",
+            "--out", str(tmp_path / "out"), "--html", str(html)]  # fmt: skip
+    assert reproduce.main(argv) == 0
+    assert [p.name for p in html.iterdir()] == ["case1_hybrid.html"]
+    text = (html / "case1_hybrid.html").read_text()
+    assert "pybullet" in text and "LittleDog (stiff model)" in text
+    assert "replays: 1 files" in capsys.readouterr().out

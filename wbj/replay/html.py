@@ -75,8 +75,10 @@ body { margin: 0; font: 13px/1.35 system-ui, sans-serif; background: #fff; overf
 #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
 #wbj-caption { position: absolute; left: 8px; top: 8px; display: flex; gap: 10px;
   pointer-events: none; }
-.wbj-run { background: rgba(255,255,255,.85); border-radius: 6px; padding: 6px 9px; }
+.wbj-run { background: rgba(255,255,255,.85); border-radius: 6px; padding: 6px 9px;
+  max-width: 330px; font-size: 12px; }
 .wbj-run b { font-size: 14px; } .wbj-run td { padding: 0 6px 0 0; vertical-align: top; }
+.wbj-run td:first-child { white-space: nowrap; }
 .wbj-fell { color: #c00; font-weight: 600; }
 #wbj-bar { position: absolute; left: 8px; right: 8px; bottom: 8px; display: flex; gap: 8px;
   align-items: center; flex-wrap: wrap; background: rgba(255,255,255,.9); border-radius: 6px;
@@ -84,7 +86,7 @@ body { margin: 0; font: 13px/1.35 system-ui, sans-serif; background: #fff; overf
 #wbj-slider-box { position: relative; flex: 1 1 220px; }
 #wbj-slider { width: 100%; }
 .wbj-tick { position: absolute; top: -5px; width: 2px; height: 8px; background: #c00; }
-#wbj-banner { position: absolute; left: 50%; top: 8px; transform: translateX(-50%);
+#wbj-banner { position: absolute; right: 8px; top: 30px; max-width: 40%;
   color: #fff; background: #c00; border-radius: 6px; padding: 4px 10px; display: none;
   font-weight: 600; }
 #wbj-legend { font-size: 11px; color: #333; }

@@ -330,7 +330,7 @@ def scene_centre(runs: Sequence[ReplayRun]) -> np.ndarray:
     centres = [np.nanmean(r.x_b, axis=0) + np.array([0.0, k * SPACING, 0.0])
                for k, r in enumerate(runs)]  # fmt: skip
     c = np.mean(centres, axis=0)
-    c[2] = 0.6 * c[2]
+    c[2] += 0.03  # a little above the body: the robot stands below the captions
     return c
 
 

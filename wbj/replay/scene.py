@@ -194,6 +194,9 @@ def run_from_result(
         ("fall", _fall_text(result.fell, result.fall_time, result.fall_reason)),
         ("min COM margin", _mm(result.min_stability_margin)),
         ("max ZMP-COM", _mm(result.max_zmp_com_distance)),
+        ("body rotation", f"{result.body_rotation:.4f} rad RMS"),
+        ("stance slip", _mm(result.slip)),
+        ("involvement", f"{result.involvement:.3f} rad"),
         ("stance", " ".join(result.stance)),
     )
     fall_point = None
