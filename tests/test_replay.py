@@ -279,29 +279,44 @@ def test_the_body_is_drawn_where_the_logged_pose_puts_it(browser, tmp_path, movi
     _bare(browser, False)
 
 
-def test_each_layer_toggle_changes_the_picture(browser, tmp_path, simulated):
-    _open(browser, simulated.to_html(tmp_path / "layers.html"))
-    base = _at(browser, 0.15)
-    for name in ("robot", "terrain", "com", "support", "forces", "paths"):
+@pytest.mark.parametrize(
+    ("run", "layers"),
+    [("simulated", ("robot", "terrain", "com", "support", "zmp", "forces")),
+     ("moving", ("paths",))],  # 0.3 s of case 1 moves the COM too little to see its paths
+)  # fmt: skip
+def test_each_layer_toggle_changes_the_picture(browser, tmp_path, request, run, layers):
+    result = request.getfixturevalue(run)
+    _open(browser, result.to_html(tmp_path / "layers.html"))
+    _bare(browser)  # the 3D view alone: a checkbox's own pixels do not count (click() still works)
+    t = 0.5 * float(result.t[-1])
+    base = _at(browser, t)
+    for name in layers:
         browser.evaluate(f"document.getElementById('wbj-layer-{name}').click()")  # the checkbox
-        assert _changed(_at(browser, 0.15), base) > 50, f"hiding {name} changed nothing"
+        assert _changed(_at(browser, t), base) > 50, f"hiding {name} changed nothing"
         browser.evaluate(f"document.getElementById('wbj-layer-{name}').click()")
-        assert _changed(_at(browser, 0.15), base) < 50, f"showing {name} again differs"
+        assert _changed(_at(browser, t), base) < 50, f"showing {name} again differs"
+    _bare(browser, False)
 
 
 def test_a_fall_is_marked_from_its_time_with_its_reason(browser, tmp_path, falling):
     _open(browser, to_html(falling, tmp_path / "fall.html"))
     banner = "document.getElementById('wbj-banner')"
     for t, shown in ((0.3, False), (0.8, True)):
+        assert (browser.evaluate(f"getComputedStyle({banner}).display") == "block") is False
+        browser.evaluate(f"wbjReplay.seek({t})")
+        assert (browser.evaluate(f"getComputedStyle({banner}).display") == "block") == shown
+        if shown:
+            text = browser.evaluate(f"{banner}.textContent")
+            assert "FELL at 0.600 s" in text and "tilt" in text
+        _bare(browser)  # the 3D view alone (the fall toggle's checkbox is drawn too)
         with_marker = _at(browser, t)
         browser.evaluate("wbjReplay.setLayer('fall', false)")
         without = _at(browser, t)
         browser.evaluate("wbjReplay.setLayer('fall', true)")
+        _bare(browser, False)
         changed = _changed(with_marker, without)
-        assert (changed > 200) == shown, (t, changed)
-        assert (browser.evaluate(f"getComputedStyle({banner}).display") == "block") == shown
-    text = browser.evaluate(f"{banner}.textContent")
-    assert "FELL at 0.600 s" in text and "tilt" in text
+        assert changed > 200 if shown else changed == 0, (t, changed)
+        browser.evaluate("wbjReplay.seek(0)")
     assert browser.evaluate("document.querySelectorAll('.wbj-tick').length") == 1
 
 

@@ -14,7 +14,8 @@ com        the COM (blue sphere), a line down to its ground projection (blue dis
 support    the support polygon of the feet down at that frame (dark edges)
 zmp        the ZMP (magenta), where valid
 forces     each foot's contact force as an arrow, :data:`FORCE_SCALE` [m/N]
-paths      the tracked point's reference path (red) and actual path (blue), whole
+paths      the tracked point's reference path (red) and actual path (blue), whole (a COM's
+           also on the ground)
 fall       a red marker at the body where the run fell, shown from the fall's time
 ========== ===========================================================================
 
@@ -307,6 +308,12 @@ def _run_commands(
     # the tracked point's paths
     out.append(_line(f"{root}/paths/reference", run.reference, _COLOURS["reference"]))
     out.append(_line(f"{root}/paths/actual", run.actual, _COLOURS["actual"]))
+    if run.com_tracked:  # and their ground projections, as the figures draw a COM's paths
+        z = float(np.nanmedian(run.ground_z)) + 0.0015
+        for name in ("reference", "actual"):
+            flat = np.array(getattr(run, name), dtype=float)
+            flat[:, 2] = z
+            out.append(_line(f"{root}/paths/{name}_ground", flat, _COLOURS[name]))
 
     # the fall
     if run.fall_time is not None and run.fall_point is not None:

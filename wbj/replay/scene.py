@@ -65,6 +65,8 @@ class ReplayRun:
         fall_time: [s] or None; fall_reason: str or None; fall_point: (3,) [m] the body origin
             at the fall (or None).
         terrain: the static boxes of the terrain (:class:`wbj.sim.TerrainBox`; () on flat ground).
+        com_tracked: the tracked point is the COM (its paths are also drawn on the ground, as the
+            figures draw them: inside the body they are hard to see).
     """
 
     title: str
@@ -86,6 +88,7 @@ class ReplayRun:
     fall_reason: str | None
     fall_point: np.ndarray | None
     terrain: tuple[TerrainBox, ...] = ()
+    com_tracked: bool = False
 
     @property
     def duration(self) -> float:
@@ -222,6 +225,7 @@ def run_from_result(
         fall_time=None if not result.fell else result.fall_time,
         fall_reason=None if not result.fell else result.fall_reason,
         fall_point=fall_point,
+        com_tracked=result.tracked == "com",
     )
 
 
@@ -298,6 +302,7 @@ def run_from_walk(
         fall_reason=fall_reason,
         fall_point=fall_point,
         terrain=tuple(boxes()) if boxes is not None else (),
+        com_tracked=True,
     )
 
 
