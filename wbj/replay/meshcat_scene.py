@@ -56,6 +56,7 @@ SPACING = 0.45  # [m] runs side by side: run k is moved k * SPACING along world 
 FORCE_SCALE = 0.01  # [m/N] arrow length per newton (a foot's static share, 6.7 N: 6.7 cm)
 FOOT_DRAW_RADIUS = 0.008  # [m] the drawn foot sphere (the point foot's contact radius is 1 mm)
 _MIN_ARROW = 0.05  # [N] shorter forces draw no arrow
+_PATH_POINTS = 2000  # a path is drawn through at most this many of its samples
 _X90 = Rotation.from_euler("x", 90, degrees=True).as_quat()  # (4,) y axis onto z
 _UP_1MM = np.array([0.0, 0.0, 0.001])  # [m]
 _COLOURS = {
@@ -89,8 +90,11 @@ def _set_object(path: str, geometry: g.Geometry, material: g.Material) -> Comman
 
 
 def _line(path: str, points: np.ndarray, colour: int) -> Command:
-    """A static polyline through ``points`` (n, 3) [m]; NaN rows break it (drawn as segments)."""
+    """A static polyline through ``points`` (n, 3) [m], at most :data:`_PATH_POINTS` of them
+    (every k-th and the last); NaN rows break it (drawn as segments)."""
     pts = np.asarray(points, dtype=float)
+    stride = max(1, -(-len(pts) // _PATH_POINTS))
+    pts = np.concatenate([pts[::stride], pts[-1:]]) if stride > 1 else pts
     ok = np.all(np.isfinite(pts), axis=1)
     pairs = ok[:-1] & ok[1:]
     seg = np.stack([pts[:-1][pairs], pts[1:][pairs]], axis=1).reshape(-1, 3)
