@@ -357,3 +357,26 @@ def test_reproduce_writes_one_replay_per_run(tmp_path, capsys):
     text = (html / "case1_hybrid.html").read_text()
     assert "pybullet" in text and "LittleDog (stiff model)" in text
     assert "replays: 1 files" in capsys.readouterr().out
+
+
+def test_the_jupyter_iframe_plays_the_page(browser, tmp_path, moving):
+    """``display(replay(result))``: the page inside an ``<iframe srcdoc sandbox>`` draws."""
+    host = tmp_path / "host.html"
+    host.write_text(f"<!DOCTYPE html><html><body>{replay(moving)._repr_html_()}</body></html>")
+    browser.console_errors.clear()
+    browser.open(host, "document.querySelector('iframe') !== null")
+    rect = None
+    for _ in range(100):  # the frame's scripts run on their own: wait until it has drawn
+        browser.settle()
+        image = browser.screenshot().astype(int)
+        rect = browser.evaluate(
+            "(function (r) { return [r.left, r.top, r.right, r.bottom]; })"
+            "(document.querySelector('iframe').getBoundingClientRect())"
+        )
+        x0, y0, x1, y1 = (int(v) for v in rect)
+        inside = image[y0 + 2 : y1 - 2, x0 + 2 : x1 - 2]
+        if (np.abs(inside - 255).max(axis=2) > 40).sum() > 5000:
+            break
+    else:
+        pytest.fail(f"the iframe {rect} stayed blank")
+    assert browser.console_errors == []
