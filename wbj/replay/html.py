@@ -103,11 +103,13 @@ _APP = """
     for (var i = 0; i < bin.length; i++) { bytes[i] = bin.charCodeAt(i); }
     viewer.handle_command_bytearray(bytes);
   });
+  // meshcat's scene turns z-up world (x, y, z) into three.js's y-up (x, z, -y); the camera's
+  // parents undo that turn, so its position and the orbit target are given in y-up coordinates
   var cam = meta.camera, T = cam.target, E = cam.eye;
-  viewer.set_transform(["Cameras", "default"],
-    [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, T[0], T[1], T[2], 1]);
   viewer.set_property(["Cameras", "default", "rotated", "<object>"], "position",
-    [E[0], E[2], -E[1]]);
+    [T[0] + E[0], T[2] + E[2], -(T[1] + E[1])]);
+  viewer.controls.target.set(T[0], T[2], -T[1]);
+  viewer.controls.update();
   viewer.hide_background();
   var anim = viewer.animator;
   anim.play(); anim.pause(); anim.seek(0); anim.display_progress(0);

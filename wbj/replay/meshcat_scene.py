@@ -7,8 +7,9 @@ along world y), with one node per *layer*, which the page toggles:
 ========== ===========================================================================
 layer      what it draws
 ========== ===========================================================================
-robot      body box, each leg's hip link, upper and lower leg (the collision cylinders of
-           :data:`wbj.model.LEG_CYLINDERS`), foot spheres: green down, orange in the air
+robot      body box, each leg's hip link, upper and lower leg (of the radius of
+           :data:`wbj.model.LEG_CYLINDERS`, the shin drawn to the foot centre), foot spheres:
+           green down, orange in the air
 terrain    the ground plane and a walk's blocks and stairs
 com        the COM (blue sphere), a line down to its ground projection (blue disc)
 support    the support polygon of the feet down at that frame (dark edges)
@@ -54,7 +55,7 @@ LAYERS: tuple[str, ...] = ("robot", "terrain", "com", "support", "zmp", "forces"
 """The layers of every run, in the order the page lists their toggles."""
 SPACING = 0.45  # [m] runs side by side: run k is moved k * SPACING along world +y
 FORCE_SCALE = 0.01  # [m/N] arrow length per newton (a foot's static share, 6.7 N: 6.7 cm)
-FOOT_DRAW_RADIUS = 0.008  # [m] the drawn foot sphere (the point foot's contact radius is 1 mm)
+FOOT_DRAW_RADIUS = 0.012  # [m] the drawn foot sphere, wider than the shin (the point foot: 1 mm)
 _MIN_ARROW = 0.05  # [N] shorter forces draw no arrow
 _PATH_POINTS = 2000  # a path is drawn through at most this many of its samples
 _X90 = Rotation.from_euler("x", 90, degrees=True).as_quat()  # (4,) y axis onto z

@@ -115,8 +115,10 @@ def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
 
 def leg_segments(x_b: np.ndarray, R_b: np.ndarray, q_a: np.ndarray) -> np.ndarray:
     """(F, 4, 3, 2, 3) [m] world end points of each leg's three drawn links, per frame: the hip
-    link (hip_roll origin to hip_pitch origin), then the upper and lower leg's collision
-    cylinders (:data:`wbj.model.LEG_CYLINDERS`, so the shin ends short of the foot).
+    link (hip_roll origin to hip_pitch origin), the upper leg (hip_pitch axis to knee axis, its
+    collision cylinder of :data:`wbj.model.LEG_CYLINDERS`) and the lower leg from the knee axis
+    to the foot centre (its collision cylinder ends ``SHIN_FOOT_GAP`` short of it; drawn whole,
+    so that the foot sphere sits on its leg).
 
     ``x_b`` (F, 3) [m], ``R_b`` (F, 3, 3), ``q_a`` (F, 12) [rad]."""
     x_b, R_b, q_a = (np.asarray(a, dtype=float) for a in (x_b, R_b, q_a))
@@ -130,9 +132,8 @@ def leg_segments(x_b: np.ndarray, R_b: np.ndarray, q_a: np.ndarray) -> np.ndarra
             frames = link_frames(leg, q)
             for shape in LEG_CYLINDERS[leg]:
                 origin, rot = frames[shape.link]
-                body.append(
-                    (origin + rot @ np.array(shape.start), origin + rot @ np.array(shape.end))
-                )
+                end = FOOT_POINT_LOWER[leg] if shape.link == "lower_leg" else shape.end
+                body.append((origin + rot @ np.array(shape.start), origin + rot @ np.array(end)))
             for j, (a, b) in enumerate(body):
                 out[k, i, j, 0] = x_b[k] + R_b[k] @ a
                 out[k, i, j, 1] = x_b[k] + R_b[k] @ b
