@@ -14,7 +14,7 @@ terrain    the ground plane and a walk's blocks and stairs
 com        the COM (blue sphere), a line down to its ground projection (blue disc)
 support    the support polygon of the feet down at that frame (dark edges)
 zmp        the ZMP (magenta), where valid
-forces     each foot's contact force as an arrow, :data:`FORCE_SCALE` [m/N]
+forces     each foot's contact force as an arrow, :data:`FORCE_SCALE` [m/N], drawn over the legs
 paths      the tracked point's reference path (red) and actual path (blue), whole (a COM's
            also on the ground)
 fall       a red marker at the body where the run fell, shown from the fall's time
@@ -107,7 +107,12 @@ def _line(path: str, points: np.ndarray, colour: int) -> Command:
     return commands.SetObject(obj, path=Path(tuple(path.strip("/").split("/")))).lower()
 
 
-def _material(colour: int, opacity: float = 1.0) -> g.Material:
+def _material(colour: int, opacity: float = 1.0, overlay: bool = False) -> g.Material:
+    """A Lambert material; ``overlay``: drawn over everything (no depth test, in the
+    transparent pass, after the opaque robot), for the force arrows that run along the shins."""
+    if overlay:
+        return g.MeshLambertMaterial(color=colour, opacity=opacity, transparent=True,
+                                     depthTest=False)  # fmt: skip
     return g.MeshLambertMaterial(color=colour, opacity=opacity, transparent=opacity < 1.0)
 
 
@@ -302,12 +307,14 @@ def _run_commands(
         base = point[:, i]
         tip = base + f * FORCE_SCALE
         path = f"{root}/forces/{leg}/shaft"
-        out.append(_set_object(path, g.Cylinder(1.0, 0.002), _material(_COLOURS["force"])))
+        out.append(
+            _set_object(path, g.Cylinder(1.0, 0.0025), _material(_COLOURS["force"], 0.9, True))
+        )
         clips.add(path, position=(base + tip) / 2, quaternion=u, visible=mag > _MIN_ARROW,
                   scale=np.c_[np.ones(n), length, np.ones(n)])  # fmt: skip
         path = f"{root}/forces/{leg}/head"
-        head = g.Cylinder(0.012, radiusTop=0.0, radiusBottom=0.005)
-        out.append(_set_object(path, head, _material(_COLOURS["force"])))
+        head = g.Cylinder(0.014, radiusTop=0.0, radiusBottom=0.006)
+        out.append(_set_object(path, head, _material(_COLOURS["force"], 0.9, True)))
         clips.add(path, position=tip, quaternion=u, visible=mag > _MIN_ARROW)
 
     # the tracked point's paths
