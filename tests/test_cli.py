@@ -23,6 +23,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from wbj import cli
+from wbj.replay.view import show as SHOW  # wbj view's work, before any stand-in replaces it
 
 
 class Reached(Exception):
@@ -52,6 +53,7 @@ STUBS = [
     ("wbj.experiments.mujoco_creep", "creep"),
     ("wbj.experiments.engines", "read_claims"),
     ("wbj.reference.sampling", "random_states"),
+    ("wbj.replay.view", "show"),
 ]
 """Where each command's work starts."""
 
@@ -126,6 +128,24 @@ REFUSALS = [
      "wbj walk: --gif renders PyBullet worlds only (--engine pybullet)"),
     ("walk --batch --workers 0",
      "wbj walk: --workers must be a whole number >= 1, got 0 (see --help)"),
+    ("walk --html {missing}/w.html", "wbj walk: --html must be a file that can be written "
+     "(cannot write the replay to {missing}/w.html: folder {missing} does not exist) "
+     "(see --help)"),
+    ("walk --html {dir}", "wbj walk: --html must be a file that can be written (cannot write "
+     "the replay to {dir}: it is a folder) (see --help)"),
+    ("walk --fps 10", "wbj walk: --fps applies to one walk only with --html"),
+    ("walk --html {dir}/w.html --fps 0",
+     "wbj walk: --fps must be a number > 0, got '0' (see --help)"),
+    ("walk --batch --html {dir}/w.html",
+     "wbj walk: --html does not apply to --batch (only to one walk)"),
+    ("reproduce --html {file}",
+     "wbj reproduce: --html must be a directory, but {file} is a file (see --help)"),
+    ("reproduce --html {file}/sub",
+     "wbj reproduce: --html must be a directory, but {file} is a file (see --help)"),
+    ("view {dir}", "wbj view: no replay (*.html) in {dir}"),
+    ("view {missing}", "wbj view: {missing} does not exist"),
+    ("view {file} --pick 1", "wbj view: --pick applies to a folder only, not the file {file}"),
+    ("view {dir} --pick 0", "wbj view: --pick must be a whole number >= 1, got 0 (see --help)"),
     ("reproduce --workers 0",
      "wbj reproduce: --workers must be a whole number >= 1, got 0 (see --help)"),
     ("reproduce --workers -2",
@@ -183,6 +203,9 @@ ACCEPTED = [
     "walk --terrain rough --seed 5 --max-height 0.05 --steps 4",
     "walk --terrain stairs --speed 0.03 --no-progress",
     "walk --gif --out {missing}",
+    "walk --terrain rough --seed 3 --steps 4 --html {dir}/walk.html --fps 30",
+    "reproduce --case 1 --html {missing}",
+    "view {file} --no-open",
     "walk --blocks --quick --speed 0.03 --max-height 0.04 --seeds 2 --workers 1",
     "walk --speed-study --quick --no-figure --workers 1",
     "walk --batch --seeds 2 --rough-steps 3 --workers 1",
@@ -229,8 +252,9 @@ def test_help_and_version_exit_0(capsys):
 def test_every_command_has_the_shared_options(capsys):
     """``--no-progress`` and ``--quiet`` everywhere; ``--workers`` wherever a command runs more
     than one process; ``--out`` wherever it writes files (``study``'s is ``--store``)."""
-    printing = {"walk-cost", "bench"}  # print only
-    one_process = {"bench", "engines", "mujoco-creep"}  # in this process (bench: its timings)
+    printing = {"walk-cost", "bench", "view"}  # print only (view: a folder's index, in it)
+    # in this process (bench: its timings)
+    one_process = {"bench", "engines", "mujoco-creep", "view"}
     for name in cli.COMMANDS:
         assert cli.main([name, "--help"]) == 0
         text = capsys.readouterr().out
@@ -252,6 +276,25 @@ def test_the_banner_is_not_printed(tmp_path):
     assert child.stdout == "" and child.stderr == ""
 
 
+def test_view_lists_a_folder_and_refuses_a_pick_out_of_range(tmp_path, capsys, monkeypatch):
+    from wbj.replay import view
+
+    monkeypatch.setattr(view, "show", SHOW)  # its own work, even after the stand-ins
+    for name in ("a.html", "b.html"):
+        (tmp_path / name).write_text(f"<!DOCTYPE html><title>{name[0]} run</title>")
+    assert cli.main(["view", str(tmp_path), "--pick", "3", "--no-open"], prog="wbj") == 2
+    assert capsys.readouterr() == ("", f"wbj view: --pick must be 1..2 ({tmp_path} has 2 "
+                                       "replays), got 3\n")  # fmt: skip
+    assert not (tmp_path / "index.html").exists()  # refused before any work
+    assert cli.main(["view", str(tmp_path), "--no-open", "--quiet"], prog="wbj") == 0
+    assert capsys.readouterr().out == f"open {(tmp_path / 'index.html').as_uri()}\n"
+    command = [sys.executable, "-m", "wbj", "view", str(tmp_path), "--pick", "2", "--no-open"]
+    out = subprocess.run(command, capture_output=True, text=True, check=False, timeout=120)
+    assert (out.returncode, out.stderr) == (0, ""), out
+    assert out.stdout.splitlines() == ["  1  a.html  a run", "  2  b.html  b run",
+                                       f"open {(tmp_path / 'b.html').as_uri()}"]  # fmt: skip
+
+
 # ---------------------------------------------------------------------------- random flags
 VALUES = st.one_of(
     st.integers(-3, 5).map(str),
@@ -265,7 +308,7 @@ FLAGS = st.sampled_from([
     "--quick", "--store", "--scheduler", "--seed", "--max-height", "--terrain", "--steps",
     "--speed", "--batch", "--blocks", "--speed-study", "--seeds", "--rough-steps", "--gif",
     "--engine", "--controller", "--option", "--limit", "--model", "--table", "--ticks",
-    "--peer-ticks", "--no-figure", "--bogus", "-w",
+    "--peer-ticks", "--no-figure", "--html", "--fps", "--pick", "--no-open", "--bogus", "-w",
 ])  # fmt: skip
 
 

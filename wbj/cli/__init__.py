@@ -53,6 +53,8 @@ COMMANDS: dict[str, Command] = {
                        "every controller on every case and custom ones (figure 8)"),
     "walk": Command("wbj.experiments.walk",
                     "a crawl on flat, rough or stair terrain; or the walk studies"),
+    "view": Command("wbj.cli.view",
+                    "open a 3D replay (walk --html, reproduce --html) in the browser"),
     "walk-cost": Command("wbj.experiments.walk_cost",
                          "where a walk's CPU time goes, and the walk table's floor"),
     "engines": Command("wbj.cli.engines",

@@ -59,9 +59,13 @@ def invoke(
     run: Callable[[argparse.Namespace], int],
     argv: Sequence[str] | None,
 ) -> int:
-    """Parse ``argv`` with ``parser`` and call ``run``; its exit status. A :class:`UsageError`
-    or an optional dependency that is missing is one line on stderr (status 2 and 1)."""
-    args = parser.parse_args(argv)
+    """Parse ``argv`` with ``parser`` and call ``run``; its exit status. A refusal of the
+    parser, a :class:`UsageError` or an optional dependency that is missing is one line on
+    stderr (status 2, 2 and 1); ``--help`` returns 0."""
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a refusal (its line already printed)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:
         with _last_line_only(getattr(args, "quiet", False)):
             return run(args)

@@ -5,7 +5,9 @@
 * ``--workers N``: worker processes, a whole number >= 1;
 * ``--case``/``--cases N [N ...]``: paper cases (either spelling, repeatable);
 * ``--no-progress`` (no progress bar) and ``--quiet`` (no progress bar, and of the command's
-  output only its last line).
+  output only its last line);
+* ``--html``: a 3D replay (:mod:`wbj.replay`) written to a file (:func:`html_file`, one walk) or
+  into a folder (:func:`html_directory`, one page per run), checked writable before any work.
 
 A refusal exits with status 2 and one line on stderr naming the flag and what it expected,
 before any work, writing nothing.
@@ -14,6 +16,7 @@ before any work, writing nothing.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +32,8 @@ __all__ = [
     "add_progress",
     "add_workers",
     "directory",
+    "html_directory",
+    "html_file",
     "nonnegative_int",
     "out_of",
     "positive_int",
@@ -91,6 +96,28 @@ def directory(text: str) -> Path:
             if not is_dir:
                 raise argparse.ArgumentTypeError(f"must be a directory, but {part} is a file")
             break
+    return path
+
+
+def html_file(text: str) -> Path:
+    """An argparse type: a file a replay page can be written to (its folder exists and is
+    writable; :func:`wbj.replay.html.check_target`)."""
+    from wbj.replay.html import check_target
+
+    try:
+        return check_target(text)
+    except (ValueError, OSError) as exc:
+        raise argparse.ArgumentTypeError(f"must be a file that can be written ({exc})") from None
+
+
+def html_directory(text: str) -> Path:
+    """An argparse type: a folder for replay pages, or a path where one can be made (no file on
+    the way, its nearest existing folder writable)."""
+    path = directory(text)
+    existing = next(p for p in (path, *path.parents, Path(".")) if p.exists())
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"must be a writable directory, but {existing} is not "
+                                         "writable")  # fmt: skip
     return path
 
 

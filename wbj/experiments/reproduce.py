@@ -43,6 +43,7 @@ from wbj.cli.options import (
     add_out,
     add_progress,
     add_workers,
+    html_directory,
     out_of,
     progress_of,
 )
@@ -461,12 +462,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"short test mode: each case stopped after {QUICK_CASE_TIME} s",
     )
     parser.add_argument("--gif", action="store_true", help="also write an animated GIF per run")
+    parser.add_argument("--html", type=html_directory, default=None, metavar="DIR",
+                        help="also write a 3D replay of each run: DIR/case{N}_{controller}.html "
+                             "('wbj view DIR' opens them)")  # fmt: skip
     add_progress(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``wbj reproduce`` with the parsed ``args``; returns 0."""
-    reproduce(
+    html_dir = args.html  # checked writable when parsed; made once the runs are done
+    results = reproduce(
         cases=tuple(args.cases or CASES),
         controllers=tuple(args.controller or REPRODUCED),
         model=args.model,
@@ -479,6 +484,14 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         store=args.store,
     )
+    if html_dir is not None:
+        from wbj.replay import to_html
+
+        html_dir.mkdir(parents=True, exist_ok=True)
+        for r in results:
+            path = html_dir / f"{r.case_name}_{r.controller}.html"
+            to_html(r, path, engine=args.engine, robot=f"LittleDog ({args.model} model)")
+        print(f"replays: {len(results)} files -> {html_dir} (python -m wbj view {html_dir})")
     return 0
 
 

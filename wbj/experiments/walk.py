@@ -9,6 +9,8 @@ stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of 
 gait scaled so that the walk's steps, as it runs them, cover their planned COM travel at V).
 ``--max-height H`` [m]: the rough terrain's block tops uniform in 0-H (default 2.5 cm).
 ``--terrain stairs``: two 4 cm stairs up, a landing, two down.
+``--html PATH`` (one walk): also a 3D replay of the walk (:func:`wbj.replay.walk_to_html`, at
+``--fps``), its path checked writable before the walk.
 
 The batch (:mod:`wbj.experiments.walk_batch`) runs every controller with every option on flat
 and seeded rough terrain and writes ``results/walk.csv``, ``results/walk.md`` and figure 9.
@@ -36,6 +38,7 @@ from wbj.cli.options import (
     add_out,
     add_progress,
     add_workers,
+    html_file,
     out_of,
     positive_int,
     progress_of,
@@ -53,7 +56,8 @@ STUDIES = ("batch", "blocks", "speed_study")
 
 APPLIES: dict[str, tuple[str, ...]] = {
     "terrain": ("walk",), "seed": ("walk",), "steps": ("walk",), "controller": ("walk",),
-    "engine": ("walk",), "option": ("walk",), "gif": ("walk",),
+    "engine": ("walk",), "option": ("walk",), "gif": ("walk",), "html": ("walk",),
+    "fps": ("walk",),
     "speed": ("walk", "blocks"), "max_height": ("walk", "blocks"),
     "seeds": ("batch", "blocks"), "rough_steps": ("batch", "blocks"),
     "workers": STUDIES, "scheduler": STUDIES, "store": STUDIES,
@@ -105,6 +109,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                      help=f"the physics engine (default: {ENGINES[0]})")  # fmt: skip
     one.add_argument("--gif", action="store_true",
                      help="also write an animated GIF of the walk (OUT/figures/)")  # fmt: skip
+    one.add_argument("--html", type=html_file, default=None, metavar="PATH",
+                     help="also write a 3D replay of the walk to PATH (an HTML page; "
+                          "'wbj view PATH' opens it)")  # fmt: skip
+    one.add_argument("--fps", type=_positive_float, default=None, metavar="F",
+                     help="--html: the replay's frames per second (default: 30)")  # fmt: skip
     both = p.add_argument_group("one walk and --blocks")
     both.add_argument("--speed", type=_positive_float, default=None, metavar="V",
                       help="forward speed of the gait, m/s (default: the gait's own)")  # fmt: skip
@@ -165,6 +174,8 @@ def check(args: argparse.Namespace) -> None:
     if args.out is not None and not args.gif:
         raise UsageError("--out applies to one walk only with --gif (one walk writes nothing "
                          "else)")  # fmt: skip
+    if args.fps is not None and args.html is None:
+        raise UsageError("--fps applies to one walk only with --html")
     if args.gif and (args.engine or ENGINES[0]) != "pybullet":
         raise UsageError("--gif renders PyBullet worlds only (--engine pybullet)")
     if args.controller is not None:
@@ -272,6 +283,11 @@ def _one_walk(args: argparse.Namespace, out: Path, progress: bool) -> int:
         name = f"walk_{terrain}_{controller}_{option}_seed{seed}.gif"
         path = recorder.write(out / "figures" / name, result)
         print(f"wrote {path}")
+    if args.html is not None:
+        from wbj.replay import walk_to_html
+
+        fps = {} if args.fps is None else {"fps": args.fps}  # default: the replay's own (30)
+        print(f"wrote {walk_to_html(result, args.html, engine=engine, **fps)}")
     print(result.last_line())
     return 0
 

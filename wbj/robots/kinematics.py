@@ -3,25 +3,27 @@
 
 The general leg is derived once per process (sympy, every number a symbol, ~3 s; the CasADi
 function ``general_leg``); a robot's function is that leg called at each leg's numbers, built in
-memory the first time its kinematics are used (~10 ms; the symbolic terms are cached per
-process by the robot's name and description hash and shared with :mod:`wbj.robots.jacobians`),
-compiled to C into the compile cache once per machine (:func:`wbj.codegen_runtime.compiled`,
-keyed by the C source's hash; CasADi's virtual machine under ``WBJ_BACKEND=casadi``) and called
-through CasADi's buffer interface. The methods have the signatures, shapes and input checks of
-:mod:`wbj.kinematics` (LittleDog's, which keeps its committed generated code).
+memory (~10 ms; the symbolic terms are cached per process by the robot's name and description
+hash and shared with :mod:`wbj.robots.jacobians`). Its C code is written into the compile cache
+the first time its kinematics are used and compiled once per machine (:mod:`wbj.robots.code`;
+a later process loads the library without deriving anything; CasADi's virtual machine under
+``WBJ_BACKEND=casadi``), and called through CasADi's buffer interface. The methods have the
+signatures, shapes and input checks of :mod:`wbj.kinematics` (LittleDog's, which keeps its
+committed generated code).
 """
 
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
 import numpy as np
 
 from wbj import validation
-from wbj.codegen_runtime import FastFunction, compiled
+from wbj.codegen_runtime import FastFunction
 from wbj.model import N_JOINTS
+from wbj.robots import code
 from wbj.robots.description import LegChain, RobotDescription
 
 if TYPE_CHECKING:
@@ -54,6 +56,37 @@ def general_leg_function() -> ca.Function:
     outputs = [sympy_to_casadi(m, symbols, x) for m in (leg.foot, leg.foot_jacobian)]
     outputs += [sympy_to_casadi(m, symbols, x) for m in leg.link_coms]
     return ca.Function("general_leg", [q, p], outputs)
+
+
+class LegExpression(NamedTuple):
+    """One leg's chain in closed form at its robot's numbers, for reading (sympy): ``q`` (3, 1)
+    the joint symbols, ``foot`` FP_L,i (3, 1) [m], ``jacobian`` J_leg,i = ∂FP_L,i/∂q_i (3, 3)
+    [m/rad]."""
+
+    q: Any
+    foot: Any
+    jacobian: Any
+
+
+DISPLAY_ZERO = 1e-9  # a number below this (an axis component ~1e-12 off ±x/±y) shows as 0
+
+
+def leg_expression(robot: RobotDescription, slot: str, digits: int = 6) -> LegExpression:
+    """``derivations.legs.general_leg`` at ``slot``'s numbers, each rounded to ``digits``
+    significant digits (|x| < :data:`DISPLAY_ZERO` as 0), simplified: the chain as a reader
+    sees it (seconds of sympy; the kinematics use the exact numbers, never this)."""
+    import sympy as sp
+
+    from derivations import legs
+
+    leg = legs.general_leg()
+    values = leg_parameters(robot.chain(slot))
+    numbers = {
+        symbol: (0 if abs(v) < DISPLAY_ZERO else sp.Float(float(v), digits))
+        for symbol, v in zip(leg.parameters, values, strict=True)
+    }
+    foot = sp.simplify(leg.foot.subs(numbers))
+    return LegExpression(leg.q, foot, foot.jacobian(leg.q))
 
 
 def leg_parameters(chain: LegChain) -> np.ndarray:
@@ -128,7 +161,12 @@ class RobotKinematics:
 
     def __init__(self, robot: RobotDescription) -> None:
         self.robot = robot
-        function = compiled(kinematics_function(robot))
+        function = code.function(
+            robot,
+            "kinematics",
+            f"kinematics_{robot.identifier}",
+            lambda: kinematics_function(robot),
+        )
         self._f = FastFunction(function.name(), built=function)
 
     def _evaluate(self, q_a) -> FastFunction:
