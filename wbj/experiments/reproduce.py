@@ -137,7 +137,8 @@ def summary_markdown(table: pd.DataFrame, note: str) -> str:
     lines = [
         "# Reproduction summary", "", note, "",
         "Every metric covers the whole run, or the samples before a fall only; a run that fell",
-        "is marked **FELL** with its fall time and reason. Contact events (a stance foot below",
+        "is marked **FELL** with its fall time and reason (**FELL in its preparation**: before the",
+        "case started, so its metrics cover no sample). Contact events (a stance foot below",
         "0.5 N, a swing foot touching down, each for at least 5 ms) never end the metrics; they",
         "are listed in their own column. `partial-ik` feeds back the COB, as the paper defines",
         "it; `partial-ik-com` is the COM-feedback variant, a fourth controller.", "",
@@ -145,7 +146,10 @@ def summary_markdown(table: pd.DataFrame, note: str) -> str:
         "|" + "|".join("---" for _ in cols) + "|",
     ]  # fmt: skip
     for _, row in table.iterrows():
-        lines.append("| " + " | ".join(_fmt(row[c]) for c in cols) + " |")
+        cells = [_fmt(row[c]) for c in cols]
+        if "fell" in cols and bool(row["fell"]) and row.get("fall_time_s") == 0.0:
+            cells[cols.index("fell")] = "**FELL in its preparation**"  # the case never started
+        lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
         "Paper, Fig. 1 (case 1) RMS errors as the OCR reads them, left to right (partial IK, "
