@@ -156,6 +156,107 @@ def finite_difference_jacobians(
     return out
 
 
+def trilaterate_many(
+    feet_world: np.ndarray, lengths: np.ndarray, x_guess: np.ndarray, iterations: int = 50
+) -> np.ndarray:
+    """:func:`trilaterate` for ``n`` problems at once: ``feet_world`` (n, k, 3) [m], ``lengths``
+    (n, k) [m], ``x_guess`` (n, 3) [m] -> (n, 3) [m].
+
+    The same Gauss–Newton iteration, each problem stopped as :func:`trilaterate` stops it (its
+    step below 1e-16 m, or ``iterations``); the step solved batched (``A`` square with three
+    feet, the normal equations with four) instead of by ``lstsq``: the step's rounding differs,
+    not the root it converges to.
+    """
+    x = np.array(x_guess, dtype=float)
+    active = np.arange(len(x))
+    for _ in range(iterations):
+        diff = x[active, None, :] - feet_world[active]  # (m, k, 3)
+        dist = np.linalg.norm(diff, axis=2)
+        residual = (dist - lengths[active])[..., None]
+        A = diff / dist[..., None]  # ∂L/∂X_B, eq. 9
+        if A.shape[1] == 3:
+            step = np.linalg.solve(A, residual)[..., 0]
+        else:
+            At = np.swapaxes(A, 1, 2)
+            step = np.linalg.solve(At @ A, At @ residual)[..., 0]
+        x[active] -= step
+        active = active[np.abs(step).max(axis=1) >= 1e-16]
+        if active.size == 0:
+            break
+    return x
+
+
+def finite_difference_jacobians_many(
+    x_b: np.ndarray,
+    R_b: np.ndarray,
+    q_a: np.ndarray,
+    stances: Sequence[Sequence[str]],
+    step: float = 1e-4,
+    kin: BodyKinematics | None = None,
+) -> dict[tuple[str, ...], dict[str, np.ndarray]]:
+    """:func:`finite_difference_jacobians` at ``n`` consistent poses and several stances at once.
+
+    Args:
+        x_b: (n, 3) [m] body positions; ``R_b`` (n, 3, 3) world-from-body rotations; ``q_a``
+            (n, 12) [rad] joints; the stance feet are fixed where each pose puts them.
+        stances: stance sets, each three or four legs.
+        step: [rad] the five-point stencil's step (truncation error O(step⁴)).
+        kin: the robot's kinematics (default :mod:`wbj.kinematics`, LittleDog).
+
+    Returns, per stance set (normalised to ``LEGS`` order), the keys of
+    :func:`finite_difference_jacobians`, each (n, 3, 12): the same stencil, trilateration
+    (:func:`trilaterate_many`) and eq. 11 on the ``n × 12 × 4`` perturbed configurations, whose
+    kinematics are evaluated once for every stance.
+    """
+    kin = kinematics if kin is None else kin
+    q = np.asarray(q_a, dtype=float)
+    n = len(q)
+    q = validation.as_array(q, (n, N_JOINTS), "q_a")
+    x = validation.as_array(x_b, (n, 3), "x_b")
+    R = np.asarray(R_b, dtype=float)
+    if R.shape != (n, 3, 3):
+        raise ValueError(f"R_b must have shape {(n, 3, 3)}, got {R.shape}")
+    R = np.stack([validation.rotation(r) for r in R])
+    feet_world = x[:, None, :] + np.einsum(
+        "nij,nkj->nki", R, np.stack([kin.feet_body(c) for c in q])
+    )
+    offsets = np.array([2.0, 1.0, -1.0, -2.0]) * step
+    weights = np.array([-1.0, 8.0, -8.0, 1.0]) / (12.0 * step)  # d/dq at the offsets above
+    perturbed = q[:, None, None, :] + offsets[None, None, :, None] * np.eye(N_JOINTS)[:, None, :]
+    flat = perturbed.reshape(-1, N_JOINTS)  # (n·12·4, 12): state, joint, stencil point
+    m = len(flat) // n
+    feet = np.stack([kin.feet_body(c) for c in flat])  # (n·48, 4, 3) [m] body frame
+    com = np.stack([kin.com_body(c) for c in flat])  # (n·48, 3) [m] body frame
+    x_rep = np.repeat(x, m, axis=0)
+    out: dict[tuple[str, ...], dict[str, np.ndarray]] = {}
+    for stance in stances:
+        legs = validation.stance(stance)
+        S = [LEGS.index(leg) for leg in legs]
+        swing = [LEGS.index(leg) for leg in LEGS if leg not in legs]
+        G = np.repeat(feet_world[:, S], m, axis=0)  # (n·48, |S|, 3) the fixed stance feet
+        F = feet[:, S]  # (n·48, |S|, 3) rows FP_L,i
+        x_p = trilaterate_many(G, np.linalg.norm(F, axis=2), x_rep)
+        R_p = (np.swapaxes(G, 1, 2) - x_p[:, :, None]) @ np.linalg.pinv(np.swapaxes(F, 1, 2))
+        parts = [x_p, x_p + np.einsum("nij,nj->ni", R_p, com), R_p.reshape(-1, 9)]
+        if swing:
+            parts.append(x_p + np.einsum("nij,nj->ni", R_p, feet[:, swing[0]]))
+        values = np.concatenate(parts, axis=1).reshape(n, N_JOINTS, len(offsets), -1)
+        D = np.einsum("njsr,s->nrj", values, weights)  # (n, rows, 12)
+        W = np.einsum("nabj,ncb->nacj", D[:, 6:15].reshape(n, 3, 3, N_JOINTS), R)  # dR/dq_j R_bᵀ
+        result = {
+            "cob": D[:, 0:3],
+            "com": D[:, 3:6],
+            "angular": 0.5
+            * np.stack(
+                [W[:, 2, 1] - W[:, 1, 2], W[:, 0, 2] - W[:, 2, 0], W[:, 1, 0] - W[:, 0, 1]], 1
+            ),
+        }
+        if swing:
+            result["swing"] = D[:, 15:18]
+        out[legs] = result
+    return out
+
+
 class StanceResidual(NamedTuple):
     """How far a joint velocity is from keeping the stance feet still (the body free)."""
 

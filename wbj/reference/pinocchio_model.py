@@ -38,6 +38,7 @@ __all__ = [
     "default_model",
     "feet_body",
     "leg_jacobians",
+    "null_space_basis",
     "urdf_path",
 ]
 
@@ -47,6 +48,14 @@ def urdf_path() -> str:
     ref = resources.files("wbj").joinpath("assets", "littledog.urdf")
     with resources.as_file(ref) as path:  # a real file for an ordinary or editable install
         return str(path)
+
+
+def null_space_basis(J: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    """(n, n − rank) orthonormal basis of the null space of ``J`` (m, n), from its SVD; singular
+    values below ``rtol · s_max`` count as zero."""
+    _, s, Vt = np.linalg.svd(J)
+    rank = int(np.sum(s > rtol * s[0]))
+    return Vt[rank:].T.copy()
 
 
 @dataclass(frozen=True)
@@ -210,10 +219,7 @@ class PinocchioLittleDog:
         The null space of :meth:`contact_jacobian` from its SVD (singular values below
         ``rtol * s_max`` count as zero); ``k = 18 - 3|S|`` at a regular configuration.
         """
-        Jc = self.contact_jacobian(x_b, R_b, q_a, stance)
-        _, s, Vt = np.linalg.svd(Jc)
-        rank = int(np.sum(s > rtol * s[0]))
-        return Vt[rank:].T.copy()
+        return null_space_basis(self.contact_jacobian(x_b, R_b, q_a, stance), rtol)
 
 
 @functools.lru_cache(maxsize=1)

@@ -1,32 +1,52 @@
 """Any :class:`wbj.robots.Robot` against Pinocchio on the vendor's own URDF.
 
 Pinocchio reads the vendor's file itself (its own parser, lumping and inertia composition); only
-names come from the robot (:class:`wbj.reference.pinocchio_robot.PinocchioRobot`). Two checks,
+names come from the robot (:class:`wbj.reference.pinocchio_robot.PinocchioRobot`). The checks,
 used by the tests and by notebook 07:
 
 - :func:`kinematics_errors`: wbj's feet, COM, leg Jacobians and ∂COM/∂q_a (the robot's generated
   code) against Pinocchio's, and the total mass;
+- :func:`whole_body_errors`: wbj's whole-body Jacobians (eq. 10, 12, 14, 16, the robot's
+  generated code) against Pinocchio's floating base on the contact-consistent velocities
+  (:func:`wbj.reference.checks.floating_base_errors`), against the paper's equations in numpy on
+  Pinocchio's body kinematics (:func:`wbj.reference.control_law.whole_body_jacobians`), and
+  against finite differences of trilateration (:func:`wbj.constrained.
+  finite_difference_jacobians_many`);
 - :func:`mass_matrix_error`: a simulation model written by wbj (``derivations/urdf.py``) against
   the vendor's URDF, both as free-floating Pinocchio models: the joint-space mass matrix.
 
 Configurations are seeded and uniform inside the joint limits, placeholder limits (wider than a
-turn) clipped to ±:data:`SANE_RANGE`, :data:`MARGIN` inside.
+turn) clipped to ±:data:`SANE_RANGE`, :data:`MARGIN` inside; the whole-body checks' states
+(:func:`robot_states`) add a body pose, rotated up to :data:`MAX_TILT`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
+from wbj import constrained
+from wbj.model import LEGS, STANCE_SETS
+from wbj.reference import control_law
+from wbj.reference.checks import floating_base_errors
 from wbj.reference.pinocchio_robot import PinocchioRobot
+from wbj.reference.sampling import random_rotation
 from wbj.robots.robot import Robot
 
 SANE_RANGE = np.pi  # [rad] placeholder limits are clipped to ±SANE_RANGE
 MARGIN = 1e-3  # [rad] samples stay this far inside the limits
 SEED = 2007
+MAX_TILT = np.deg2rad(30.0)  # [rad] largest body rotation of the whole-body states
+MAX_CONDITION = 100.0  # whole-body states worse conditioned than this are drawn again
+# [rad] the five-point stencil's step for the whole-body checks: truncation ~h⁴ f⁽⁵⁾ (large near a
+# singular stance: 7e-2 relative at h = 1e-4 on a solo12 state of condition 91), rounding
+# ~ε cond / h; measured worst over 100 states × 5 stances (solo12, a1, go1, go2):
+# h = 1e-5: 1.5e-6, 3e-6: 1.2e-8, 1e-6: 4.0e-9.
+FD_STEP = 3e-6
 
 
 def samples(robot: Robot, n: int, seed: int = SEED) -> np.ndarray:
@@ -153,3 +173,140 @@ def mujoco_mass_matrix_error(
         worst = max(worst, float(np.abs(got - want).max() / np.abs(want).max()))
     vendor_mass = float(sum(i.mass for i in vendor.inertias))
     return MassMatrixCheck(worst, vendor_mass, float(mujoco.mj_getTotalmass(model)))
+
+
+# --- whole-body Jacobians (eq. 10, 12, 14, 16) ------------------------------------------------
+class RobotState(NamedTuple):
+    """One body pose and joint configuration: ``x_b`` (3,) [m], ``R_b`` (3, 3) world-from-body,
+    ``q_a`` (12,) [rad] in ``robot.joint_names`` order."""
+
+    x_b: np.ndarray
+    R_b: np.ndarray
+    q_a: np.ndarray
+
+
+def stance_condition(robot: Robot, q_a: np.ndarray) -> float:
+    """The worst condition number, over the five stance sets, of the stance feet ``FP_L,S``
+    (eq. 11–12) and of their unit leg directions (``∂L/∂X_B``, eq. 9–10) at ``q_a``.
+
+    The Jacobians of eq. 10–16 grow as it does, and two correct computations of them differ by
+    rounding amplified by up to its square; at a singular stance (three feet coplanar with the
+    body origin) they are not defined.
+    """
+    feet = robot.kinematics.feet_body(q_a)
+    worst = 0.0
+    for stance in STANCE_SETS:
+        F = feet[[LEGS.index(leg) for leg in stance]]
+        unit = F / np.linalg.norm(F, axis=1)[:, None]
+        worst = max(worst, float(np.linalg.cond(F)), float(np.linalg.cond(unit)))
+    return worst
+
+
+class SampledStates(NamedTuple):
+    """``states`` as drawn by :func:`robot_states` and ``redrawn``, how many joint draws were
+    refused as worse conditioned than the bound."""
+
+    states: list[RobotState]
+    redrawn: int
+
+
+def robot_states(
+    robot: Robot,
+    n: int = 100,
+    seed: int = SEED,
+    max_tilt: float = MAX_TILT,
+    max_condition: float = MAX_CONDITION,
+) -> SampledStates:
+    """``n`` seeded states for the whole-body checks: joints uniform inside the limits (as
+    :func:`samples`), drawn again while :func:`stance_condition` exceeds ``max_condition``; the
+    body rotated about a uniformly random axis by up to ``max_tilt`` [rad], at
+    ``robot.standing_height`` [m] above the origin give or take 5 cm on each axis."""
+    rng = np.random.default_rng(seed)
+    lo = np.maximum(robot.lower, -SANE_RANGE) + MARGIN
+    hi = np.minimum(robot.upper, SANE_RANGE) - MARGIN
+    states: list[RobotState] = []
+    redrawn = 0
+    while len(states) < n:
+        q_a = rng.uniform(lo, hi)
+        if stance_condition(robot, q_a) > max_condition:
+            redrawn += 1
+            continue
+        R_b = random_rotation(rng, max_tilt)
+        x_b = np.array([0.0, 0.0, robot.standing_height]) + rng.uniform(-0.05, 0.05, 3)
+        states.append(RobotState(x_b, R_b, q_a))
+    return SampledStates(states, redrawn)
+
+
+class JacobianErrors(NamedTuple):
+    """The worst error of each whole-body Jacobian over the states; ``swing`` is ``None`` with
+    four stance feet. Units per check (:class:`WholeBodyErrors`)."""
+
+    cob: float
+    angular: float
+    com: float
+    swing: float | None
+
+
+class WholeBodyErrors(NamedTuple):
+    """wbj's whole-body Jacobians of one stance set, three ways, worst over the states:
+
+    - ``pinocchio``: ``max |J q'_a − v_Pinocchio|`` [m/s, rad/s per unit basis velocity] on an
+      orthonormal basis of the contact-consistent velocities (Pinocchio's floating base; the
+      9 of 12 joint directions with three stance feet, 6 with four, that move no stance foot);
+    - ``equations``: ``max |J − J_ref|`` [m/rad, rad/rad], ``J_ref`` the paper's eq. 10–16 in
+      numpy on Pinocchio's body kinematics (every direction, but the same formulas);
+    - ``finite_differences``: ``max |J − J_fd| / max |J_fd|`` per state (relative), ``J_fd`` the
+      five-point finite difference of trilateration and eq. 11 (every direction, independent of
+      eq. 10–16).
+    """
+
+    pinocchio: JacobianErrors
+    equations: JacobianErrors
+    finite_differences: JacobianErrors
+
+
+def _worst(errors: Sequence[dict[str, float]], swing: bool) -> JacobianErrors:
+    worst = {key: max(e[key] for e in errors) for key in errors[0]}
+    return JacobianErrors(
+        worst["cob"], worst["angular"], worst["com"], worst["swing"] if swing else None
+    )
+
+
+def whole_body_errors(
+    robot: Robot,
+    states: Sequence[RobotState],
+    stances: Sequence[Sequence[str]] = STANCE_SETS,
+    reference: PinocchioRobot | None = None,
+    step: float = FD_STEP,
+) -> dict[tuple[str, ...], WholeBodyErrors]:
+    """``robot.jacobians`` at ``states`` for each of ``stances`` (keys in ``LEGS`` order) against
+    Pinocchio on the vendor's URDF (``reference``, :meth:`PinocchioRobot.from_robot` by
+    default) and against finite differences of trilateration on ``robot.kinematics``
+    (:class:`WholeBodyErrors`)."""
+    reference = PinocchioRobot.from_robot(robot) if reference is None else reference
+    x = np.array([s.x_b for s in states])
+    R = np.array([s.R_b for s in states])
+    q = np.array([s.q_a for s in states])
+    fd = constrained.finite_difference_jacobians_many(x, R, q, stances, step, robot.kinematics)
+    body = [reference.body_kinematics(s.q_a) for s in states]
+    out: dict[tuple[str, ...], WholeBodyErrors] = {}
+    for legs, fd_stance in fd.items():
+        swing = len(legs) == 3
+        floating, equations, differences = [], [], []
+        for k, st in enumerate(states):
+            named = floating_base_errors(st.x_b, st.R_b, st.q_a, legs, reference, robot.jacobians)
+            floating.append({name.split()[0]: err for name, err in named.items()})
+            got = robot.jacobians.all_jacobians(st.R_b, st.q_a, legs)._asdict()
+            ref = control_law.whole_body_jacobians(st.R_b, body[k], legs)
+            want = {"cob": ref.cob, "angular": ref.angular, "com": ref.com, "swing": ref.swing}
+            equations.append({key: float(np.abs(got[key] - want[key]).max()) for key in fd_stance})
+            differences.append(
+                {
+                    key: float(np.abs(got[key] - J[k]).max() / np.abs(J[k]).max())
+                    for key, J in fd_stance.items()
+                }
+            )
+        out[legs] = WholeBodyErrors(
+            _worst(floating, swing), _worst(equations, swing), _worst(differences, swing)
+        )
+    return out
