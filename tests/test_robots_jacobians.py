@@ -21,6 +21,7 @@ import pytest
 
 from wbj import constrained, jacobians, model, robots
 from wbj.reference import robot_checks
+from wbj.reference.checks import floating_base_errors
 from wbj.reference.pinocchio_robot import PinocchioRobot
 from wbj.reference.sampling import random_rotation
 
@@ -139,6 +140,33 @@ def test_pinocchio_contact_basis_keeps_the_stance_feet_fixed():
         assert V.shape == (18, 18 - 3 * len(stance))
         np.testing.assert_allclose(V.T @ V, np.eye(V.shape[1]), atol=1e-12)
         assert np.abs(reference.contact_jacobian(x, R, q, stance) @ V).max() <= 1e-12
+
+
+class _Perturbed:
+    """``robot.jacobians`` with one Jacobian scaled by ``1 + scale`` (a negative control)."""
+
+    def __init__(self, jacobians, key: str, scale: float) -> None:
+        self._jacobians, self._key, self._scale = jacobians, key, scale
+
+    def all_jacobians(self, R_b, q_a, stance):
+        J = self._jacobians.all_jacobians(R_b, q_a, stance)
+        return J._replace(**{self._key: getattr(J, self._key) * (1.0 + self._scale)})
+
+
+@pytest.mark.parametrize("key", CHECKS)
+def test_the_pinocchio_check_sees_a_relative_error_of_1e_7(key):
+    """The floating-base check is not blind: a Jacobian off by 1e-7 of itself is reported above
+    PINOCCHIO_TOL (measured: 8.8e-9 for the COM, 9.3e-9 for the COB, whose entries are ~0.1 m/rad
+    on a1), the others stay below."""
+    robot = robots.load("a1")
+    reference = PinocchioRobot.from_robot(robot)
+    (state,) = robot_checks.robot_states(robot, 1, seed=3).states
+    stance = ("FR", "BL", "BR")
+    wrong = _Perturbed(robot.jacobians, key, 1e-7)
+    errors = floating_base_errors(state.x_b, state.R_b, state.q_a, stance, reference, wrong)
+    by_key = {name.split()[0]: err for name, err in errors.items()}
+    assert by_key[key] > PINOCCHIO_TOL
+    assert all(err <= PINOCCHIO_TOL for name, err in by_key.items() if name != key)
 
 
 def test_littledog_jacobians_equal_the_generated_code():
