@@ -59,10 +59,15 @@ def test_robots_table_names_every_parameter_as_the_simulator_does(short_study: P
 
 def test_claims_table_has_the_report_ids_and_fractions(short_study: Path) -> None:
     claims = pd.read_csv(short_study / "claims.csv")
-    assert list(claims.columns[:5]) == ["claim_id", "claim", "holds_fraction", "n_robots",
-                                        "deciding_parameters"]  # fmt: skip
+    assert list(claims.columns[:8]) == ["claim_id", "claim", "holds_fraction", "holds_low",
+                                        "holds_high", "n_robots", "n_replicas",
+                                        "roundoff_flip_rate"]  # fmt: skip
     assert list(claims["claim_id"]) == list(CLAIM_IDS)
     assert claims["holds_fraction"].between(0, 1).all()
+    decided = claims.dropna(subset=["holds_low"])  # the interval brackets the fraction
+    assert (decided["holds_low"] <= decided["holds_fraction"] + 1e-12).all()
+    assert (decided["holds_fraction"] <= decided["holds_high"] + 1e-12).all()
+    assert (claims["n_replicas"] == 1).all() and claims["roundoff_flip_rate"].isna().all()
     n = claims.set_index("claim_id")["n_robots_all"]
     assert n["c1-hybrid-lowest-rms"] == 22 and n["c4-joint-limits"] == 11
     verdicts = pd.read_csv(short_study / "verdicts.csv").set_index("robot")

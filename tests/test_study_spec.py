@@ -238,3 +238,14 @@ def test_the_command_refuses_a_repeated_value_in_one_line_writing_nothing(tmp_pa
     lines = [line for line in out.stderr.splitlines() if not line.startswith("pybullet build")]
     assert lines == [f"python -m wbj study: {spec}: vary.K_com lists 2.0 twice; give each "
                      "value once"]  # fmt: skip
+
+
+def test_a_module_keeps_what_no_run_imports_out_of_the_closure():
+    """``SimResult.to_html`` imports the replay viewer; no run calls it, and the results module
+    says so (``_OUTSIDE_RUNS``): the case kind's closure holds no replay module."""
+    from wbj.experiments.study.keys import PACKAGE, code_closure
+
+    files = {p.relative_to(PACKAGE).as_posix() for p in
+             code_closure(["wbj.experiments.study.case_kind:run_case"])}  # fmt: skip
+    assert "results.py" in files
+    assert not {f for f in files if f.startswith("replay/")}

@@ -179,8 +179,8 @@ def test_every_committed_store_is_read_without_quarantine(tmp_path):
     none missing; their tables read too. (Read on a copy: the test writes nothing there.)"""
     stores = _committed_stores()
     assert any(p.name == "ensemble" for p in stores)
-    for source in stores:
-        copy = Store(shutil.copytree(source, tmp_path / source.name))
+    for i, source in enumerate(stores):  # several stores share a name (ensemble, per engine)
+        copy = Store(shutil.copytree(source, tmp_path / f"{i}-{source.name}"))
         names = sorted(p.stem for p in copy.records.glob("*.json"))
         with warnings.catch_warnings():
             warnings.simplefilter("error")

@@ -32,6 +32,10 @@ from wbj.model import JOINT_NAMES, LEGS
 if TYPE_CHECKING:
     from wbj.cases import Case
 
+_OUTSIDE_RUNS = ("wbj.replay",)
+"""Imported by :meth:`SimResult.to_html` only, which no run calls: out of the runs' code closure
+(:mod:`wbj.experiments.study.keys`)."""
+
 __all__ = ["FORMAT_VERSION", "SimResult", "metrics_from_logs"]
 
 FORMAT_VERSION = 3

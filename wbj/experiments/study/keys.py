@@ -31,6 +31,10 @@ __all__ = ["code_closure", "code_digest", "run_key"]
 PACKAGE = Path(__file__).resolve().parents[2]
 _LAZY = "_LAZY_MODULES"
 """A package's tuple of submodule names that its ``__getattr__`` imports by name on first use."""
+_OUTSIDE = "_OUTSIDE_RUNS"
+"""A module's tuple of modules it imports only where no run goes (a viewer, an export: e.g.
+``SimResult.to_html``); they stay out of the importing module's closure, so that work on them
+keeps every run's key."""
 
 
 def _version() -> str:
@@ -81,7 +85,18 @@ def _imported(path: Path, package: str) -> set[str]:
         ):
             names = ast.literal_eval(node.value)
             found |= {f"{package}.{name}" for name in names}
-    return found
+    outside = _outside_runs(tree)
+    return {m for m in found if not any(m == o or m.startswith(o + ".") for o in outside)}
+
+
+def _outside_runs(tree: ast.Module) -> tuple[str, ...]:
+    """The module-level ``_OUTSIDE_RUNS`` tuple of ``tree`` (empty where it has none)."""
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == _OUTSIDE for t in node.targets
+        ):
+            return tuple(ast.literal_eval(node.value))
+    return ()
 
 
 def _closure_files(start: Iterable[Path]) -> set[Path]:
