@@ -217,6 +217,22 @@ class RunMetrics(NamedTuple):
     rms_common: float  # [m] over the case's common window
     near_limits: float  # [-] share of the window within d_lim of a joint limit
 
+    @classmethod
+    def from_row(cls, row: Mapping) -> RunMetrics:
+        """The metrics of a study's row: :meth:`SimResult.summary_row`'s columns (``rms_m``,
+        ``fell``, ``max_stance_slip_m``, ``body_rotation_rms_rad``, ``involvement_rad``,
+        ``max_zmp_com_distance_m``) and the case's common-window RMS and the time near a
+        limit that :func:`wbj.experiments.claim_map.shared.robot_rows` adds (``rms_common_m``,
+        ``near_joint_limits``)."""
+        return cls(
+            rms=float(row["rms_m"]), fell=bool(row["fell"]),
+            slip=float(row["max_stance_slip_m"]),
+            body_rotation=float(row["body_rotation_rms_rad"]),
+            involvement=float(row["involvement_rad"]),
+            max_zmp_com_distance=float(row["max_zmp_com_distance_m"]),
+            rms_common=float(row["rms_common_m"]), near_limits=float(row["near_joint_limits"]),
+        )  # fmt: skip
+
 
 def _ranked(named: Mapping[str, SimResult | RunMetrics]) -> tuple[dict[str, float], float]:
     """Each run's RMS over the common window, and that window's end [s] (``nan`` for runs

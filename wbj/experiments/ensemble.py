@@ -35,6 +35,7 @@ import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS
 from wbj.experiments import REPO_ROOT
+from wbj.experiments.claim_map.claims import replica_column
 from wbj.experiments.study.kinds import Kind, Outcome, register_kind
 from wbj.experiments.study.spec import Run
 from wbj.io import write_text
@@ -144,19 +145,6 @@ def sample_label(model: str, replica: int) -> str:
     return model if replica == 0 else f"{model}#{replica}"
 
 
-def _metrics(row: Mapping) -> RunMetrics:
-    return RunMetrics(
-        rms=float(row["rms_m"]),
-        fell=bool(row["fell"]),
-        slip=float(row["max_stance_slip_m"]),
-        body_rotation=float(row["body_rotation_rms_rad"]),
-        involvement=float(row["involvement_rad"]),
-        max_zmp_com_distance=float(row["max_zmp_com_distance_m"]),
-        rms_common=float(row["rms_common_m"]),
-        near_limits=float(row["near_joint_limits"]),
-    )
-
-
 def evidence_by_sample(frame: pd.DataFrame) -> dict[str, dict[str, Evidence]]:
     """``{sample label: claim_evidence}`` for every robot and replica of the study's
     ``runs.parquet`` frame (columns ``model``, ``replica`` (absent: 0), ``case``,
@@ -165,15 +153,14 @@ def evidence_by_sample(frame: pd.DataFrame) -> dict[str, dict[str, Evidence]]:
     if "error" in frame and frame["error"].notna().any():
         bad = frame[frame["error"].notna()][["model", "case", "controller", "error"]]
         raise ValueError(f"the ensemble has failed runs:\n{bad.to_string(index=False)}")
-    frame = frame.assign(replica=frame["replica"] if "replica" in frame else 0)
-    frame["replica"] = frame["replica"].fillna(0).astype(int)
+    frame = frame.assign(replica=replica_column(frame))
     out: dict[str, dict[str, Evidence]] = {}
     for (model, replica), rows in frame.groupby(["model", "replica"], sort=False):
         label = sample_label(str(model), int(replica))
         runs, windows = {}, {}
         for row in rows.to_dict("records"):
             n = int(str(row["case"]).removeprefix("case"))
-            runs[(n, str(row["controller"]))] = _metrics(row)
+            runs[(n, str(row["controller"]))] = RunMetrics.from_row(row)
             windows.setdefault(n, set()).add(float(row["common_window_s"]))
         missing = [(n, c) for n in _CASES for c in PAPER_CONTROLLERS if (n, c) not in runs]
         if missing:

@@ -30,7 +30,8 @@ from wbj.report import (
     is_decidable,
 )
 
-__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "replica_verdicts",
+__all__ = ["CLAIM_CASES", "HOLDS", "claim_texts", "fell_in_preparation", "replica_column",
+           "replica_verdicts",
            "robot_verdicts", "verdict_table"]  # fmt: skip
 
 HOLDS = "reproduced"
@@ -48,20 +49,10 @@ CLAIM_CASES: dict[str, tuple[int, ...]] = {
 """The cases each claim reads (every controller of each)."""
 
 
-def _metrics(row: Mapping[str, Any]) -> RunMetrics:
-    return RunMetrics(
-        rms=float(row["rms_m"]), fell=bool(row["fell"]), slip=float(row["max_stance_slip_m"]),
-        body_rotation=float(row["body_rotation_rms_rad"]),
-        involvement=float(row["involvement_rad"]),
-        max_zmp_com_distance=float(row["max_zmp_com_distance_m"]),
-        rms_common=float(row["rms_common_m"]), near_limits=float(row["near_joint_limits"]),
-    )  # fmt: skip
-
-
 def _one_sample(rows: Rows) -> dict[str, str | None]:
     """Every claim's verdict by the sign rule of :func:`wbj.report.decide` on this robot's rows
     alone; ``None`` where a margin the claim reads is not a number on this robot."""
-    own = claim_evidence({key: _metrics(row) for key, row in rows.items()})
+    own = claim_evidence({key: RunMetrics.from_row(row) for key, row in rows.items()})
     evidence = {k: [e] for k, e in own.items()}
     return {
         claim_id: decide(claim_id, evidence).verdict if is_decidable(claim_id, evidence) else None
@@ -109,8 +100,9 @@ def _valid(row: Mapping[str, Any]) -> bool:
     return ok and not pd.isna(row.get("rms_m"))
 
 
-def _replicas(frame: pd.DataFrame) -> pd.Series:
-    """Each row's replica (0 where the frame has no ``replica`` column or the row none)."""
+def replica_column(frame: pd.DataFrame) -> pd.Series:
+    """Each row's replica of a study's frame (``Protocol.replica``: 0 where the frame has no
+    ``replica`` column or the row none), as ints."""
     if "replica" not in frame:
         return pd.Series(0, index=frame.index)
     return pd.to_numeric(frame["replica"], errors="coerce").fillna(0).astype(int)
@@ -120,7 +112,7 @@ def replica_verdicts(frame: pd.DataFrame) -> pd.DataFrame:
     """One row per robot and replica (index ``(robot, replica)``; replica 0 where the frame has
     none), one column per claim id: the verdicts of :func:`robot_verdicts`."""
     out = []
-    frame = frame.assign(replica=_replicas(frame))
+    frame = frame.assign(replica=replica_column(frame))
     for (robot, replica), rows in frame.groupby(["robot", "replica"], sort=True):
         by_run = {(int(str(r["case"]).removeprefix("case")), r["controller"]): r
                   for r in rows.to_dict("records")}  # fmt: skip
@@ -131,7 +123,7 @@ def replica_verdicts(frame: pd.DataFrame) -> pd.DataFrame:
 def verdict_table(frame: pd.DataFrame) -> pd.DataFrame:
     """One row per robot (``frame``'s ``robot`` label), one column per claim id: the verdicts
     of :func:`robot_verdicts` on its design's run (replica 0; ``None`` where not decided)."""
-    return replica_verdicts(frame[_replicas(frame) == 0]).droplevel("replica")
+    return replica_verdicts(frame[replica_column(frame) == 0]).droplevel("replica")
 
 
 def claim_texts() -> dict[str, str]:
