@@ -90,22 +90,14 @@ def _collision_cylinders(leg: str, link: str) -> list[str]:
     ]
 
 
-def mjcf_text(
-    foot: str = "point", config: SimConfig = DEFAULT_CONFIG, params: MujocoParams = DEFAULT_MUJOCO
-) -> str:
-    """The MJCF of the ``foot`` variant (``"point"`` or ``"ball"``) as a string; deterministic."""
-    if foot not in model.FOOT_RADII:
-        raise ValueError(f"unknown foot {foot!r}; choose one of {tuple(model.FOOT_RADII)}")
-    radius = model.FOOT_RADII[foot]
+def _solver_and_contact_lines(config: SimConfig, params: MujocoParams, h: str) -> list[str]:
+    """The compiler and option lines, and the opening of the defaults with the contact class
+    (ground spring and damper of ``config`` as MuJoCo's ``solref``, ``params``' impedance, the
+    feet's friction), every robot's MJCF alike; ``h`` one level of indentation."""
     k, b = contact_solref(config, params)
     imp = params.contact_impedance
     mu = config.foot_friction
-    h = "  "
-    out = [
-        "<!-- LittleDog, written by derivations/mjcf.py from wbj/model.py, wbj/sim/config.py and\n",
-        "     wbj/sim/mujoco_params.py. Do not edit: run `python -m derivations` instead.\n",
-        "     SI units; body frame x forward, y left, z up. -->\n",
-        f'<mujoco model="littledog_{foot}">\n',
+    return [
         f'{h}<compiler angle="radian" autolimits="true" inertiafromgeom="false"/>\n',
         f'{h}<option timestep="{_n(config.dt)}" gravity="0 0 {_n(-config.gravity)}" '
         f'integrator="{params.integrator}" cone="{params.cone}" '
@@ -115,6 +107,23 @@ def mjcf_text(
         f'{h}{h}<default class="contact">\n',
         f'{h}{h}{h}<geom condim="3" friction="{_n(mu)} 0 0" solref="{_n(k)} {_n(b)}" '
         f'solimp="{_n(imp)} {_n(imp)} 0.001 0.5 2"/>\n',
+    ]
+
+
+def mjcf_text(
+    foot: str = "point", config: SimConfig = DEFAULT_CONFIG, params: MujocoParams = DEFAULT_MUJOCO
+) -> str:
+    """The MJCF of the ``foot`` variant (``"point"`` or ``"ball"``) as a string; deterministic."""
+    if foot not in model.FOOT_RADII:
+        raise ValueError(f"unknown foot {foot!r}; choose one of {tuple(model.FOOT_RADII)}")
+    radius = model.FOOT_RADII[foot]
+    h = "  "
+    out = [
+        "<!-- LittleDog, written by derivations/mjcf.py from wbj/model.py, wbj/sim/config.py and\n",
+        "     wbj/sim/mujoco_params.py. Do not edit: run `python -m derivations` instead.\n",
+        "     SI units; body frame x forward, y left, z up. -->\n",
+        f'<mujoco model="littledog_{foot}">\n',
+        *_solver_and_contact_lines(config, params, h),
         f"{h}{h}</default>\n",
         f'{h}{h}<default class="visual">\n',
         f'{h}{h}{h}<geom {NO_COLLISION} group="1"/>\n',
@@ -269,9 +278,6 @@ def robot_mjcf_text(
 
     feet_z = [float((c.hip + c.offsets.sum(axis=0))[2]) for c in robot.chains]
     base_z = round(BASE_CLEARANCE - min(feet_z) + foot_radius, 3)
-    k_contact, b_contact = contact_solref(config, params)
-    imp = params.contact_impedance
-    mu = config.foot_friction
     h = "  "
     out = [
         f"<!-- {robot.name}: wbj's simulation model, written by derivations/mjcf.py from\n",
@@ -281,15 +287,7 @@ def robot_mjcf_text(
         "     `python -m derivations --robot NAME` instead. SI units; body frame x forward,\n",
         "     y left, z up; point feet. -->\n",
         f'<mujoco model="{robot.identifier}">\n',
-        f'{h}<compiler angle="radian" autolimits="true" inertiafromgeom="false"/>\n',
-        f'{h}<option timestep="{_n(config.dt)}" gravity="0 0 {_n(-config.gravity)}" '
-        f'integrator="{params.integrator}" cone="{params.cone}" '
-        f'impratio="{_n(params.impratio)}" iterations="{params.solver_iterations}" '
-        f'tolerance="{_n(params.solver_tolerance)}"/>\n',
-        f"{h}<default>\n",
-        f'{h}{h}<default class="contact">\n',
-        f'{h}{h}{h}<geom condim="3" friction="{_n(mu)} 0 0" '
-        f'solref="{_n(k_contact)} {_n(b_contact)}" solimp="{_n(imp)} {_n(imp)} 0.001 0.5 2"/>\n',
+        *_solver_and_contact_lines(config, params, h),
         f"{h}{h}</default>\n",
         f"{h}</default>\n",
         f"{h}<asset>\n",
