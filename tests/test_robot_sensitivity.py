@@ -43,3 +43,37 @@ def test_the_kind_refuses_littledog_and_bad_factors():
         Run(kind="robot-variant", target=1)
     with pytest.raises(ValueError, match="velocity_factor must be > 0"):
         Run(kind="robot-variant", target=1, robot="solo12", options={"velocity_factor": 0.0})
+
+
+def test_each_variants_limit_claims_read_the_limits_it_ran_with(monkeypatch):
+    """The range variants' limit-zone claims are read against their own (narrower or wider)
+    joint limits, not LittleDog's or the published robot's; case 4's claim, whose runs are the
+    published robot's, against the published limits."""
+    import wbj.report
+
+    base = scales(rs.variant_robot("solo12"))
+    narrow = rs.variant_limits("solo12", rs.Variant("range ×0.5", "range", 0.5))
+    half = (base.joint_upper - base.joint_lower) / 2
+    assert np.allclose((narrow[1] - narrow[0]) / 2, 0.5 * half)
+    assert np.allclose((narrow[1] + narrow[0]) / 2, (base.joint_upper + base.joint_lower) / 2)
+    servo = rs.variant_limits("solo12", rs.Variant("servo_bandwidth ×2", "servo_bandwidth", 2.0))
+    assert np.array_equal(servo[0], base.joint_lower) and np.array_equal(servo[1], base.joint_upper)
+
+    seen = []
+
+    def fake_checks(runs, ensemble=None, joint_limits=None):
+        seen.append(joint_limits)
+        width = float(joint_limits[1][0] - joint_limits[0][0])  # each call's own limits
+        blank = {f: None for f in wbj.report.ClaimCheck._fields}
+        return [wbj.report.ClaimCheck(**{**blank, "claim_id": cid, "margin": width})
+                for cid in ("c3-partial-ik-limits", "c4-joint-limits")]  # fmt: skip
+
+    monkeypatch.setattr(wbj.report, "claim_checks", fake_checks)
+    results = {(v.label, n, c): None for v in rs.variants() for n in (1, 2, 3, 4)
+               for c in ("partial-ik", "hybrid")}  # fmt: skip
+    table = rs.verdicts(results, "solo12").set_index(["variant", "claim_id"]).margin
+    full = float(base.joint_upper[0] - base.joint_lower[0])
+    assert table["range ×0.5", "c3-partial-ik-limits"] == pytest.approx(0.5 * full)
+    assert table["range ×2", "c3-partial-ik-limits"] == pytest.approx(2.0 * full)
+    assert table["range ×0.5", "c4-joint-limits"] == pytest.approx(full)  # the published's
+    assert all(j is not None for j in seen)  # never LittleDog's default

@@ -33,6 +33,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
 
+import numpy as np
 import pandas as pd
 
 from wbj.cases import PAPER_CONTROLLERS, paper_case
@@ -40,8 +41,8 @@ from wbj.experiments.study.kinds import Kind, Outcome, register_kind
 from wbj.experiments.study.spec import Run, Study
 from wbj.io import write_text
 
-__all__ = ["FACTORS", "NUMBERS", "Variant", "design", "report", "run_variant", "variant_robot",
-           "variants"]  # fmt: skip
+__all__ = ["FACTORS", "NUMBERS", "Variant", "design", "report", "run_variant", "variant_limits",
+           "variant_robot", "variants"]  # fmt: skip
 
 FACTORS: tuple[float, ...] = (0.5, 2.0)  # [-] each number at half and twice its value
 NUMBERS: tuple[str, ...] = ("velocity", "range", "servo_bandwidth")
@@ -50,6 +51,9 @@ HYBRID_LIMIT = 0.05  # [-] issue 28: the hybrid's RMS within 5 % of the case's a
 VARIED_CASES = (1, 2, 3)
 VARIED_CONTROLLERS = ("partial-ik", "hybrid")
 _SERVO_BANDWIDTH = 100.0  # [rad/s] LittleDog's (wbj.sim.config), which robot_config scales
+_PUBLISHED_RUNS_ONLY = ("c4-joint-limits",)
+"""Claims read on the published robot's runs alone (case 4 is not varied): every variant's
+verdict is the published robot's, against the published robot's joint limits."""
 
 
 class Variant(NamedTuple):
@@ -172,18 +176,40 @@ def design(table: Mapping[str, Any]) -> list[Run]:
 
 
 # ---------------------------------------------------------------------------- the tables
-def verdicts(results: Mapping[tuple[str, int, str], Any]) -> pd.DataFrame:
+def variant_limits(robot: str, variant: Variant) -> tuple[np.ndarray, np.ndarray]:
+    """The (lower, upper) joint limits [rad], (12,) each, that ``variant`` of ``robot`` runs
+    with (:attr:`wbj.robots.scales.Scales.joint_lower` / ``joint_upper`` of
+    :func:`variant_robot`): the limit-zone claims are read against them."""
+    from wbj.robots.scales import scales
+
+    factor = variant.factor if variant.number == "range" else 1.0
+    s = scales(variant_robot(robot, 1.0, factor))
+    return np.asarray(s.joint_lower), np.asarray(s.joint_upper)
+
+
+def verdicts(results: Mapping[tuple[str, int, str], Any], robot: str) -> pd.DataFrame:
     """Per variant, each claim's verdict and margin (:func:`wbj.report.claim_checks` on the
     published robot's runs with the variant's in their place); ``results[(variant label,
-    case, controller)]`` the kept :class:`~wbj.results.SimResult`."""
+    case, controller)]`` the kept :class:`~wbj.results.SimResult`; ``robot`` the robot's name
+    or path.
+
+    The limit-zone claims are read against the joint limits each run had: a variant's
+    (:func:`variant_limits`, which differ from the published robot's for ``range``) for the
+    claims on its own runs (``c3-partial-ik-limits``, case 3's partial IK), the published
+    robot's for ``c4-joint-limits``, whose case-4 runs stay the published robot's."""
     from wbj.report import claim_checks
 
     base = {(n, c): r for (v, n, c), r in results.items() if v == "published"}
+    published = {
+        c.claim_id: c for c in claim_checks(base, None, variant_limits(robot, variants()[0]))
+    }
     rows = []
     for variant in variants():
         runs = dict(base)
         runs.update({(n, c): r for (v, n, c), r in results.items() if v == variant.label})
-        for check in claim_checks(runs):
+        checks = claim_checks(runs, None, variant_limits(robot, variant))
+        for check in (published[c.claim_id] if c.claim_id in _PUBLISHED_RUNS_ONLY else c
+                      for c in checks):  # fmt: skip
             rows.append({"variant": variant.label, "claim_id": check.claim_id,
                          "verdict": check.verdict, "margin": check.margin,
                          "unit": check.unit})  # fmt: skip
@@ -320,7 +346,7 @@ def report(study: Study, study_report, store_dir: str | Path, scheduler=None, wo
                for run, key in zip(study.runs, frame.key, strict=True)}  # fmt: skip
     robot = study.runs[0].robot
     folder = Path(out) if out else Path("results") / "robots" / robot
-    claims = verdicts(results)
+    claims = verdicts(results, robot)
     track = tracking(frame)
     short = study.runs[0].run_protocol().max_case_time is not None
     folder.mkdir(parents=True, exist_ok=True)
