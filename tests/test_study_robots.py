@@ -105,12 +105,52 @@ def test_a_spec_varies_the_robot():
         ({"cases": [1], "robots": ["littledog", ""]}, "are the same run"),
         ({"cases": [1], "robot": 12}, "robot must be a robot's name or a URDF path, got 12"),
         ({"cases": ["com8_fast"], "robot": "solo12"}, "is sized for LittleDog"),
-        ({"walks": ["flat"], "robot": "solo12"}, "kind 'walk' runs LittleDog only"),
+        ({"walks": ["flat"], "options": {"robot": "solo12"}}, "robot is not an option"),
     ],
 )
 def test_bad_robots_are_refused_with_what_was_wrong(spec, words):
     with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
         study_from_mapping(spec)
+
+
+def test_a_walk_names_its_robot_as_a_case_does():
+    """A spec's ``robots`` give walks one run per robot, as cases: LittleDog's with the inputs
+    it always had (no robot hash, no robot option), solo12's keyed by its hash. The walk's
+    former option ``robot`` is refused, saying where a robot goes."""
+    from wbj.robots import load_cached
+
+    study = study_from_mapping({"walks": ["flat"], "robots": ["littledog", "solo12"],
+                                "options": {"steps": 1}})  # fmt: skip
+    ld, solo = study.runs
+    assert (ld.robot, solo.robot) == ("", "solo12") and ld.kind == solo.kind == "walk"
+    assert "robot_sha256" not in ld.inputs() and set(ld.inputs()["options"]) == {"option", "steps"}
+    assert solo.inputs()["robot_sha256"] == load_cached("solo12").model_hash
+    assert run_key(ld, "code") != run_key(solo, "code")
+    assert solo.columns()["robot"] == "solo12"
+    with pytest.raises(ValueError, match=r"robot is not an option.*Run\(robot=\.\.\.\)"):
+        Run(kind="walk", target="flat", options={"robot": "a1"})
+
+
+def test_a_walk_run_walks_its_robot(monkeypatch):
+    """The walk kind walks ``Run.robot``'s model (one step of solo12): the walk is solo12's and
+    the row is that walk's."""
+    from wbj.experiments.study import walk_kind
+    from wbj.robots import load_cached
+
+    walked, real = [], walk_kind.walk
+
+    def spy(*args, **kwargs):
+        walked.append(real(*args, **kwargs))
+        return walked[-1]
+
+    monkeypatch.setattr(walk_kind, "walk", spy)
+    run = Run(kind="walk", target="flat", controller="hybrid", options={"steps": 1},
+              robot="solo12")  # fmt: skip
+    row = walk_kind.run_walk(run).row
+    (result,) = walked
+    assert result.robot == "solo12" and result.mass == pytest.approx(load_cached("solo12").mass)
+    same = json.dumps(walk_kind.walk_row(result), allow_nan=True)  # NaN: no fall
+    assert json.dumps(row, allow_nan=True) == same and row["steps_completed"] == 1
 
 
 def test_a_urdf_that_is_no_quadruped_is_refused(tmp_path):

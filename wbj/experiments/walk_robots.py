@@ -5,8 +5,9 @@ Every controller of :data:`~wbj.locomotion.walk.WALK_CONTROLLERS`, option ``plai
 ground (:data:`FLAT_STEPS` steps) and over :data:`ROUGH_SEEDS` seeded rough terrains
 (:data:`ROUGH_STEPS` steps each) whose block tops reach 25 % of the robot's leg, every number of
 the crawl scaled to the robot (:mod:`wbj.locomotion.scale`). The walks are a study on the engine
-(kind ``"walk"`` with option ``robot``), as ``walk --batch``; ``walk.csv`` holds one row per walk
-(success, cause of failure, distance, fall time), ``walk.md`` the success share per controller.
+(kind ``"walk"``, the robot the runs' ``Run.robot``, as a case study's), as ``walk --batch``;
+``walk.csv`` holds one row per walk (success, cause of failure, distance, fall time),
+``walk.md`` the success share per controller.
 PyBullet's tables go to ``results/robots/<name>/``, MuJoCo's to ``results/robots/<name>/mujoco/``.
 """
 
@@ -74,7 +75,8 @@ def robot_folder(results: Path, robot_name: str, engine: str) -> Path:
 
 
 def _label(robot: str) -> str:
-    """The study's ``robot`` option for ``robot`` (a known name as is, a path absolute)."""
+    """The runs' ``Run.robot`` for ``robot`` (a known name as is, a path absolute, so that a
+    worker in another folder finds it)."""
     from wbj.robots import KNOWN
 
     return robot if robot in KNOWN else str(Path(robot).resolve())
@@ -106,7 +108,7 @@ def run_robot_walks(robot: str, specs: Sequence[RobotWalk], engine: str = "pybul
     height = crawl_scale(loaded).max_block_height
     runs = tuple(
         Run(kind="walk", target=s.terrain, seed=s.seed, controller=s.controller, engine=engine,
-            options={"steps": s.steps, "option": OPTION, "robot": label})
+            options={"steps": s.steps, "option": OPTION}, robot=label)
         for s in specs
     )  # fmt: skip
     start = time.perf_counter()

@@ -8,7 +8,8 @@ with their defaults, and a check of its ``target``. Two kinds are built in:
   case registered by name (:func:`register_case`), simulated by :func:`wbj.simulation.run`, on
   the run's robot (``Run.robot``: a paper case scaled to it);
 * ``"walk"`` (:mod:`~wbj.experiments.study.walk_kind`): a crawl, ``target`` the terrain
-  (``"flat"`` or ``"rough"``; the run's seed is the rough terrain's).
+  (``"flat"`` or ``"rough"``; the run's seed is the rough terrain's), on the run's robot
+  (``Run.robot``: the crawl scaled to it).
 
 Other drivers register theirs (:func:`register_kind`), for example a replay of recorded
 trajectories. The registry travels with every task to the workers (:func:`snapshot`,
@@ -104,10 +105,11 @@ KINDS: dict[str, Kind] = {
     "walk": Kind(
         "walk",
         run="wbj.experiments.study.walk_kind:run_walk",
-        options={"steps": 16, "option": "plain", "robot": ""},
+        options={"steps": 16, "option": "plain"},
         check="wbj.experiments.study.walk_kind:check",
         warm="wbj.experiments.study.case_kind:warm",
         cost="wbj.experiments.study.walk_kind:cost",
+        robots=True,
     ),
 }
 """Every kind of run by name."""

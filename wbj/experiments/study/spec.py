@@ -10,8 +10,9 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
     model = "stiff"                  # or models = [...]: names in wbj.sim.config.CONFIGS
     engine = "pybullet"              # or engines = [...]: "pybullet" (default) or "mujoco"
     robot = "solo12"                 # or robots = [...]: a robot's name (wbj.robots.KNOWN) or
-                                     # URDF path, its paper cases scaled to it; default
-                                     # "littledog", the committed model (see Run.robot)
+                                     # URDF path, its paper cases and its crawl (walks) scaled
+                                     # to it; default "littledog", the committed model (see
+                                     # Run.robot)
     seeds = [0]                      # or seed = 0 (a walk's rough terrain)
     time_scale = 1.0                 # the case run this many times faster
     time_limit_s = 600               # [s] per run; a run past it becomes a row with its error
@@ -133,7 +134,8 @@ class Run:
         labels: free columns for the tables; not inputs (they never enter the key).
         engine: the physics engine, a name of :data:`wbj.sim.engines.ENGINES`.
         robot: the robot, a name of :data:`wbj.robots.KNOWN` or a URDF path: its model, and
-            the paper cases scaled to it (:func:`wbj.cases.paper_case`); ``""`` (the default)
+            the paper cases (:func:`wbj.cases.paper_case`) or the crawl
+            (:func:`wbj.locomotion.scale.crawl_scale`) scaled to it; ``""`` (the default)
             and ``"littledog"`` are LittleDog's committed model, whose runs keep the keys they
             had before robots existed. Another robot enters the key by its description's hash
             (:attr:`wbj.robots.RobotDescription.model_hash`), so one robot named two ways (a
@@ -190,6 +192,8 @@ class Run:
             object.__setattr__(self, group, tuple(typed))
         options = []
         for name, value in self.options:
+            if name == "robot" and name not in kind.options:
+                raise ValueError(ROBOT_NOT_AN_OPTION)
             if name not in kind.options:
                 raise ValueError(f"unknown option {name!r} of kind {self.kind!r}; "
                                  f"its options are {sorted(kind.options)}")  # fmt: skip
@@ -238,15 +242,9 @@ class Run:
             "gains": dataclasses.asdict(self.controller_gains()),
             "protocol": dataclasses.asdict(self.run_protocol()),
             "seed": self.seed, "time_scale": self.time_scale,
-            "options": self._option_inputs(),
+            "options": {n: self.option(n) for n in sorted(KINDS[self.kind].options)},
             **self._robot_inputs(),
         }  # fmt: skip
-
-    def _option_inputs(self) -> dict[str, Any]:
-        """Every option with its default, but a walk's ``robot`` option left out where it is
-        ``""`` (LittleDog's: its walks keep their keys from before the option existed)."""
-        names = sorted(KINDS[self.kind].options)
-        return {n: self.option(n) for n in names if not (n == "robot" and not self.option(n))}
 
     def _robot_inputs(self) -> dict[str, str]:
         """The robot's description hash (the robot itself, however named: a URDF path whose
@@ -280,6 +278,12 @@ class Run:
         out.update(dict(self.labels))
         return out
 
+
+ROBOT_NOT_AN_OPTION = (
+    "robot is not an option: a run names its robot by its robot field (Run(robot=...)), a spec "
+    'by robot = "NAME_OR_PATH" or robots = [...] (or [vary] robot), for walks as for cases'
+)
+"""The refusal of an option ``robot`` (a walk's robot was once one)."""
 
 LITTLEDOG = "littledog"
 """The known name of LittleDog's committed model, the default robot (``Run.robot == ""``)."""
@@ -469,6 +473,8 @@ def study_from_mapping(data: Mapping[str, Any], name: str = "study") -> Study:
     seeds = _list(data, "seed", "seeds", [0])
     base = {group: _table(data, group) for group in ("sim", "gains", "protocol", "options")}
     for key in base["options"]:
+        if key == "robot" and not any(key in KINDS[k].options for k in kinds):
+            raise ValueError(ROBOT_NOT_AN_OPTION)
         if not any(key in KINDS[k].options for k in kinds):
             raise ValueError(f"unknown option {key!r} of {sorted(kinds)}")
     lists = {"cases": [t for k, t in targets if k == "case"],

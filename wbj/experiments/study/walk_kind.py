@@ -1,9 +1,10 @@
 """The ``"walk"`` kind: a crawl (:func:`wbj.locomotion.walk.walk`) on the terrain named by the
-run's target (``"flat"``, or ``"rough"`` of the run's seed). Options: ``steps`` (crawl steps
-asked), ``option`` (``plain``, ``feedforward``, ``potential``) and ``robot`` (a name of
-:data:`wbj.robots.KNOWN` or a URDF path; ``""``, the default, LittleDog's committed model, whose
-runs keep their keys). The row holds the columns of ``results/walk.csv`` (``steps_completed``
-is that table's ``steps``) and ``fall_time_s`` (NaN without a fall)."""
+run's target (``"flat"``, or ``"rough"`` of the run's seed), by the run's robot (``Run.robot``,
+as a case run: ``""``, LittleDog's committed model, whose walks keep their keys; another robot
+walks the crawl scaled to it, :mod:`wbj.locomotion.scale`). Options: ``steps`` (crawl steps
+asked) and ``option`` (``plain``, ``feedforward``, ``potential``). The row holds the columns of
+``results/walk.csv`` (``steps_completed`` is that table's ``steps``) and ``fall_time_s`` (NaN
+without a fall)."""
 
 from __future__ import annotations
 
@@ -57,13 +58,8 @@ def walk_row(result) -> dict:
 
 
 def run_walk(run: Run) -> Outcome:
-    """Walk ``run``; its row."""
-    robot = run.option("robot") or None
-    if robot is not None:
-        from wbj.robots import load_cached
-
-        robot = load_cached(robot)
+    """Walk ``run`` (on its robot, :meth:`Run.robot_model`); its row."""
     result = walk(run.target, run.seed, run.option("steps"), run.controller, run.option("option"),
                   gains=run.controller_gains(), sim_config=run.sim_config(),
-                  engine=run.engine, robot=robot)  # fmt: skip
+                  engine=run.engine, robot=run.robot_model())  # fmt: skip
     return Outcome(walk_row(result))
