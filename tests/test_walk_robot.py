@@ -1,6 +1,7 @@
-"""The crawl on other robots (issue 28): every crawl number from the robot by the scales' rule,
-the robot's leg IK, a 4-step crawl per robot on both engines, a robot from a URDF path the test
-writes, and LittleDog's walk unchanged bit for bit without ``robot=``."""
+"""The crawl on other robots (issue 28): every crawl number from the robot by the scales' rule
+(the stairs and the speed table too), the robot's leg IK, a 4-step crawl per robot on both
+engines, a short walk on a robot's stairs and at a robot's speed, a robot from a URDF path the
+test writes, and LittleDog's walk unchanged bit for bit without ``robot=``."""
 
 from __future__ import annotations
 
@@ -79,8 +80,44 @@ def test_a_robots_crawl_numbers_follow_the_rule(robot):
     assert rough.block_size == pytest.approx(0.05 * r.length)
     assert rough.heights.max() <= c.max_block_height
     assert rough == c.terrain("rough", 5)  # seeded
-    with pytest.raises(ValueError, match="LittleDog's only"):
-        c.terrain("stairs")
+
+
+def test_a_robots_stairs_follow_the_rule(robot):
+    """Rise, tread and landing x l (the incline stays), the first rise as far ahead of the
+    robot's front feet as LittleDog's is of its own x l; the flight up and down as LittleDog's,
+    two rises up to the landing."""
+    c, ll = crawl_scale(robot), ratios(robot).length
+    stairs, ld = c.terrain("stairs"), terrain.make_terrain("stairs")
+    assert stairs.name == "stairs" and isinstance(stairs, terrain.StairTerrain)
+    assert stairs.rise == pytest.approx(terrain.STAIR_RISE * ll, rel=1e-12)
+    assert stairs.tread == pytest.approx(terrain.STAIR_TREAD * ll, rel=1e-12)
+    assert stairs.landing == pytest.approx(terrain.STAIR_LANDING * ll, rel=1e-12)
+    assert stairs.incline == pytest.approx(terrain.STAIR_INCLINE, rel=1e-12)
+    front = float(robot.kinematics.feet_body(robot.q_nominal)[:2, 0].max())
+    gap = terrain.STAIR_START_X - float(feet_body(Q_NOMINAL)[:2, 0].max())  # LittleDog: 8.3 cm
+    assert stairs.x_start - front == pytest.approx(gap * ll, rel=1e-9)
+    assert stairs.shape == ld.shape  # the same flight, column for column
+    assert np.allclose(stairs.heights, ld.heights * ll, rtol=1e-12, atol=0)
+    with pytest.raises(ValueError, match="max_height applies to the rough terrain"):
+        c.terrain("stairs", max_height=0.05)
+
+
+def test_a_robots_speed_table_follows_the_rule(robot):
+    """Strides x l, speeds x l/t, the typical load transfer x t: at ``V`` the robot's stride
+    is l times LittleDog's at ``V / (l/t)``, across the table (held, rising, held); a speed
+    past the robot's own top speed is refused, naming it."""
+    from wbj.locomotion.gait import DEFAULT_SPEEDS, LOAD_TYPICAL, MAX_SPEED, stride_for_speed
+
+    c, r = crawl_scale(robot), ratios(robot)
+    v = r.length / r.time  # [-] the speeds' ratio
+    assert c.speeds.max_speed == pytest.approx(MAX_SPEED * v, rel=1e-12)
+    assert c.speeds.load_typical == pytest.approx(LOAD_TYPICAL * r.time, rel=1e-12)
+    for ld_speed in (0.01, 0.02, 0.025, 0.03, 0.04, 0.08, MAX_SPEED):
+        want = r.length * stride_for_speed(ld_speed)
+        assert stride_for_speed(ld_speed * v, c.speeds) == pytest.approx(want, rel=1e-12)
+    assert crawl_scale(None).speeds is DEFAULT_SPEEDS
+    with pytest.raises(ValueError, match=f"speed must be in \\(0, {MAX_SPEED * v:.4g}\\]"):
+        stride_for_speed(1.01 * MAX_SPEED * v, c.speeds)
 
 
 def test_robot_legs_ik_inverts_the_robots_kinematics(robot):
@@ -133,11 +170,37 @@ def test_a_crawl_of_a_robot_from_a_urdf_path(tmp_path):
     assert r.measures.distance_m > 0
 
 
-def test_a_robot_refuses_what_is_littledogs_only():
-    with pytest.raises(ValueError, match="speed"):
-        walk("flat", 0, 2, robot="solo12", speed=0.02)
-    with pytest.raises(ValueError, match="LittleDog's only"):
-        walk("stairs", 0, 2, robot="solo12")
+def test_a_robot_walks_its_own_stairs():
+    """Two steps of solo12's crawl on its scaled flight of stairs (the front feet still on the
+    start pad): the walk is on that terrain, its planner sees the flight's incline, no fall."""
+    solo = robots.load_cached("solo12")
+    r = walk("stairs", 0, 2, "hybrid", robot=solo)
+    assert r.terrain_map == crawl_scale(solo).terrain("stairs")
+    assert r.terrain_map.rise == pytest.approx(terrain.STAIR_RISE * ratios(solo).length)
+    assert r.measures.steps == 2 and not r.fell, r.cause
+
+
+def test_a_robots_speed_walks_its_scaled_stride_table():
+    """``speed=V`` for solo12 walks l times the stride LittleDog's table gives at ``V / (l/t)``
+    (between the table's two strides), its scaled gait's durations timed by one factor and its
+    touchdown rule kept; one step."""
+    from wbj.locomotion.gait import SCALED_DURATIONS, stride_for_speed
+
+    solo = robots.load_cached("solo12")
+    c, r = crawl_scale(solo), ratios(solo)
+    speed = 0.03 * r.length / r.time  # [m/s] LittleDog's 3 cm/s, scaled
+    result = walk("flat", 0, 1, "hybrid", robot=solo, speed=speed)
+    g = result.gait
+    assert g.stride == pytest.approx(r.length * stride_for_speed(0.03), rel=1e-12)
+    k = [getattr(g, n) / getattr(c.gait, n) for n in SCALED_DURATIONS]
+    assert np.allclose(k, k[0], rtol=1e-12) and k[0] != 1.0
+    assert (g.touchdown_force, g.margin) == (c.gait.touchdown_force, c.gait.margin)
+    assert result.robot == "solo12"
+
+
+def test_a_robot_refuses_what_it_cannot_walk():
+    with pytest.raises(ValueError, match="speed must be in"):
+        walk("flat", 0, 2, robot="solo12", speed=0.5)
     with pytest.raises(ValueError, match="unknown robot"):
         walk("flat", 0, 2, robot="no-such-robot")
 
@@ -195,5 +258,8 @@ def test_the_walk_command_refuses_a_bad_robot_request_in_one_line(capsys):
     assert "wbj walk: --robot: unknown robot" in capsys.readouterr().err
     assert cli.main(["walk", "--batch", "--engine", "mujoco"], prog="wbj") == 2
     assert "--engine applies to --batch only with --robot" in capsys.readouterr().err
-    assert cli.main(["walk", "--robot", "a1", "--terrain", "stairs"], prog="wbj") == 2
-    assert "LittleDog's only" in capsys.readouterr().err
+    assert cli.main(["walk", "--robot", "a1", "--speed", "0.5"], prog="wbj") == 2
+    assert "--speed: speed must be in (0, 0.3006] m/s" in capsys.readouterr().err  # a1's top
+    for mode in ("--blocks", "--speed-study"):
+        assert cli.main(["walk", mode, "--robot", "a1"], prog="wbj") == 2
+        assert f"--robot does not apply to {mode} (LittleDog's study" in capsys.readouterr().err

@@ -8,7 +8,9 @@ speed_m_s=<value>`` (one line).
 stride 8 cm up to 2 cm/s, rising linearly to 10 cm at 4 cm/s; every duration of the default
 gait scaled so that the walk's steps, as it runs them, cover their planned COM travel at V).
 ``--max-height H`` [m]: the rough terrain's block tops uniform in 0-H (default 2.5 cm).
-``--terrain stairs``: two 4 cm stairs up, a landing, two down.
+``--terrain stairs``: two 4 cm stairs up, a landing, two down (another robot's scaled to its leg,
+:mod:`wbj.locomotion.scale`, as its ``--speed``: the stride LittleDog walks at ``V / (l/t)``,
+times ``l``).
 ``--html PATH`` (one walk): also a 3D replay of the walk (:func:`wbj.replay.walk_to_html`, at
 ``--fps``), its path checked writable before the walk.
 
@@ -21,7 +23,9 @@ terrains per controller, on ``--engine``) writes ``results/robots/<name>/walk.*`
 ``results/robots/<name>/mujoco/``).
 ``--blocks`` (:mod:`wbj.experiments.walk_blocks`): the paper's partial IK and hybrid and
 task-priority on taller blocks (``--max-height``, default 5 cm), ``--seeds`` terrains (default
-20), ``results/walk_blocks.*``.
+20), ``results/walk_blocks.*``. ``--blocks`` and ``--speed-study`` are LittleDog's studies (their
+tables and figures are its own): with ``--robot`` they are refused; a robot's blocks and speeds
+are one walk each (``--terrain rough --max-height H``, ``--speed V``) or its ``--batch``.
 """
 
 from __future__ import annotations
@@ -169,6 +173,10 @@ def _flag(dest: str) -> str:
 def check(args: argparse.Namespace) -> None:
     """:class:`UsageError` for a flag that does not apply to the chosen mode or terrain."""
     mode = mode_of(args)
+    if args.robot is not None and mode in ("blocks", "speed_study"):
+        raise UsageError(f"--robot does not apply to {_MODE_NAMES[mode]} (LittleDog's study; "
+                         "a robot walks one walk, with --terrain, --max-height or --speed, or "
+                         "its --batch)")  # fmt: skip
     for dest, modes in APPLIES.items():
         if getattr(args, dest) not in (None, False) and mode not in modes:
             where = " or ".join(_MODE_NAMES[m] for m in modes)
@@ -184,9 +192,6 @@ def check(args: argparse.Namespace) -> None:
             resolve(args.robot)
         except ValueError as exc:
             raise UsageError(f"--robot: {exc}") from None
-        if args.speed is not None or args.terrain == "stairs":
-            raise UsageError("--robot walks flat or rough terrain at the gait's own speed "
-                             "(--speed and the stairs are LittleDog's only)")  # fmt: skip
     if mode != "walk":
         return
     terrain = args.terrain or "flat"
@@ -209,14 +214,17 @@ def check(args: argparse.Namespace) -> None:
             raise UsageError(f"--controller: {exc}") from None
 
 
-def _speed_checked(speed: float | None) -> None:
-    """:class:`UsageError` unless the gait has a stride for ``speed``."""
+def _speed_checked(speed: float | None, robot: str | None = None) -> None:
+    """:class:`UsageError` unless the gait of ``robot`` (``None``: LittleDog) has a stride for
+    ``speed`` (a robot's stride table scaled, :attr:`wbj.locomotion.scale.CrawlScale.speeds`)."""
     if speed is None:
         return
     from wbj.locomotion.gait import stride_for_speed
+    from wbj.locomotion.scale import crawl_scale
+    from wbj.robots import resolve
 
     try:
-        stride_for_speed(speed)
+        stride_for_speed(speed, crawl_scale(resolve(robot)).speeds)
     except ValueError as exc:
         raise UsageError(f"--speed: {exc}") from None
 
@@ -231,7 +239,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def run(args: argparse.Namespace) -> int:
     """Run the mode ``args`` choose (checked first: :func:`check`)."""
     check(args)
-    _speed_checked(args.speed)
+    _speed_checked(args.speed, args.robot)
     out, progress = out_of(args), progress_of(args)
     if args.speed_study:
         from wbj.experiments.walk_speed import main as speed_main

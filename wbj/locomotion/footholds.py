@@ -121,6 +121,16 @@ class FootholdLengths:
         if not self.grid_step > 0:
             raise ValueError(f"foothold grid_step must be > 0 [m], got {self.grid_step}")
 
+    @property
+    def incline_pose_heights(self) -> tuple[float, ...]:
+        """[m] :data:`INCLINE_POSE_HEIGHTS` of these :attr:`pose_heights` (LittleDog's: that
+        constant's values): each offset below the rule's height and as far above it, nearest
+        first."""
+        return tuple(
+            sorted({*self.pose_heights, *(-dz for dz in self.pose_heights)},
+                   key=lambda d: (abs(d), d))
+        )  # fmt: skip
+
 
 DEFAULT_FOOTHOLD_LENGTHS = FootholdLengths()
 
@@ -206,12 +216,14 @@ class FootholdPlanner:
         self.com_margin = float(com_margin)
         # [rad] a flight of stairs' incline (0 on flat ground and blocks): the body's pitch may
         # follow the feet further (INCLINE_PITCH_SHARE of it, not MAX_PITCH) and its height
-        # search goes on past the floor (INCLINE_POSE_HEIGHTS)
+        # search goes on past the floor (INCLINE_POSE_HEIGHTS; a robot's, of its scaled
+        # pose_heights: FootholdLengths.incline_pose_heights)
         self.incline = float(getattr(terrain, "incline", 0.0))
         if not (math.isfinite(self.incline) and 0.0 <= self.incline < math.pi / 2):
             raise ValueError(f"terrain incline must be in [0, pi/2) [rad], got {self.incline}")
         self.max_pitch = max(MAX_PITCH, INCLINE_PITCH_SHARE * self.incline)  # [rad] pose_for's
         self.lengths = lengths
+        self._incline_heights = lengths.incline_pose_heights  # [m] INCLINE_POSE_HEIGHTS's
         self.legs = legs
         self.com_offset = None if com_offset is None else np.array(com_offset, dtype=float)
         if self.com_offset is not None and (
@@ -277,7 +289,7 @@ class FootholdPlanner:
         # lowest foot: the body comes down by at most that (on level feet, never)
         heights = [dz for dz in self.lengths.pose_heights if dz >= -raised - 1e-12]
         if self.incline > 0.0:  # a flight: then past the floor and above the rule
-            heights += [dz for dz in INCLINE_POSE_HEIGHTS if dz not in heights]
+            heights += [dz for dz in self._incline_heights if dz not in heights]
         for dz in heights:
             for pitch in dict.fromkeys((pose.pitch, 0.5 * pose.pitch, 0.0)):
                 trial = BodyPose(pose.com_z + dz, pitch, pitch_rotation(pitch))

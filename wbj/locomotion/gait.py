@@ -66,9 +66,11 @@ from wbj.protocol import minimum_jerk
 __all__ = [
     "CRAWL_SEQUENCE",
     "DEFAULT_GAIT",
+    "DEFAULT_SPEEDS",
     "LOAD_TYPICAL",
     "SCALED_DURATIONS",
     "GaitParams",
+    "SpeedTable",
     "SwingPath",
     "TouchdownDetector",
     "closest_point_in_triangle",
@@ -163,14 +165,51 @@ LOAD_TYPICAL = 0.027  # [s] a load transfer's typical length on flat ground: the
 # walks of 4-16 steps at 2 and 4 cm/s
 
 
-def stride_for_speed(speed: float) -> float:
-    """[m] the stride for a forward speed ``speed`` [m/s]: :data:`MIN_STRIDE` up to
-    :data:`SLOW_SPEED`, rising linearly to :data:`MAX_STRIDE` at :data:`FAST_SPEED`, then held
-    (a longer stride buys speed without shortening every phase, up to the workspace)."""
-    if not (math.isfinite(speed) and 0 < speed <= MAX_SPEED):
-        raise ValueError(f"speed must be in (0, {MAX_SPEED}] m/s, got {speed}")
-    s = min(max((speed - SLOW_SPEED) / (FAST_SPEED - SLOW_SPEED), 0.0), 1.0)
-    return MIN_STRIDE + s * (MAX_STRIDE - MIN_STRIDE)
+@dataclass(frozen=True)
+class SpeedTable:
+    """The numbers of the speed-timed gait (:func:`stride_for_speed`, :func:`gait_for_speed`),
+    LittleDog's by default: the module's constants. :func:`wbj.locomotion.scale.crawl_scale`
+    scales them to another robot (strides ``· l``, speeds ``· l/t``, the load transfer's typical
+    length ``· t``), so that a robot asked for ``V`` walks ``l`` times the stride LittleDog
+    walks at ``V / (l/t)``.
+
+    Attributes:
+        min_stride, max_stride: [m] the stride up to ``slow_speed`` and from ``fast_speed`` on.
+        slow_speed, fast_speed: [m/s] where the stride starts and stops rising (linearly).
+        max_speed: [m/s] the fastest speed a gait is made for.
+        load_typical: [s] a load transfer's typical length (:data:`LOAD_TYPICAL`).
+    """
+
+    min_stride: float = MIN_STRIDE
+    max_stride: float = MAX_STRIDE
+    slow_speed: float = SLOW_SPEED
+    fast_speed: float = FAST_SPEED
+    max_speed: float = MAX_SPEED
+    load_typical: float = LOAD_TYPICAL
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"speed table {f.name} must be finite and > 0, got {value}")
+        if not (self.min_stride <= self.max_stride and self.slow_speed < self.fast_speed):
+            raise ValueError("speed table needs min_stride <= max_stride and slow_speed < "
+                             f"fast_speed, got {self}")  # fmt: skip
+
+
+DEFAULT_SPEEDS = SpeedTable()
+"""LittleDog's speed table: the module constants."""
+
+
+def stride_for_speed(speed: float, table: SpeedTable = DEFAULT_SPEEDS) -> float:
+    """[m] the stride for a forward speed ``speed`` [m/s]: ``table.min_stride``
+    (:data:`MIN_STRIDE`) up to ``table.slow_speed`` (:data:`SLOW_SPEED`), rising linearly to
+    ``table.max_stride`` (:data:`MAX_STRIDE`) at ``table.fast_speed`` (:data:`FAST_SPEED`), then
+    held (a longer stride buys speed without shortening every phase, up to the workspace)."""
+    if not (math.isfinite(speed) and 0 < speed <= table.max_speed):
+        raise ValueError(f"speed must be in (0, {table.max_speed:.4g}] m/s, got {speed}")
+    s = min(max((speed - table.slow_speed) / (table.fast_speed - table.slow_speed), 0.0), 1.0)
+    return table.min_stride + s * (table.max_stride - table.min_stride)
 
 
 def planned_distance(
@@ -230,13 +269,13 @@ def touchdown_fraction(clearance: float, overshoot: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def walked_step_time(gait: GaitParams) -> float:
+def walked_step_time(gait: GaitParams, load_typical: float = LOAD_TYPICAL) -> float:
     """[s] how long a step of ``gait`` lasts as the walk runs it on flat ground: the shift,
     hold, lift, move and settle take their durations, but the swing ends at touchdown, a
     :func:`touchdown_fraction` of the way through the lowering, and the load transfer ends
-    once the foot has held its load :data:`LOAD_TYPICAL` after touchdown (at most
-    ``load_time``). Shorter than :attr:`GaitParams.step_time` (the default gait: 1.451 s
-    instead of 1.6 s).
+    once the foot has held its load ``load_typical`` [s] (:data:`LOAD_TYPICAL`; a robot's:
+    :attr:`SpeedTable.load_typical`) after touchdown (at most ``load_time``). Shorter than
+    :attr:`GaitParams.step_time` (the default gait: 1.451 s instead of 1.6 s).
     """
     lowered = touchdown_fraction(gait.clearance, gait.overshoot) * gait.lower_time
     return (
@@ -245,7 +284,7 @@ def walked_step_time(gait: GaitParams) -> float:
         + gait.lift_time
         + gait.move_time
         + lowered
-        + min(gait.load_time, LOAD_TYPICAL)
+        + min(gait.load_time, load_typical)
         + gait.settle_time
     )
 
@@ -256,10 +295,14 @@ def gait_for_speed(
     steps: int | None = None,
     stance_xy: np.ndarray | None = None,
     footholds: Callable[[str, int], np.ndarray] | None = None,
+    table: SpeedTable = DEFAULT_SPEEDS,
 ) -> GaitParams:
-    """The gait for a forward speed ``speed`` [m/s]: stride :func:`stride_for_speed`, and every
-    duration of :data:`SCALED_DURATIONS` of ``base`` times one factor ``k``. The touchdown rule
-    (force, samples), the search (speed, depth), the clearance and margins stay ``base``'s.
+    """The gait for a forward speed ``speed`` [m/s]: stride :func:`stride_for_speed` (of
+    ``table``, LittleDog's by default; a robot's, :attr:`wbj.locomotion.scale.CrawlScale.speeds`,
+    with its scaled gait as ``base``), and every duration of :data:`SCALED_DURATIONS` of
+    ``base`` times one factor ``k``. The touchdown rule (force, samples), the search (speed,
+    depth), the clearance and margins stay ``base``'s. (``LOAD_TYPICAL`` below is
+    ``table.load_typical``.)
 
     ``k`` is chosen so that a step as the walk runs it (:func:`walked_step_time`: the swing
     ends at touchdown, the load transfer once the foot is loaded) takes the step time ``T``:
@@ -283,7 +326,7 @@ def gait_for_speed(
     The gait's nominal :attr:`GaitParams.step_time` (every phase in full) is then longer than
     ``T``.
     """
-    stride = stride_for_speed(speed)
+    stride = stride_for_speed(speed, table)
     step_time = stride / (4 * speed)
     if steps is not None:
         if stance_xy is None:
@@ -292,10 +335,11 @@ def gait_for_speed(
         step_time = distance / (steps * speed)
         if not step_time > 0:
             raise ValueError(f"{steps} steps plan no forward COM travel")
-    cut = walked_step_time(replace(base, load_time=LOAD_TYPICAL)) - LOAD_TYPICAL  # A at k = 1
+    typical = table.load_typical  # [s] LittleDog's LOAD_TYPICAL
+    cut = walked_step_time(replace(base, load_time=typical), typical) - typical  # A at k = 1
     k = step_time / (cut + base.load_time)
-    if k * base.load_time > LOAD_TYPICAL:
-        k = (step_time - LOAD_TYPICAL) / cut
+    if k * base.load_time > typical:
+        k = (step_time - typical) / cut
     if not k > 0:
         raise ValueError(f"a step time of {step_time:.4f} s is shorter than the load transfer")
     scaled = {name: getattr(base, name) * k for name in SCALED_DURATIONS}

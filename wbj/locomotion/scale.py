@@ -28,11 +28,16 @@ Three numbers are measured from the robot instead, each where LittleDog's was:
   (``numpy.random.default_rng(seed)``, whole millimetres). LittleDog's own 2.5 cm is 14 % of its
   leg; its committed walks keep it (the rule would give it 2.5 cm, the issue 4.4 cm).
 
+The flight of stairs and the speed-timed gait follow the same rule: the stairs' rise, tread and
+landing ``· l`` (the incline, rise over tread, stays), their first rise as far ahead of the
+robot's front feet as LittleDog's is of its own (8.3 cm) ``· l``, like the start pad; the
+speed-timed gait's stride table (:class:`~wbj.locomotion.gait.SpeedTable`: strides ``· l``,
+speeds ``· l/t``, the load transfer's typical length ``· t``), so that a robot asked for the
+speed ``V`` walks ``l`` times the stride LittleDog walks at ``V / (l/t)``, its durations timed
+by :func:`~wbj.locomotion.gait.gait_for_speed` from its own scaled gait and footholds.
+
 For LittleDog (``robot=None``) :func:`crawl_scale` returns the module constants themselves (no
 arithmetic), so every LittleDog walk is bit for bit what it was (``tests/test_walk_robot.py``).
-Not scaled: the flight of stairs and the speed-timed gait (:func:`~wbj.locomotion.gait.
-gait_for_speed`'s stride table) are LittleDog's only; :func:`wbj.locomotion.walk.walk` refuses
-them for another robot.
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from wbj.locomotion.footholds import DEFAULT_FOOTHOLD_LENGTHS, FootholdLengths
-from wbj.locomotion.gait import DEFAULT_GAIT, GaitParams
+from wbj.locomotion.gait import DEFAULT_GAIT, DEFAULT_SPEEDS, GaitParams, SpeedTable
 from wbj.locomotion.leg import AXIS_SPACING, LITTLEDOG_LEGS, LegGeometry
 from wbj.locomotion.step import DEFAULT_STEP_LENGTHS, StepLengths
 from wbj.locomotion.terrain import (
@@ -53,8 +58,14 @@ from wbj.locomotion.terrain import (
     MAX_BLOCK_HEIGHT,
     ROUGH_END_X,
     ROUGH_START_X,
+    STAIR_LANDING,
+    STAIR_RISE,
+    STAIR_START_X,
+    STAIR_STEPS,
+    STAIR_TREAD,
     BlockTerrain,
     FlatTerrain,
+    StairTerrain,
     make_terrain,
 )
 from wbj.robots.scales import Ratios, ratios
@@ -119,6 +130,12 @@ class CrawlScale:
         rough_start_x, rough_end_x: [m] where the blocks begin and end along x.
         half_width: [m] the blocks cover ``|y| <=`` this.
         block_depth: [m] how far a block reaches below the plane.
+        speeds: the speed-timed gait's stride table (:func:`~wbj.locomotion.gait.
+            gait_for_speed`).
+        stair_rise, stair_tread, stair_landing: [m] the flight of stairs' rise, tread and
+            landing.
+        stair_start_x, stair_end_x: [m] where the stairs' block grid begins (the first rise)
+            and ends along x.
         com_offset: (2,) [m] the standing COM's offset from the feet's centroid, body x and y
             (:class:`~wbj.locomotion.footholds.FootholdPlanner`'s; ``None``: LittleDog's, whose
             COM the gait aims at the centroid itself).
@@ -139,13 +156,19 @@ class CrawlScale:
     rough_end_x: float
     half_width: float
     block_depth: float
+    speeds: SpeedTable
+    stair_rise: float
+    stair_tread: float
+    stair_landing: float
+    stair_start_x: float
+    stair_end_x: float
     com_offset: tuple[float, float] | None = None
 
     def terrain(self, kind: str, seed: int = 0,
                 max_height: float | None = None) -> FlatTerrain | BlockTerrain:  # fmt: skip
-        """The terrain ``kind`` (``"flat"`` or ``"rough"`` of ``seed``, blocks up to
-        ``max_height`` [m], default :attr:`max_block_height`) for this robot; LittleDog's is
-        :func:`~wbj.locomotion.terrain.make_terrain`'s (its stairs too)."""
+        """The terrain ``kind`` (``"flat"``, ``"rough"`` of ``seed``, blocks up to
+        ``max_height`` [m], default :attr:`max_block_height`, or ``"stairs"``, ``max_height``
+        ``None``) for this robot; LittleDog's is :func:`~wbj.locomotion.terrain.make_terrain`'s."""
         if self.name == "littledog":
             return make_terrain(kind, seed, max_height)
         if kind == "flat":
@@ -155,7 +178,15 @@ class CrawlScale:
             return BlockTerrain(seed=int(seed), max_height=height, block_size=self.block_size,
                                 x_start=self.rough_start_x, x_end=self.rough_end_x,
                                 half_width=self.half_width, depth=self.block_depth)  # fmt: skip
-        raise ValueError(f"terrain {kind!r} is LittleDog's only; a robot walks 'flat' or 'rough'")
+        if kind == "stairs":
+            if max_height is not None:
+                raise ValueError("max_height applies to the rough terrain, not to the stairs")
+            return StairTerrain(max_height=STAIR_STEPS * self.stair_rise,
+                                block_size=self.block_size, x_start=self.stair_start_x,
+                                x_end=self.stair_end_x, half_width=self.half_width,
+                                depth=self.block_depth, rise=self.stair_rise,
+                                tread=self.stair_tread, landing=self.stair_landing)  # fmt: skip
+        return make_terrain(kind)  # ValueError naming the terrains
 
 
 LITTLEDOG_CRAWL = CrawlScale(
@@ -163,9 +194,12 @@ LITTLEDOG_CRAWL = CrawlScale(
     step=DEFAULT_STEP_LENGTHS, legs=LITTLEDOG_LEGS, settle_time=SETTLE_TIME,
     after_fall=AFTER_FALL, time_slack=TIME_SLACK, block_size=BLOCK_SIZE,
     max_block_height=MAX_BLOCK_HEIGHT, rough_start_x=ROUGH_START_X, rough_end_x=ROUGH_END_X,
-    half_width=HALF_WIDTH, block_depth=BLOCK_DEPTH,
+    half_width=HALF_WIDTH, block_depth=BLOCK_DEPTH, speeds=DEFAULT_SPEEDS,
+    stair_rise=STAIR_RISE, stair_tread=STAIR_TREAD, stair_landing=STAIR_LANDING,
+    stair_start_x=STAIR_START_X, stair_end_x=ROUGH_END_X,
 )  # fmt: skip
-"""LittleDog's crawl: the module constants, unscaled."""
+"""LittleDog's crawl: the module constants, unscaled (its stairs' grid ends where the rough
+terrain's does, :func:`~wbj.locomotion.terrain.make_terrain`)."""
 
 
 def _front_feet_x(robot: Robot | None) -> float:
@@ -210,7 +244,15 @@ def crawl_scale(robot: Robot | None = None) -> CrawlScale:
         ground_pad=d.ground_pad * ll, ground_spacing=d.ground_spacing * ll,
         potential_extra=d.potential_extra * ll, load_held=max(1, round(d.load_held * t)),
     )  # fmt: skip
-    start = _front_feet_x(robot) + (ROUGH_START_X - _front_feet_x(None)) * ll
+    front, front_ld = _front_feet_x(robot), _front_feet_x(None)
+    start = front + (ROUGH_START_X - front_ld) * ll
+    stairs = front + (STAIR_START_X - front_ld) * ll
+    v = DEFAULT_SPEEDS
+    speeds = SpeedTable(
+        min_stride=v.min_stride * ll, max_stride=v.max_stride * ll,
+        slow_speed=v.slow_speed * ll / t, fast_speed=v.fast_speed * ll / t,
+        max_speed=v.max_speed * ll / t, load_typical=v.load_typical * t,
+    )  # fmt: skip
     q = robot.q_nominal
     offset = robot.kinematics.com_body(q)[:2] - robot.kinematics.feet_body(q)[:, :2].mean(axis=0)
     out = CrawlScale(
@@ -220,7 +262,10 @@ def crawl_scale(robot: Robot | None = None) -> CrawlScale:
         block_size=BLOCK_SIZE * ll,
         max_block_height=round(ROBOT_BLOCK_SHARE * robot.leg_length, 3),
         rough_start_x=start, rough_end_x=start + (ROUGH_END_X - ROUGH_START_X) * ll,
-        half_width=HALF_WIDTH * ll, block_depth=BLOCK_DEPTH * ll,
+        half_width=HALF_WIDTH * ll, block_depth=BLOCK_DEPTH * ll, speeds=speeds,
+        stair_rise=STAIR_RISE * ll, stair_tread=STAIR_TREAD * ll,
+        stair_landing=STAIR_LANDING * ll, stair_start_x=stairs,
+        stair_end_x=stairs + (ROUGH_END_X - STAIR_START_X) * ll,
         com_offset=(float(offset[0]), float(offset[1])),
     )  # fmt: skip
     _cache[robot.model_hash] = out

@@ -28,7 +28,11 @@ from wbj.sim import Terrain, TerrainBox
 __all__ = [
     "BLOCK_SIZE",
     "STAIR_INCLINE",
+    "STAIR_LANDING",
     "STAIR_RISE",
+    "STAIR_START_X",
+    "STAIR_STEPS",
+    "STAIR_TREAD",
     "TERRAINS",
     "BlockTerrain",
     "FlatTerrain",
@@ -251,36 +255,49 @@ STAIR_START_X = 0.15  # [m] the first rise: 8 cm ahead of the front feet (a 4 cm
 
 @dataclass(frozen=True)
 class StairTerrain(BlockTerrain):
-    """A flight of :data:`STAIR_STEPS` stairs up and as many down, each :data:`STAIR_RISE`
-    high and :data:`STAIR_TREAD` deep, with a :data:`STAIR_LANDING` between, starting at
-    ``x_start`` (:data:`STAIR_START_X` from :func:`make_terrain`) after the flat start pad;
-    built from the block grid (the same boxes, footholds and edge rules as the rough terrain),
-    every row of a column at the same height.
+    """A flight of :data:`STAIR_STEPS` stairs up and as many down, each ``rise`` high
+    (:data:`STAIR_RISE`) and ``tread`` deep (:data:`STAIR_TREAD`), with a ``landing``
+    (:data:`STAIR_LANDING`) between, starting at ``x_start`` (:data:`STAIR_START_X` from
+    :func:`make_terrain`) after the flat start pad; built from the block grid (the same boxes,
+    footholds and edge rules as the rough terrain), every row of a column at the same height.
+    Another robot's flight: :meth:`wbj.locomotion.scale.CrawlScale.terrain` (every length
+    scaled to its leg).
 
-    ``incline`` (:data:`STAIR_INCLINE` [rad]) tells the foothold planner that the terrain is a
-    slope the body follows (:meth:`wbj.locomotion.footholds.FootholdPlanner.pose_for`)."""
+    ``incline`` (``atan2(rise, tread)``, :data:`STAIR_INCLINE` [rad]) tells the foothold planner
+    that the terrain is a slope the body follows
+    (:meth:`wbj.locomotion.footholds.FootholdPlanner.pose_for`)."""
+
+    rise: float = STAIR_RISE  # [m] height of each stair
+    tread: float = STAIR_TREAD  # [m] depth of each stair
+    landing: float = STAIR_LANDING  # [m] the flat top between the flights
 
     name = "stairs"
-    incline = STAIR_INCLINE  # [rad] rise over tread
 
     def __post_init__(self) -> None:
         BlockTerrain.__post_init__(self)
-        for length in (STAIR_TREAD, STAIR_LANDING):
+        if not (math.isfinite(self.rise) and self.rise > 0):
+            raise ValueError(f"rise must be finite and > 0 m, got {self.rise}")
+        for length in (self.tread, self.landing):
             cols = length / self.block_size
-            if abs(cols - round(cols)) > 1e-9:
+            if not (math.isfinite(cols) and cols >= 1 and abs(cols - round(cols)) <= 1e-9):
                 raise ValueError(f"{length} m must be a whole number of {self.block_size} m blocks")
+
+    @property
+    def incline(self) -> float:
+        """[rad] the flight's slope, rise over tread (:data:`STAIR_INCLINE`)."""
+        return math.atan2(self.rise, self.tread)
 
     @cached_property
     def heights(self) -> np.ndarray:
         """(nx, ny) [m] the stairs' tops, column by column (the seed is not used)."""
-        per_tread = round(STAIR_TREAD / self.block_size)
-        per_landing = round(STAIR_LANDING / self.block_size)
+        per_tread = round(self.tread / self.block_size)
+        per_landing = round(self.landing / self.block_size)
         profile: list[float] = []
         for k in range(1, STAIR_STEPS + 1):
-            profile += [k * STAIR_RISE] * per_tread
-        profile += [STAIR_STEPS * STAIR_RISE] * per_landing
+            profile += [k * self.rise] * per_tread
+        profile += [STAIR_STEPS * self.rise] * per_landing
         for k in range(STAIR_STEPS - 1, -1, -1):
-            profile += [k * STAIR_RISE] * per_tread
+            profile += [k * self.rise] * per_tread
         nx, ny = self.shape
         column = np.array((profile + [0.0] * nx)[:nx])
         tops = np.repeat(column[:, None], ny, axis=1)

@@ -145,33 +145,32 @@ def walk(
             ``sim_config`` and ``gains`` scaled to it (as :func:`wbj.simulate`), and every number
             of the crawl scaled by :func:`wbj.locomotion.scale.crawl_scale`: a ``gait`` equal
             to LittleDog's default is replaced by the scaled one (any other is walked as
-            given), the terrain's blocks by its own (``max_height`` default 25 % of its leg
-            length). ``speed`` and the stairs are LittleDog's only.
+            given), the terrain's blocks and stairs by its own (``max_height`` default 25 % of
+            its leg length), and ``speed`` times its gait by its scaled stride table
+            (:attr:`~wbj.locomotion.scale.CrawlScale.speeds`: the stride LittleDog walks at
+            ``speed / (l/t)``, times ``l``).
 
     A walk stops with cause ``"timeout"`` once its robot time passes :data:`TIME_BUDGET` times
     the gait's nominal duration plus :data:`TIME_SLACK` (every phase is bounded, so this is a
     backstop, never expected to act).
 
     Raises:
-        ValueError: unknown terrain, controller, option or robot, ``steps < 1``, a bad speed or
-            height, or ``speed`` or the stairs with a robot other than LittleDog.
+        ValueError: unknown terrain, controller, option or robot, ``steps < 1``, a bad speed
+            (outside the robot's stride table) or height.
     """
     controller = controller_name(controller)  # any controller of wbj.controllers
     if option not in OPTIONS:
         raise ValueError(f"unknown option {option!r}; choose one of {OPTIONS}")
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a whole number >= 1, got {steps}")
-    if speed is not None:  # checks the speed; the timing needs the footholds (below)
-        stride_for_speed(speed)
     from wbj.robots import resolve
 
     robot = resolve(robot)  # a name or URDF path loaded; ValueError for anything else
     scale: CrawlScale = crawl_scale(robot)
-    if robot is not None:
-        if speed is not None:
-            raise ValueError("speed= is LittleDog's only (its stride table is not scaled)")
-        if gait == DEFAULT_GAIT:
-            gait = scale.gait
+    if speed is not None:  # checks the speed; the timing needs the footholds (below)
+        stride_for_speed(speed, scale.speeds)
+    if robot is not None and gait == DEFAULT_GAIT:
+        gait = scale.gait
     ground = scale.terrain(terrain, seed, max_height)
     log = WalkLog()
     plans: list[StepPlan] = []
@@ -188,7 +187,7 @@ def walk(
         planner = FootholdPlanner(
             ground,
             state.contact_point[:, :2],
-            gait.stride if speed is None else stride_for_speed(speed),
+            gait.stride if speed is None else stride_for_speed(speed, scale.speeds),
             foot_radius=world.config.foot_radius,
             com_height=com_height,
             com_margin=gait.margin,
@@ -203,6 +202,7 @@ def walk(
                 int(steps),
                 state.contact_point[:, :2],
                 lambda leg, k: planner.foothold(leg, k).ground[:2],
+                scale.speeds,
             )
         budget = TIME_BUDGET * steps * gait.step_time + scale.time_slack  # [s] of robot time
         walker = Walker(world, controller, gait, q_nominal, gains, log, lengths=scale.step)

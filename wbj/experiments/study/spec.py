@@ -5,7 +5,7 @@ TOML keys (every one optional but ``cases`` or ``walks``)::
 
     name = "my study"
     cases = [1, 2, "com8_fast"]      # paper cases by number, custom cases by registered name
-    walks = ["flat", "rough"]        # crawls on these terrains (kind "walk")
+    walks = ["flat", "rough"]        # crawls on these terrains (kind "walk"), on each robot
     controllers = ["partial-ik", "hybrid"]
     model = "stiff"                  # or models = [...]: names in wbj.sim.config.CONFIGS
     engine = "pybullet"              # or engines = [...]: "pybullet" (default) or "mujoco"
