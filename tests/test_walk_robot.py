@@ -172,7 +172,7 @@ def test_a_crawl_of_a_robot_from_a_urdf_path(tmp_path):
 
 def test_a_robot_walks_its_own_stairs():
     """Two steps of solo12's crawl on its scaled flight of stairs (the front feet still on the
-    start pad): the walk is on that terrain, its planner sees the flight's incline, no fall."""
+    start pad): the world and the planner are that terrain's, both steps done, no fall."""
     solo = robots.load_cached("solo12")
     r = walk("stairs", 0, 2, "hybrid", robot=solo)
     assert r.terrain_map == crawl_scale(solo).terrain("stairs")
