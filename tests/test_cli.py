@@ -113,7 +113,7 @@ REFUSALS = [
     ("walk --terrain stairs --max-height 0.02",
      "wbj walk: --max-height applies to --terrain rough only, not stairs"),
     ("walk --max-height -0.1",
-     "wbj walk: --max-height must be a height in [0, 0.1] m, got '-0.1' (see --help)"),
+     "wbj walk: --max-height must be a height >= 0 m, got '-0.1' (see --help)"),
     ("walk --out {dir}",
      "wbj walk: --out applies to one walk only with --gif (one walk writes nothing else)"),
     ("walk --workers 2", "wbj walk: --workers does not apply to one walk (only to --batch or "

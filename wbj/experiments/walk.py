@@ -94,8 +94,8 @@ def _height(text: str) -> float:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not (math.isfinite(value) and 0.0 <= value <= 0.1):
-        raise argparse.ArgumentTypeError(f"must be a height in [0, 0.1] m, got {text!r}")
+    if not (math.isfinite(value) and value >= 0.0):  # the terrain checks the robot's highest
+        raise argparse.ArgumentTypeError(f"must be a height >= 0 m, got {text!r}")
     return value
 
 
@@ -132,7 +132,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                       help="forward speed of the gait, m/s (default: the gait's own)")  # fmt: skip
     both.add_argument("--max-height", type=_height, default=None, metavar="H",
                       help="rough terrain and --blocks: the highest block top, m (default: "
-                           "0.025; --blocks: 0.05)")  # fmt: skip
+                           "0.025; --blocks: 0.05; --robot: 25 %% of its leg; at most two "
+                           "blocks' side)")  # fmt: skip
     studies = p.add_argument_group("the walk studies")
     mode = studies.add_mutually_exclusive_group()
     mode.add_argument("--batch", action="store_true",
