@@ -3,10 +3,12 @@
 :func:`measure_period` prepares the robot (LittleDog, or any robot: ``robot=``) for paper case 3
 (three feet, FR lifted), then times, period by period, (a) the bare engine step
 (``pybullet.stepSimulation`` or ``mujoco.mj_step``) and (b) a whole control period of
-:func:`wbj.simulation.run`: read the measured state, one controller tick, integrate the servo
-command, send it and step, log the sample; and the parts of (b). ``python -m wbj bench`` prints
-both; ``python -m wbj.timing`` prints the periods of several robots on both engines
-(:func:`main`).
+:func:`wbj.simulation.run` (the body of :func:`wbj.simulation.case_phase`'s loop): read the
+measured state, take the period's references, one controller tick, integrate the servo command,
+send it and step, log the sample, test for a fall; and the parts of (b), and (c) the period's
+engine calls alone (``World.bare_period``: the floor of a loop with no Python around the engine).
+``python -m wbj bench`` prints (a) and (b); ``python -m wbj.timing`` prints the periods of
+several robots on both engines (:func:`main`).
 """
 
 from __future__ import annotations
@@ -25,12 +27,13 @@ class PeriodTiming(NamedTuple):
     where not measured) say where its time goes."""
 
     bare_step_us: float  # the engine's bare step alone (pybullet.stepSimulation / mj_step)
-    period_us: float  # state, tick, servo command, step, log
+    period_us: float  # state, references, tick, servo command, step, log, fall test
     state_us: float = math.nan  # World.state(): the measured state and contact read
     drive_us: float = math.nan  # Drive.step: the tick, the command's clip/re-anchor, World.step
-    log_us: float = math.nan  # RunLog.put: the sample logged
+    log_us: float = math.nan  # RunLog.put and is_fallen: the sample logged, the fall test
     tick_us: float = math.nan  # the controller's tick alone, on the period's last state
     world_step_us: float = math.nan  # World.step alone: the servo command and the engine's step
+    bare_period_us: float = math.nan  # World.bare_period: the period's engine calls alone
 
     @property
     def ratio(self) -> float:
@@ -54,14 +57,21 @@ def measure_period(
     model), prepared for its paper case 3 as :func:`wbj.simulation.run` prepares it.
 
     ``n`` periods of each kind in ``rounds`` alternating blocks (whole periods, then the tick
-    alone, ``World.step`` alone and the bare step, on the same world), so that a change of the
-    machine's load hits every kind alike."""
+    alone, ``World.step`` alone, the bare step and ``World.bare_period``, on the same world), so
+    that a change of the machine's load hits every kind alike."""
     from wbj.cases import paper_case
     from wbj.controllers import DEFAULT_GAINS
     from wbj.protocol import DEFAULT_PROTOCOL
     from wbj.robots import resolve
     from wbj.sim import make_world
-    from wbj.simulation import RunLog, case_references, prepare, robot_protocol, world_tick
+    from wbj.simulation import (
+        RunLog,
+        case_references,
+        is_fallen,
+        prepare,
+        robot_protocol,
+        world_tick,
+    )
 
     robot = resolve(robot)
     case = paper_case(3, robot=robot)
@@ -74,17 +84,27 @@ def measure_period(
         tick = world_tick(world, controller, case.stance, DEFAULT_GAINS, R_ref=refs.start.R_b,
                           q_0=refs.start.q_a)  # fmt: skip
         log = RunLog(block * rounds, world.config.torque_limit)
+        # the references as case_phase takes them (its first row held: the world also takes the
+        # other kinds' steps, so the run is no real trajectory)
+        tracked_com = case.tracked == "com"
+        rows = np.concatenate([refs.desired, refs.velocity], axis=1)
+        min_height = world.sim_robot.scales.fall_height
         k = 0
         for _ in range(rounds):
             for _ in range(block):
                 t0 = time.perf_counter_ns()
                 state = world.state()
                 t1 = time.perf_counter_ns()
-                com_ref, swing_ref = refs.at(case, 0)
+                if tracked_com:
+                    com_ref, swing_ref = rows[0], refs.swing_hold
+                else:
+                    com_ref, swing_ref = refs.com_hold, rows[0]
                 t2 = time.perf_counter_ns()
                 out = drive.step(tick, state, com_ref, swing_ref)
                 t3 = time.perf_counter_ns()
-                log.put(k, state, out.swing_world, out.com_world, drive.q_cmd, out.qd_a)
+                actual = out.com_world if tracked_com else out.swing_world
+                log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
+                is_fallen(state, min_height)
                 t4 = time.perf_counter_ns()
                 k += 1
                 samples["period_us"].append(t4 - t0)
@@ -96,6 +116,8 @@ def measure_period(
             command = (drive.q_cmd.copy(), out.qd_a.copy())
             samples["world_step_us"] += _timed(world.step, block, *command)
             samples["bare_step_us"] += _timed(world.bare_step, block)
+            lists = (drive.q_cmd.tolist(), out.qd_a.tolist())
+            samples["bare_period_us"] += _timed(world.bare_period, block, *lists)
     return PeriodTiming(**{k: float(np.median(v)) / 1e3 for k, v in samples.items()})
 
 
@@ -129,13 +151,15 @@ def period_rows(robots=ROBOTS, engines=ENGINES, controller: str = "hybrid",
 
 def markdown(rows: list[dict]) -> str:
     """The rows as a Markdown table (µs, the ratio to the bare step)."""
-    head = ("| robot | engine | bare step | whole period (ratio) | state read | tick | "
-            "drive's Python | World.step (servo + step) | log |\n"
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|\n")  # fmt: skip
+    head = ("| robot | engine | bare step | whole period (ratio) | bare period (ratio) | "
+            "state read | tick | drive's Python | World.step (servo + step) | log, fall test |\n"
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")  # fmt: skip
     lines = [
         f"| {r['robot']} | {r['engine']} | {r['bare_step_us']:.1f} | {r['period_us']:.1f} "
-        f"({r['ratio']:.2f}×) | {r['state_us']:.1f} | {r['tick_us']:.1f} | "
-        f"{r['command_us']:.1f} | {r['world_step_us']:.1f} | {r['log_us']:.1f} |\n"
+        f"({r['ratio']:.2f}×) | {r['bare_period_us']:.1f} "
+        f"({r['bare_period_us'] / r['bare_step_us']:.2f}×) | {r['state_us']:.1f} | "
+        f"{r['tick_us']:.1f} | {r['command_us']:.1f} | {r['world_step_us']:.1f} | "
+        f"{r['log_us']:.1f} |\n"
         for r in rows
     ]
     return head + "".join(lines)

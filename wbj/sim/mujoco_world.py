@@ -55,6 +55,14 @@ def mjcf_path(foot: str = "point") -> Path:
     return Path(str(resources.files("wbj") / "assets" / MJCF_FILES[foot]))
 
 
+def _index(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` (integer ids) as an index: the slice of the same entries when they are a run of
+    consecutive ids (a slice's assignment skips numpy's fancy indexing), else ``ids``."""
+    if len(ids) and np.array_equal(ids, np.arange(ids[0], ids[0] + len(ids))):
+        return slice(int(ids[0]), int(ids[0]) + len(ids))
+    return ids
+
+
 def _quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
     out = np.empty(9)
     mujoco.mju_quat2Mat(out, quat)
@@ -187,7 +195,9 @@ class MujocoWorld:
         self._k_over_d = np.array(cfg.servo_stiffness) / np.array(cfg.servo_damping)  # [1/s]
         self._bandwidth = cfg.servo_bandwidth  # [rad/s]
         self._tau_max = np.array(cfg.torque_limit)  # [N m]
-        self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        # the state a retaken step restarts from; as an int (the binding converts its enum
+        # type at every call, ~1 µs)
+        self._state_spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._saved = np.empty(mujoco.mj_stateSize(m, self._state_spec))
         solref = contact_solref(cfg, par)
         for g in range(m.ngeom):
@@ -230,6 +240,21 @@ class MujocoWorld:
         self._ground_geoms = frozenset(
             g for g in range(m.ngeom) if m.geom_bodyid[g] == 0 and m.geom_contype[g]
         )
+        # what a physics step writes, as views into the model and data (attribute reads of
+        # MuJoCo's arrays build a new numpy view each time), indexed by slices where the
+        # joints' servos and actuators are contiguous ids
+        d = self._data
+        self._eq_target = m.eq_data[:, 0]  # [rad] the servo constraints' targets
+        self._eq_active = d.eq_active
+        self._ctrl = d.ctrl
+        self._eq_index = _index(self._eq)
+        # every servo constraint on, and the model's only equalities, in joint order: the first
+        # efc rows are the servos', joint by joint (MuJoCo orders the equality rows first, by id)
+        self._servo_rows = m.neq == model.N_JOINTS and bool(
+            np.array_equal(self._eq, np.arange(m.neq))
+        )
+        self._act_index = _index(self._act)
+        self._servo_reset = True  # ctrl and eq_active to be set (a retaken step changed them)
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -307,6 +332,7 @@ class MujocoWorld:
         if self._velocity_servo:
             self._model.eq_data[self._eq, 0] = q_hold
         mujoco.mj_forward(self._model, self._data)
+        self._servo_reset = True
         self._contacts_valid = True
         self._step_count = step_count
         self._t = step_count * self.config.dt
@@ -373,6 +399,31 @@ class MujocoWorld:
         timed against (:func:`wbj.timing.measure_period`)."""
         mujoco.mj_step(self._model, self._data)
 
+    def bare_period(self, q_cmd: list[float], qd_cmd: list[float]) -> None:
+        """One control period's MuJoCo calls alone, with none of the Python around them: the
+        position servo's constraint targets from ``q_cmd``, ``qd_cmd`` (12 floats each, [rad],
+        [rad/s]), the state saved for the servo's active set, the engine step, and the
+        kinematics at the new pose; nothing read back (a measured state's reads are MuJoCo's
+        arrays). The floor a period written natively around MuJoCo would reach
+        (:func:`wbj.timing.measure_period`), as :meth:`wbj.sim.World.bare_period` is
+        PyBullet's.
+
+        The physics advances as under :meth:`step` with the same command while no joint's
+        servo saturates (no step is retaken here), but the world's clock and measured state do
+        not: use a world for this alone. ``ValueError`` unless ``config.servo`` is
+        ``"position"`` with no delay."""
+        if not self._velocity_servo or self._delay:
+            raise ValueError("bare_period needs the position servo without a delay")
+        m, d = self._model, self._data
+        target = np.add(q_cmd, np.divide(qd_cmd, self._bandwidth))
+        for _ in range(self.config.servo_substeps):
+            self._eq_target[self._eq_index] = target
+            mujoco.mj_getState(m, d, self._saved, self._state_spec)
+            mujoco.mj_step(m, d)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        self._state = None
+
     def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
         """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity
         (default: the last commanded posture, or the reset posture). Returns the final state."""
@@ -388,6 +439,8 @@ class MujocoWorld:
         """(12,) [N m] the torque each servo constraint applied in the step just taken."""
         d = self._data
         ne = d.ne  # MuJoCo orders the constraint rows equality first; one row per servo
+        if ne == model.N_JOINTS and self._servo_rows:  # every servo on: rows in joint order
+            return d.efc_force[:ne].copy()
         tau = np.zeros(model.N_JOINTS)
         tau[self._eq_to_joint[d.efc_id[:ne]]] = d.efc_force[:ne]  # row q - p: Jacobian +1
         return tau
@@ -402,15 +455,18 @@ class MujocoWorld:
         constraint off and its motor at the limit torque of the same sign (repeated while new
         joints saturate)."""
         m, d = self._model, self._data
-        m.eq_data[self._eq, 0] = target
-        d.ctrl[self._act] = 0.0
-        d.eq_active[self._eq] = 1
+        self._eq_target[self._eq_index] = target
+        if self._servo_reset:  # every servo on, no motor torque (a retaken step's are left set)
+            self._ctrl[self._act_index] = 0.0
+            self._eq_active[self._eq_index] = 1
+            self._servo_reset = False
         mujoco.mj_getState(m, d, self._saved, self._state_spec)
         mujoco.mj_step(m, d)
         tau = self._servo_torque()
         over = np.abs(tau) > self._tau_max
         if not over.any():
             return tau
+        self._servo_reset = True
         clamped = np.zeros(model.N_JOINTS, dtype=bool)
         sign = np.zeros(model.N_JOINTS)
         for _ in range(model.N_JOINTS):
@@ -444,11 +500,13 @@ class MujocoWorld:
         m, d = self._model, self._data
         n_sub = self.config.servo_substeps
         tau_sum = np.zeros(model.N_JOINTS)
+        if self._velocity_servo and not self._delay:  # the constraint's target of the period
+            target = q_cmd + qd_cmd / self._bandwidth
         for _ in range(n_sub):
             if self._velocity_servo and self._delay:  # the position term from a past angle
                 tau_sum += self._physics_step(self._delayed_target(q_cmd, qd_cmd))
             elif self._velocity_servo:  # PyBullet's motor: qd+ = qd_cmd + omega (q_cmd - q)
-                tau_sum += self._physics_step(q_cmd + qd_cmd / self._bandwidth)
+                tau_sum += self._physics_step(target)
             else:  # the PD, clamped by MuJoCo at the torque limit
                 d.ctrl[self._act] = qd_cmd + self._k_over_d * q_cmd
                 mujoco.mj_step(m, d)
@@ -461,7 +519,7 @@ class MujocoWorld:
         self._step_count += 1
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
-        self._tau = tau_sum / n_sub  # mean torque over the period
+        self._tau = tau_sum if n_sub == 1 else tau_sum / n_sub  # the period's mean; x / 1 is x
         self._state = None
 
     # ------------------------------------------------------------------ state
@@ -471,67 +529,90 @@ class MujocoWorld:
             self._state = self._read_state()
         return self._state
 
-    def _contact_force(self, i: int, adr: int) -> np.ndarray:
-        """(3,) [N] contact-frame force (normal, two tangents) of geom1 on geom2 of contact
-        ``i``, whose constraint rows start at ``adr``."""
-        d = self._data
+    def _contact_forces(self, ncon: int, adrs: list[int]) -> list[list[float] | None]:
+        """Per contact ``i < ncon`` the contact-frame force ``[normal, tangent 1, tangent 2]``
+        [N] of geom1 on geom2, or ``None`` where it has no constraint rows (``adrs[i] < 0``)."""
         if self._elliptic:  # the constraint force is the contact-frame force itself
-            return d.efc_force[adr : adr + 3]
+            efc = self._data.efc_force.tolist()  # one read of every row
+            return [efc[a : a + 3] if a >= 0 else None for a in adrs]
+        out: list[list[float] | None] = []
         f6 = np.zeros(6)
-        mujoco.mj_contactForce(self._model, d, i, f6)
-        return f6[:3]
+        for i, a in enumerate(adrs):
+            if a < 0:
+                out.append(None)
+            else:
+                mujoco.mj_contactForce(self._model, self._data, i, f6)
+                out.append(f6[:3].tolist())
+        return out
 
     def _read_state(self) -> MeasuredState:
+        """Read the state; the contacts in plain Python floats over the few contacts, each
+        contact array of MuJoCo read once (numpy calls on 3-vectors dominate the cost otherwise),
+        in the operations and order of their numpy form (``f_world = f_local @ frame``: the
+        left-to-right sums of products, the same bits)."""
         d = self._data
-        pos = d.xpos[self._body].copy()
-        R = d.xmat[self._body].reshape(3, 3).copy()
+        body = self._body
+        pos = d.xpos[body].copy()
+        R = d.xmat[body].reshape(3, 3).copy()
         if self._fixed:
             v, omega = np.zeros(3), np.zeros(3)
         else:
-            v = d.qvel[:3].copy()
-            omega = R @ d.qvel[3:6]
-        feet = d.site_xpos[self._sites].copy()
-        force = np.zeros((4, 3))
-        point_sum = np.zeros((4, 3))
+            qvel = d.qvel
+            v = qvel[:3].copy()
+            omega = R @ qvel[3:6]
+        feet = d.site_xpos[self._sites]  # fancy indexing: a copy
+        force = [[0.0, 0.0, 0.0] for _ in range(4)]
+        point_sum = [[0.0, 0.0, 0.0] for _ in range(4)]
         normal_sum = [0.0] * 4
         non_foot = False
         ncon = d.ncon
-        if ncon:  # plain Python over the few contacts: numpy calls on 3-vectors dominate else
+        if ncon:
             con = d.contact
-            geoms = con.geom[:ncon].tolist()
-            adrs = con.efc_address[:ncon].tolist()
-            frames = con.frame[:ncon]
-            mids, dists = con.pos[:ncon], con.dist[:ncon].tolist()
+            geoms = con.geom.tolist()
+            adrs = con.efc_address.tolist()
+            frames = con.frame.tolist()  # rows: normal (geom1 -> geom2), two tangents
+            mids, dists = con.pos.tolist(), con.dist.tolist()
+            valid = self._contacts_valid
+            forces = self._contact_forces(ncon, adrs) if valid else [None] * ncon
+            ground, foot_leg = self._ground_geoms, self._foot_geom_to_leg
             for i, (g1, g2) in enumerate(geoms):
-                ground_first = g1 in self._ground_geoms
-                leg = self._foot_geom_to_leg.get(g2 if ground_first else g1)
+                ground_first = g1 in ground
+                leg = foot_leg.get(g2 if ground_first else g1)
                 other = g1 if ground_first else g2
-                if leg is None or other not in self._ground_geoms:
+                f_local = forces[i]
+                if leg is None or other not in ground:
                     # body, upper leg, shin, or the robot on itself: a fall where it touches
                     if not non_foot:
-                        valid = self._contacts_valid and adrs[i] >= 0
-                        fn = float(self._contact_force(i, adrs[i])[0]) if valid else 0.0
+                        fn = f_local[0] if f_local is not None else 0.0
                         non_foot = touches(dists[i], fn)
                     continue
-                if not self._contacts_valid or adrs[i] < 0:
+                if f_local is None:
                     continue
-                f_local = self._contact_force(i, adrs[i])
-                frame = frames[i].reshape(3, 3)  # rows: normal (geom1 -> geom2), two tangents
-                f_world = f_local @ frame  # force of geom1 on geom2
+                fa, fb, fc = f_local
+                n0, n1, n2, t0, t1, t2, s0, s1, s2 = frames[i]
+                w0 = fa * n0 + fb * t0 + fc * s0  # f_local @ frame: force of geom1 on geom2
+                w1 = fa * n1 + fb * t1 + fc * s1
+                w2 = fa * n2 + fb * t2 + fc * s2
+                f = force[leg]
                 if ground_first:
-                    force[leg] += f_world
+                    f[0], f[1], f[2] = f[0] + w0, f[1] + w1, f[2] + w2
                 else:
-                    force[leg] -= f_world
-                fn = float(f_local[0])
-                if fn > 0.0:
+                    f[0], f[1], f[2] = f[0] - w0, f[1] - w1, f[2] - w2
+                if fa > 0.0:
                     # the ground's surface point: the contact's midpoint moved half the distance
                     half = (-0.5 if ground_first else 0.5) * dists[i]
-                    point_sum[leg] += fn * (mids[i] + half * frame[0])
-                    normal_sum[leg] += fn
+                    m0, m1, m2 = mids[i]
+                    p = point_sum[leg]
+                    p[0] += fa * (m0 + half * n0)
+                    p[1] += fa * (m1 + half * n1)
+                    p[2] += fa * (m2 + half * n2)
+                    normal_sum[leg] += fa
         point = feet.copy()
         for leg in range(4):
-            if normal_sum[leg] > 0.0:
-                point[leg] = point_sum[leg] / normal_sum[leg]
+            total = normal_sum[leg]
+            if total > 0.0:
+                p = point_sum[leg]
+                point[leg] = (p[0] / total, p[1] / total, p[2] / total)
             else:  # airborne: foot centre projected onto the ground below it
                 point[leg, 2] = self.ground_height(feet[leg, 0], feet[leg, 1])
         return MeasuredState(
@@ -540,11 +621,11 @@ class MujocoWorld:
             R_b=R,
             v_b=v,
             omega_b=omega,
-            q_a=d.qpos[self._qadr].copy(),
-            qd_a=d.qvel[self._vadr].copy(),
-            tau=self._tau.copy(),
+            q_a=d.qpos[self._qadr],  # fancy indexing: copies
+            qd_a=d.qvel[self._vadr],
+            tau=self._tau,  # a fresh array each period, never written: shared, read-only
             foot_world=feet,
-            contact_force=force,
+            contact_force=np.array(force),
             contact_point=point,
             in_contact=np.array([n > 0.0 for n in normal_sum]),
             non_foot_contact=non_foot,

@@ -8,6 +8,7 @@ Conventions (SI units, world axes, z up): ``q_a`` and every ``(12,)`` array foll
 
 from __future__ import annotations
 
+import math
 import tempfile
 from collections.abc import Sequence
 from importlib import resources
@@ -28,6 +29,8 @@ if TYPE_CHECKING:
     from wbj.robots import Robot
 
 _LEG_SLICES = tuple(model.leg_slice(leg) for leg in model.LEGS)
+_FLOAT = np.dtype(float)  # float64, the dtype of a command array
+_JOINTS_SHAPE = (model.N_JOINTS,)
 _HIGHLIGHT_RGBA = (0.9, 0.1, 0.1, 1.0)
 _GROUND_RGBA = (0.62, 0.72, 0.55, 1.0)
 
@@ -520,7 +523,7 @@ class World:
         cid, robot, joints = self._client, self._robot, self._pb_joint
         n_sub = self.config.servo_substeps
         position = self._position_servo
-        tau_sum = [0.0] * model.N_JOINTS  # [N m] summed over the physics steps, in floats
+        tau_sum = np.zeros(model.N_JOINTS)  # [N m] summed over the physics steps
         if position and not self._delay:  # the motor's targets hold for the whole period
             self._position_targets(q_cmd.tolist(), qd_cmd.tolist())
         for _ in range(n_sub):
@@ -537,10 +540,7 @@ class World:
             q, qd, _, motor = zip(*js, strict=True)
             self._q = np.array(q)
             self._qd = np.array(qd)
-            if position:
-                tau_sum = [a + b for a, b in zip(tau_sum, motor, strict=True)]
-            else:
-                tau_sum = [a + b for a, b in zip(tau_sum, tau.tolist(), strict=True)]
+            tau_sum += motor if position else tau
             self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
             self._classified = None
             if position:  # classified now all the same (the state read shares it)
@@ -550,7 +550,8 @@ class World:
         self._step_count += 1
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
-        self._tau = np.array(tau_sum) / n_sub  # mean torque over the period (impulse / dt)
+        # the mean torque over the period (impulse / dt); x / 1 is x
+        self._tau = tau_sum if n_sub == 1 else tau_sum / n_sub
         self._state = None
 
     def _position_targets(self, q_cmd: list[float], qd_cmd: list[float]) -> None:
@@ -718,9 +719,15 @@ class World:
             else:
                 per_leg[leg].append(c)
         force, point, in_contact = [], [], []
-        for leg in range(4):
+        for leg, contacts in enumerate(per_leg):
+            if not contacts:  # airborne: foot centre projected onto the ground below it
+                force.append((0.0, 0.0, 0.0))
+                fx, fy, _ = feet[leg]
+                point.append((fx, fy, self.ground_height(fx, fy)))
+                in_contact.append(False)
+                continue
             f0 = f1 = f2 = p0 = p1 = p2 = total = 0.0
-            for c in per_leg[leg]:
+            for c in contacts:
                 # Force on the robot (body A): normal along contactNormalOnB (B -> A), friction
                 # along the two lateral directions (sign checked in tests/test_sim_world.py,
                 # test_friction_opposes_a_push).
@@ -804,8 +811,17 @@ class World:
     # ------------------------------------------------------------------ validation
     @staticmethod
     def _check(value: np.ndarray, name: str) -> np.ndarray:
-        """A float copy of ``value``; ``ValueError`` unless it is (12,) and finite."""
-        arr = np.array(value, dtype=float)
+        """A float copy of ``value``; ``ValueError`` unless it is (12,) and finite.
+
+        Fast path (a period's commands): a float64 (12,) array is copied, and its entries are
+        all finite when their sum is (a NaN or an infinity makes the sum non-finite; only a sum
+        that overflowed, or a non-finite one, takes the entry-by-entry test)."""
+        if type(value) is np.ndarray and value.dtype is _FLOAT and value.shape == _JOINTS_SHAPE:
+            arr = value.copy()
+            if math.isfinite(sum(arr.tolist())):
+                return arr
+        else:
+            arr = np.array(value, dtype=float)
         if arr.shape != (model.N_JOINTS,):
             raise ValueError(f"{name} must have shape ({model.N_JOINTS},), got {arr.shape}")
         if not np.isfinite(arr).all():
