@@ -607,14 +607,12 @@ class MujocoWorld:
                     p[1] += fa * (m1 + half * n1)
                     p[2] += fa * (m2 + half * n2)
                     normal_sum[leg] += fa
-        point = feet.copy()
-        for leg in range(4):
-            total = normal_sum[leg]
+        point = []
+        for (fx, fy, _), p, total in zip(feet.tolist(), point_sum, normal_sum, strict=True):
             if total > 0.0:
-                p = point_sum[leg]
-                point[leg] = (p[0] / total, p[1] / total, p[2] / total)
+                point.append((p[0] / total, p[1] / total, p[2] / total))
             else:  # airborne: foot centre projected onto the ground below it
-                point[leg, 2] = self.ground_height(feet[leg, 0], feet[leg, 1])
+                point.append((fx, fy, self.ground_height(fx, fy)))
         return MeasuredState(
             t=self._t,
             x_b=pos,
@@ -626,7 +624,7 @@ class MujocoWorld:
             tau=self._tau,  # a fresh array each period, never written: shared, read-only
             foot_world=feet,
             contact_force=np.array(force),
-            contact_point=point,
+            contact_point=np.array(point),
             in_contact=np.array([n > 0.0 for n in normal_sum]),
             non_foot_contact=non_foot,
             body_height=float(pos[2] - self.ground_height(pos[0], pos[1])),
