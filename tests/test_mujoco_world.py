@@ -295,3 +295,50 @@ def test_impratio_is_the_knee_of_the_committed_creep_curve():
     rows = [Creep(*r) for r in table.itertuples(index=False)]
     assert choose(rows) == DEFAULT_MUJOCO.impratio
     assert choose([Creep(1.0, 2e-6, 0.0), Creep(3.0, 1.02e-6, 0.0), Creep(10.0, 1e-6, 0.0)]) == 3.0
+
+
+def test_a_bare_period_moves_the_physics_as_a_period_does() -> None:
+    """The same servo command through bare_period and through step, no joint saturating: the
+    same physics, bit for bit (World.bare_period's twin, the floor wbj.timing measures)."""
+    q_cmd = model.Q_NOMINAL + 0.02  # [rad] legs in the air: moved well inside the torque limit
+
+    def joints(bare: bool) -> np.ndarray:
+        with MujocoWorld() as w:
+            w.reset()
+            w.fix_base(0.4)
+            stand = w.settle(0.1).q_a
+            for _ in range(50):
+                if bare:
+                    w.bare_period(q_cmd.tolist(), ZERO.tolist())
+                else:
+                    w.step(q_cmd, ZERO)
+                    assert np.abs(w.state().tau).max() < 0.9 * min(w.config.torque_limit)
+            d = w.mj_data
+            assert np.abs(d.qpos - stand).max() > 1e-2
+            return np.concatenate([d.qpos, d.qvel, d.xpos.ravel()])
+
+    assert np.array_equal(joints(False), joints(True))
+    with (
+        MujocoWorld(replace(DEFAULT_CONFIG, servo="pd")) as w,
+        pytest.raises(ValueError, match="position"),
+    ):
+        w.bare_period(model.Q_NOMINAL.tolist(), ZERO.tolist())
+
+
+def test_every_servo_is_back_on_after_a_saturated_step() -> None:
+    """A retaken step leaves the saturated joints' constraints off and their motors on; the next
+    step that saturates nothing runs with every servo constraint on and no motor torque."""
+    limited = replace(DEFAULT_CONFIG, torque_limit=tuple([0.5] * model.N_JOINTS))
+    with MujocoWorld(limited) as w:
+        w.reset()
+        w.fix_base(0.4)  # the legs in the air: a held posture needs little torque
+        d = w.mj_data
+        far = model.Q_NOMINAL.copy()
+        far[KNEE] += 1.0  # [rad] a jump the limit cannot follow in a step
+        w.step(far, ZERO)
+        assert abs(w.state().tau[KNEE]) == pytest.approx(0.5, rel=1e-9)
+        assert d.ne < model.N_JOINTS  # the knee's constraint was off in the retaken step
+        for _ in range(200):  # hold where the knee is: nothing saturates
+            w.step(w.state().q_a, ZERO)
+        assert np.abs(w.state().tau).max() < 0.5
+        assert d.ne == model.N_JOINTS and not d.ctrl.any() and d.eq_active.all()

@@ -110,6 +110,23 @@ def test_step_rejects_bad_input(world: World, q, qd, match: str) -> None:
         world.step(q, qd)
 
 
+def test_the_command_check_tells_finite_from_not_on_its_fast_path(world: World) -> None:
+    """A float64 (12,) command is finite when its sum is; a sum that overflows (every entry
+    finite) or is NaN (infinities of both signs, a NaN) is told apart entry by entry."""
+    world.settle(0.0, q_hold=np.full(12, 1e308))  # [rad] finite, its sum overflows: accepted
+    for bad in (np.r_[np.inf, -np.inf, np.zeros(10)], np.r_[np.zeros(11), np.nan]):
+        with pytest.raises(ValueError, match="q_hold must be finite"):
+            world.settle(0.0, q_hold=bad)
+
+
+def test_the_world_holds_a_copy_of_the_command() -> None:
+    with World() as w:
+        held = model.Q_NOMINAL.copy()
+        w.step(held, ZERO)
+        held[0] += 1.0  # [rad] the caller's array changes after the step
+        assert w.snapshot().q_hold == tuple(model.Q_NOMINAL)
+
+
 def test_state_is_read_only(world: World) -> None:
     s = world.state()
     with pytest.raises(ValueError):
