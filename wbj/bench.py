@@ -316,9 +316,10 @@ def _print_robot_periods(n_periods: int, quick: bool) -> None:
     for r in period_rows(robots, engines, "hybrid", n_periods, rounds=1 if quick else 10):
         print(f"control period per robot (hybrid, case 3, {r['robot']}, {r['engine']}): whole "
               f"{r['period_us']:.1f} µs vs bare step {r['bare_step_us']:.1f} µs "
-              f"({r['ratio']:.2f}x, target <= {PERIOD_RATIO:g}x): state {r['state_us']:.1f}, "
+              f"({r['ratio']:.2f}x, target <= {PERIOD_RATIO:g}x; the engine's calls alone "
+              f"{r['bare_period_us']:.1f} µs): state {r['state_us']:.1f}, "
               f"tick {r['tick_us']:.1f}, drive's Python {r['command_us']:.1f}, World.step "
-              f"{r['world_step_us']:.1f}, log {r['log_us']:.1f} µs")  # fmt: skip
+              f"{r['world_step_us']:.1f}, log and fall test {r['log_us']:.1f} µs")  # fmt: skip
 
 
 if __name__ == "__main__":
