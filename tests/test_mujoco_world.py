@@ -342,3 +342,70 @@ def test_every_servo_is_back_on_after_a_saturated_step() -> None:
             w.step(w.state().q_a, ZERO)
         assert np.abs(w.state().tau).max() < 0.5
         assert d.ne == model.N_JOINTS and not d.ctrl.any() and d.eq_active.all()
+
+
+def _contacts_numpy(w: MujocoWorld) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """The contact read as it was before it moved to plain floats (numpy per contact, the
+    elliptic cone's rows read per contact): ``(force, point, in_contact, non_foot)``."""
+    d = w.mj_data
+    feet = d.site_xpos[w._sites].copy()
+    force, point_sum, normal_sum, non_foot = np.zeros((4, 3)), np.zeros((4, 3)), [0.0] * 4, False
+    con = d.contact
+    for i in range(d.ncon):
+        g1, g2 = con.geom[i]
+        adr = con.efc_address[i]
+        ground_first = g1 in w._ground_geoms
+        leg = w._foot_geom_to_leg.get(g2 if ground_first else g1)
+        if leg is None or (g1 if ground_first else g2) not in w._ground_geoms:
+            fn = float(d.efc_force[adr]) if adr >= 0 else 0.0
+            non_foot = non_foot or (con.dist[i] <= 0.0 or fn > 0.0)
+            continue
+        if adr < 0:
+            continue
+        f_local = d.efc_force[adr : adr + 3]
+        frame = con.frame[i].reshape(3, 3)
+        f_world = f_local @ frame
+        force[leg] += f_world if ground_first else -f_world
+        if f_local[0] > 0.0:
+            half = (-0.5 if ground_first else 0.5) * con.dist[i]
+            point_sum[leg] += f_local[0] * (con.pos[i] + half * frame[0])
+            normal_sum[leg] += f_local[0]
+    point = feet.copy()
+    for leg in range(4):
+        if normal_sum[leg] > 0.0:
+            point[leg] = point_sum[leg] / normal_sum[leg]
+        else:
+            point[leg, 2] = w.ground_height(feet[leg, 0], feet[leg, 1])
+    return force, point, np.array([n > 0.0 for n in normal_sum]), non_foot
+
+
+def test_the_contact_read_in_floats_gives_the_bits_of_its_numpy_form() -> None:
+    """The state read's contacts in plain floats against the numpy form they replaced, bit for
+    bit, over feet loaded and lifted, on terrain boxes, and the body on the ground."""
+    checked = 0
+
+    def check(w: MujocoWorld) -> None:
+        nonlocal checked
+        s = w.state()
+        force, point, in_contact, non_foot = _contacts_numpy(w)
+        assert np.array_equal(s.contact_force, force)
+        assert np.array_equal(s.contact_point, point)
+        assert np.array_equal(s.in_contact, in_contact) and s.non_foot_contact == non_foot
+        checked += w.mj_data.ncon
+
+    with MujocoWorld(terrain=_Platform()) as w:
+        w.reset()
+        lifted = model.Q_NOMINAL.copy()
+        lifted[KNEE] += STEP  # the FR foot off the ground
+        for k in range(300):
+            w.step(model.Q_NOMINAL if k < 150 else lifted, ZERO)
+            check(w)
+        assert not w.state().in_contact.all()
+    with MujocoWorld() as w:
+        w.reset()
+        w.restore(w.snapshot()._replace(base_position=(0.0, 0.0, 0.02)))  # the body in the ground
+        for _ in range(20):
+            w.step(model.Q_NOMINAL, ZERO)
+            check(w)
+        assert w.state().non_foot_contact
+    assert checked > 1000
