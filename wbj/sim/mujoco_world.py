@@ -245,6 +245,10 @@ class MujocoWorld:
         # joints' servos and actuators are contiguous ids
         d = self._data
         self._eq_target = m.eq_data[:, 0]  # [rad] the servo constraints' targets
+        # what a state read takes, of the fixed-size arrays (the contacts' and the constraint
+        # rows' change size each step: read per period)
+        self._xpos, self._xmat, self._site_xpos = d.xpos, d.xmat, d.site_xpos
+        self._qpos, self._qvel = d.qpos, d.qvel
         self._eq_active = d.eq_active
         self._ctrl = d.ctrl
         self._eq_index = _index(self._eq)
@@ -551,16 +555,15 @@ class MujocoWorld:
         in the operations and order of their numpy form (``f_world = f_local @ frame``: the
         left-to-right sums of products, the same bits)."""
         d = self._data
-        body = self._body
-        pos = d.xpos[body].copy()
-        R = d.xmat[body].reshape(3, 3).copy()
+        body, qvel = self._body, self._qvel
+        pos = self._xpos[body].copy()
+        R = self._xmat[body].reshape(3, 3).copy()
         if self._fixed:
             v, omega = np.zeros(3), np.zeros(3)
         else:
-            qvel = d.qvel
             v = qvel[:3].copy()
             omega = R @ qvel[3:6]
-        feet = d.site_xpos[self._sites]  # fancy indexing: a copy
+        feet = self._site_xpos[self._sites]  # fancy indexing: a copy
         force = [[0.0, 0.0, 0.0] for _ in range(4)]
         point_sum = [[0.0, 0.0, 0.0] for _ in range(4)]
         normal_sum = [0.0] * 4
@@ -619,8 +622,8 @@ class MujocoWorld:
             R_b=R,
             v_b=v,
             omega_b=omega,
-            q_a=d.qpos[self._qadr],  # fancy indexing: copies
-            qd_a=d.qvel[self._vadr],
+            q_a=self._qpos[self._qadr],  # fancy indexing: copies
+            qd_a=qvel[self._vadr],
             tau=self._tau,  # a fresh array each period, never written: shared, read-only
             foot_world=feet,
             contact_force=np.array(force),
