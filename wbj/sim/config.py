@@ -59,9 +59,10 @@ class SimConfig:
     Set ``implicit_swing_damping=False`` to get the plain explicit PD (for measurements only).
 
     Wall time of one 1 ms control period (``wbj.timing.measure_period``, printed by
-    ``python -m wbj bench``): with the stiff servo, a whole period (state, tick, servo command,
-    step, log) costs about 1.9x PyBullet's bare step (measured 160 µs against 85 µs on the shared
-    2-core machine); the PD variant costs more, its swing legs' implicit damping runs in Python.
+    ``python -m wbj bench``): with the stiff servo, a whole period of the hybrid (state, tick,
+    servo command, step, log, fall test) costs 2.4-2.6x PyBullet's bare step (~290 µs against
+    ~115 µs on the shared 2-core machine; BENCHMARKS.md, "The control period against the bare
+    physics step"); the PD variant costs more, its swing legs' implicit damping runs in Python.
     """
 
     # --- integration ---------------------------------------------------------------------
