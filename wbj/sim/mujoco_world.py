@@ -240,24 +240,21 @@ class MujocoWorld:
         self._ground_geoms = frozenset(
             g for g in range(m.ngeom) if m.geom_bodyid[g] == 0 and m.geom_contype[g]
         )
-        # what a physics step writes, as views into the model and data (attribute reads of
-        # MuJoCo's arrays build a new numpy view each time), indexed by slices where the
-        # joints' servos and actuators are contiguous ids
+        # Views into the model and data (each attribute read of MuJoCo's arrays builds a new
+        # numpy view): what a physics step writes, indexed by slices where the servos and
+        # actuators are contiguous ids, and the fixed-size arrays a state read takes (the
+        # contacts' and the constraint rows' change size each step: read per period).
         d = self._data
         self._eq_target = m.eq_data[:, 0]  # [rad] the servo constraints' targets
-        # what a state read takes, of the fixed-size arrays (the contacts' and the constraint
-        # rows' change size each step: read per period)
+        self._eq_active, self._ctrl = d.eq_active, d.ctrl
+        self._eq_index, self._act_index = _index(self._eq), _index(self._act)
         self._xpos, self._xmat, self._site_xpos = d.xpos, d.xmat, d.site_xpos
         self._qpos, self._qvel = d.qpos, d.qvel
-        self._eq_active = d.eq_active
-        self._ctrl = d.ctrl
-        self._eq_index = _index(self._eq)
-        # every servo constraint on, and the model's only equalities, in joint order: the first
-        # efc rows are the servos', joint by joint (MuJoCo orders the equality rows first, by id)
+        # the servos are the model's only equalities, in joint order: with every one on, the
+        # first efc rows are theirs, joint by joint (MuJoCo orders equality rows first, by id)
         self._servo_rows = m.neq == model.N_JOINTS and bool(
             np.array_equal(self._eq, np.arange(m.neq))
         )
-        self._act_index = _index(self._act)
         self._servo_reset = True  # ctrl and eq_active to be set (a retaken step changed them)
 
     # ------------------------------------------------------------------ lifecycle
