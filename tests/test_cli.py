@@ -200,6 +200,7 @@ ACCEPTED = [
     "sensitivity --workers 1",
     "mechanisms gain rate --processes 1 --out {dir}",
     "ensemble --engine mujoco --workers 1 --out {dir}",
+    "ensemble --robot solo12 --variants --engine mujoco --workers 1 --out {dir}",
     "walk --terrain rough --seed 5 --max-height 0.05 --steps 4",
     "walk --terrain stairs --speed 0.03 --no-progress",
     "walk --gif --out {missing}",

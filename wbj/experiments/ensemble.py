@@ -1,23 +1,33 @@
-"""``python -m wbj.experiments.ensemble``: every claim's evidence over an ensemble of plausible
-robots and their replicas (issues 18 and 26), the one command that regenerates it.
+"""``python -m wbj.experiments.ensemble [--robot NAME_OR_PATH]``: every claim's evidence over an
+ensemble of plausible robots and their replicas (issues 18, 26 and 28), the one command that
+regenerates it.
 
 1. Runs ``studies/ensemble.toml`` (or ``studies/ensemble_mujoco.toml``, ``--engine mujoco``) on
    the study engine (:func:`wbj.experiments.study.run_study`, store ``results/ensemble/`` or
-   ``results/mujoco/ensemble/``): the paper's four cases with its three controllers on every
-   robot of :data:`wbj.sim.config.ENSEMBLE`, each robot once as it is (replica 0, bit for bit
-   the run ``reproduce`` makes) and again from starts perturbed by ~1e-9 rad per joint
+   ``results/mujoco/results/ensemble/``): the paper's four cases with its three controllers on
+   every robot of :data:`wbj.sim.config.ENSEMBLE`, each robot once as it is (replica 0, bit for
+   bit the run ``reproduce`` makes) and again from starts perturbed by ~1e-9 rad per joint
    (replicas 1, 2, ..., :attr:`wbj.protocol.Protocol.replica`): on a contact-rich run round-off
    alone moves the RMS by several per cent, so a verdict read from one run is a sample.
-2. The runs are of the ``"ranked-case"`` kind (:data:`KIND`): the twelve runs of one robot and
-   replica go to one task and are simulated fresh, exactly as ``reproduce`` simulates them
-   (:func:`wbj.simulation.run`), and each row carries its case's common-window RMS
-   (:func:`wbj.experiments.claim_map.shared.robot_rows`), so every margin is computed on the
-   window ``results/claims.csv`` uses.
+2. The runs are of the ``"ranked-case"`` kind (:mod:`wbj.experiments.study.ranked_kind`): the
+   twelve runs of one robot and replica go to one task and are simulated fresh, exactly as
+   ``reproduce`` simulates them (:func:`wbj.simulation.run`), and each row carries its case's
+   common-window RMS (:func:`wbj.experiments.claim_map.shared.robot_rows`), so every margin is
+   computed on the window ``results/claims.csv`` uses.
 3. For each sample (robot and replica), every claim's evidence (:func:`wbj.report.claim_evidence`:
    the margin and the rule's event). Writes ``results/ensemble.csv`` (one row per margin key,
    one column per sample, and ``margin_low``, ``margin_high`` over them),
    ``results/ensemble_events.csv`` (the same layout: each sample's event, and ``condition``) and
    ``results/ensemble.md``.
+
+Another robot (``--robot``, a name of :data:`wbj.robots.KNOWN` or a URDF path; issue 28): the
+spec :data:`ROBOT_SPEC` with its robot and engine set (:func:`robot_study`): the robot's default
+model (LittleDog's ``stiff`` scaled to it by :func:`wbj.sim.robot_model.robot_config`) as it is
+and from 7 perturbed starts, on the robot's paper cases (``reproduce --robot``'s runs); with
+``--variants`` also the model variants of :data:`ROBOT_MODELS` (each the same relative change
+on the robot). Tables and store beside the robot's claims (:func:`robot_results`):
+``results/robots/<name>/results/`` (MuJoCo: ``results/robots/<name>/mujoco/results/``), where
+``python -m wbj reproduce --robot`` reads them.
 
 ``python -m wbj reproduce`` reads them (:func:`load_ensemble`) and never runs the ensemble.
 """
@@ -36,27 +46,35 @@ import pandas as pd
 from wbj.cases import PAPER_CONTROLLERS
 from wbj.experiments import REPO_ROOT
 from wbj.experiments.claim_map.claims import replica_column
-from wbj.experiments.study.kinds import Kind, Outcome, register_kind
-from wbj.experiments.study.spec import Run
+from wbj.experiments.study.ranked_kind import KIND
+from wbj.experiments.study.spec import Run, check_robot
 from wbj.io import write_text
 from wbj.report import CLAIM_IDS, Evidence, RunMetrics, claim_evidence, condition_of
 from wbj.sim.config import ENSEMBLE
+from wbj.sim.engines import check_engine
 
 __all__ = [
     "DEFAULT_MEMBER",
     "KIND",
+    "ROBOT_MODELS",
+    "ROBOT_SPEC",
     "SPEC",
     "SPECS",
     "design",
+    "ensemble_labels",
     "evidence_by_sample",
     "evidence_tables",
     "load_ensemble",
     "main",
+    "robot_results",
+    "robot_study",
     "sample_label",
 ]
 
 SPEC = REPO_ROOT / "studies" / "ensemble.toml"
 SPECS = {"pybullet": SPEC, "mujoco": REPO_ROOT / "studies" / "ensemble_mujoco.toml"}
+ROBOT_SPEC = REPO_ROOT / "studies" / "ensemble_robot.toml"
+"""Another robot's ensemble, either engine (:func:`robot_study` sets its robot and engine)."""
 DEFAULT_MEMBER = "stiff"  # the default robot
 CSV_NAME = "ensemble.csv"
 EVENTS_NAME = "ensemble_events.csv"
@@ -64,65 +82,28 @@ _CASES = (1, 2, 3, 4)
 _KEY_COLUMNS = ("key", "claim_id", "case")
 
 
-# ------------------------------------------------------------------ the kind
-def _check(run: Run) -> None:
-    """The target must be a paper case number, 1-4, at the paper's speed."""
-    if isinstance(run.target, bool) or run.target not in _CASES:
-        raise ValueError(f"a ranked-case run's target is a paper case 1-4, got {run.target!r}")
-    if run.time_scale != 1.0:
-        raise ValueError("a ranked-case run is the paper's case: time_scale must be 1")
-
-
-def _share(run: Run) -> tuple:
-    """Runs with equal values are one robot and replica: their rows are computed together."""
-    return (run.model, run.sim, run.gains, run.protocol, run.engine, run.time_scale)
-
-
-def run_fresh(runs: Sequence[Run]) -> list[Outcome]:
-    """The ``run_many`` hook: every run simulated alone, from a fresh world, as ``reproduce``
-    does; the rows of :func:`~wbj.experiments.claim_map.shared.robot_rows` (the common window of
-    the runs of each case given together)."""
-    from wbj.cases import paper_case
-    from wbj.experiments.claim_map.shared import robot_rows
-    from wbj.simulation import run as simulate
-
-    results = [
-        simulate(paper_case(r.target), r.controller, gains=r.controller_gains(),
-                 sim_config=r.sim_config(), protocol=r.run_protocol(), engine=r.engine).result
-        for r in runs
-    ]  # fmt: skip
-    rows = robot_rows(results, [r.target for r in runs], runs[0].controller_gains().d_lim)
-    return [Outcome(row) for row in rows]
-
-
-def run_one(run: Run) -> Outcome:
-    """One run alone (the engine's ``run`` hook; its common window is its own)."""
-    return run_fresh([run])[0]
-
-
-KIND = register_kind(
-    Kind(
-        "ranked-case",
-        run="wbj.experiments.ensemble:run_one",
-        check="wbj.experiments.ensemble:_check",
-        warm="wbj.experiments.study.case_kind:warm",
-        cost="wbj.experiments.study.case_kind:cost",
-        share="wbj.experiments.ensemble:_share",
-        run_many="wbj.experiments.ensemble:run_fresh",
-        batch=12,
-    )
-)
-"""The kind, registered on import."""
+# ------------------------------------------------------------------ the design
+ROBOT_MODELS: tuple[str, ...] = tuple(m for m in ENSEMBLE if m != "stiff-ball")
+"""The variants of :data:`ENSEMBLE` that another robot (``Run.robot``) takes: every one but
+``stiff-ball``, LittleDog's 11 mm rubber balls (a robot's generated model has point feet only,
+and LittleDog's ball is no part of another robot). Each is the same relative change on the
+robot, since :func:`wbj.sim.robot_model.robot_config` scales the variant's ground spring,
+damper and servo bandwidth by the robot's ratios (the default's ×0.5 is the robot's default
+×0.5); friction is dimensionless and kept."""
 
 
 def design(table: Mapping[str, Any]) -> list[Run]:
     """The ensemble's runs (the spec's ``[design]`` function): ``models`` (names of
     :data:`ENSEMBLE`, the default first), ``replicas`` (an int >= 1: replica 0 and that many
-    minus one perturbed ones), ``engine``. Every paper case with every paper controller."""
+    minus one perturbed ones), ``engine``, ``robot`` (a robot's name or URDF path, ``Run.robot``;
+    default ``""``, LittleDog's committed model, whose runs are those from before robots
+    existed; another robot takes :data:`ROBOT_MODELS` only). Every paper case with every paper
+    controller."""
     table = dict(table)
     models = table.pop("models", list(ENSEMBLE))
     replicas = table.pop("replicas", 1)
     engine = table.pop("engine", "pybullet")
+    robot = check_robot(table.pop("robot", ""))  # ValueError naming a bad name or file
     if table:
         raise ValueError(f"unknown ensemble design keys {sorted(table)}")
     if not isinstance(models, list) or not models or models[0] != DEFAULT_MEMBER:
@@ -130,11 +111,15 @@ def design(table: Mapping[str, Any]) -> list[Run]:
     unknown = [m for m in models if m not in ENSEMBLE]
     if unknown or len(set(models)) != len(models):
         raise ValueError(f"models must be distinct names of ENSEMBLE; bad: {unknown or models}")
+    if robot and any(m not in ROBOT_MODELS for m in models):
+        bad = [m for m in models if m not in ROBOT_MODELS]
+        raise ValueError(f"robot {robot!r}: models {bad} are LittleDog's only (its 11 mm ball "
+                         f"feet); another robot takes {list(ROBOT_MODELS)}")  # fmt: skip
     if isinstance(replicas, bool) or not isinstance(replicas, int) or replicas < 1:
         raise ValueError(f"replicas must be an integer >= 1, got {replicas!r}")
     return [
         Run(kind="ranked-case", target=n, controller=c, model=m, engine=engine,
-            protocol={"replica": k} if k else ())
+            protocol={"replica": k} if k else (), robot=robot)
         for m in models for k in range(replicas) for n in _CASES for c in PAPER_CONTROLLERS
     ]  # fmt: skip
 
@@ -240,6 +225,16 @@ def load_ensemble(results_dir: Path) -> dict[str, list[Evidence]] | None:
     return out
 
 
+def ensemble_labels(results_dir: Path) -> list[str]:
+    """The sample labels (:func:`sample_label`) of ``results_dir``'s ``ensemble.csv``, in its
+    order (empty if no file)."""
+    path = Path(results_dir) / CSV_NAME
+    if not path.exists():
+        return []
+    columns = pd.read_csv(path, nrows=0).columns
+    return [c for c in columns if c not in (*_KEY_COLUMNS, "margin_low", "margin_high")]
+
+
 def default_margins(results_dir: Path) -> dict[str, float]:
     """``{margin key: the default robot's margin in the ensemble}`` (empty if no file)."""
     path = Path(results_dir) / CSV_NAME
@@ -259,25 +254,64 @@ def _fmt(value: float, unit: str) -> str:
     return f"{value:+.2f}" if unit == "mm" else f"{value:+.3f}"
 
 
+def _robot_intro(robot: str, engine: str, members: Sequence[str], n_rep: int,
+                 n_samples: int) -> list[str]:  # fmt: skip
+    """The heading and the first paragraph of another robot's ``ensemble.md``."""
+    command = f"python -m wbj.experiments.ensemble --robot {robot}"
+    command += " --engine mujoco" if engine == "mujoco" else ""
+    if len(members) == 1:
+        what = (f"The default robot (`{members[0]}`, scaled to {robot} by `wbj.robots.scales`) "
+                f"run {n_rep} times")  # fmt: skip
+        variants = (" The model variants of `wbj.sim.config.ENSEMBLE` (ground spring ×0.5, ×3, "
+                    "×10, servo bandwidth ×0.5, ×2, friction 0.5) were not run for this robot, "
+                    f"for time: `{command} --variants` adds them.")  # fmt: skip
+    else:
+        what = (
+            f"{len(members)} robots (`wbj.sim.config.ENSEMBLE` scaled to {robot}: "
+            + ", ".join(f"`{m}`" for m in members)
+            + f"), each run {n_rep} times"
+        )
+        variants = " LittleDog's 11 mm ball feet (`stiff-ball`) are not another robot's."
+    return [
+        f"# The ensemble of {robot}: every claim's evidence on its replicas",
+        "",
+        f"Generated by `{command}` (study `{ROBOT_SPEC.relative_to(REPO_ROOT)}`). {what}: as it "
+        "is (replica 0, the run `python -m wbj reproduce --robot` makes) and from starts "
+        f"perturbed by ~1e-9 rad per joint (replicas 1+, `Protocol.replica`), {n_samples} "
+        f"samples in all.{variants} Margin: the difference between the controllers the claim's "
+        "rule compares (mm, or rad for rotation and involvement), positive where the paper's "
+        "ranking holds, on the window the robot's `claims.csv` uses. low / high: the least and "
+        "greatest margin over every sample; condition: the rule's event on every sample "
+        "(`wbj.report`, the sign rule; joint limits: the robot's own).",
+    ]
+
+
 def markdown_text(margins: pd.DataFrame, events: pd.DataFrame, engine: str,
-                  wall: float | None = None) -> str:  # fmt: skip
+                  wall: float | None = None, robot: str = "") -> str:  # fmt: skip
     """The ensemble's tables: per margin key, the range over every sample and the condition,
-    then each robot's least and greatest margin over its replicas."""
+    then each robot's least and greatest margin over its replicas (``robot``: the robot the
+    ensemble ran, ``""`` LittleDog's)."""
     labels = [c for c in margins.columns if c not in (*_KEY_COLUMNS, "margin_low", "margin_high")]
     members = list(dict.fromkeys(label.split("#")[0] for label in labels))
     n_rep = len(labels) // len(members)
+    if robot:
+        intro = _robot_intro(robot, engine, members, n_rep, len(labels))
+    else:
+        intro = [
+            "# The ensemble: every claim's evidence on plausible robots and their replicas",
+            "",
+            f"Generated by `python -m wbj.experiments.ensemble --engine {engine}` (study "
+            f"`{SPECS[engine].relative_to(REPO_ROOT)}`). {len(members)} robots "
+            f"(`wbj.sim.config.ENSEMBLE`: " + ", ".join(f"`{m}`" for m in members) + f"), each "
+            f"run {n_rep} times: as it is (replica 0) and from starts perturbed by ~1e-9 rad per "
+            "joint (replicas 1+, `Protocol.replica`), {len(labels)} samples in all. Margin: the "
+            "difference between the controllers the claim's rule compares (mm, or rad for rotation "
+            "and involvement), positive where the paper's ranking holds, on the window "
+            "`results/claims.csv` uses. low / high: the least and greatest margin over every "
+            "sample; condition: the rule's event on every sample (`wbj.report`, the sign rule).",
+        ]  # fmt: skip
     lines = [
-        "# The ensemble: every claim's evidence on plausible robots and their replicas",
-        "",
-        f"Generated by `python -m wbj.experiments.ensemble --engine {engine}` (study "
-        f"`{SPECS[engine].relative_to(REPO_ROOT)}`). {len(members)} robots "
-        f"(`wbj.sim.config.ENSEMBLE`: " + ", ".join(f"`{m}`" for m in members) + f"), each "
-        f"run {n_rep} times: as it is (replica 0) and from starts perturbed by ~1e-9 rad per "
-        "joint (replicas 1+, `Protocol.replica`), {len(labels)} samples in all. Margin: the "
-        "difference between the controllers the claim's rule compares (mm, or rad for rotation "
-        "and involvement), positive where the paper's ranking holds, on the window "
-        "`results/claims.csv` uses. low / high: the least and greatest margin over every "
-        "sample; condition: the rule's event on every sample (`wbj.report`, the sign rule).",
+        *intro,
         "",
         "| key | default | low | high | condition | " + " | ".join(members) + " |",
         "|---|---|---|---|---|" + "---|" * len(members),
@@ -301,38 +335,100 @@ def markdown_text(margins: pd.DataFrame, events: pd.DataFrame, engine: str,
     return "\n".join(lines) + "\n"
 
 
-def write_tables(frame: pd.DataFrame, results: Path, engine: str,
-                 wall: float | None = None) -> tuple[Path, Path, Path]:  # fmt: skip
+def write_tables(frame: pd.DataFrame, results: Path, engine: str, wall: float | None = None,
+                 robot: str = "") -> tuple[Path, Path, Path]:  # fmt: skip
     """Write ``ensemble.csv``, ``ensemble_events.csv`` and ``ensemble.md`` under ``results``
-    from the study's frame; their paths."""
+    from the study's frame (``robot``: the robot it ran, ``""`` LittleDog); their paths."""
     margins, events = evidence_tables(evidence_by_sample(frame))
     paths = (results / CSV_NAME, results / EVENTS_NAME, results / "ensemble.md")
     write_text(paths[0], margins.to_csv(index=False, float_format="%.6g"))
     write_text(paths[1], events.to_csv(index=False))
-    write_text(paths[2], markdown_text(margins, events, engine, wall))
+    write_text(paths[2], markdown_text(margins, events, engine, wall, robot))
     return paths
+
+
+def robot_study(robot: str, engine: str = "pybullet", *, variants: bool = False,
+                replicas: int | None = None, spec: Path | None = None):  # fmt: skip
+    """The ensemble of another robot (:data:`ROBOT_SPEC` with the design's ``robot`` and
+    ``engine`` set): the default robot and its replicas; ``variants``: the models of
+    :data:`ROBOT_MODELS` too; ``replicas``: in place of the spec's; ``spec``: another copy of
+    the spec (default :data:`ROBOT_SPEC`). ValueError for a bad robot name or path, engine or
+    count."""
+    import tomllib
+
+    from wbj.experiments.study.spec import study_from_mapping
+
+    check_engine(engine)
+    robot = check_robot(robot)
+    if not robot:
+        raise ValueError("robot: give another robot than LittleDog (its ensemble is "
+                         "studies/ensemble.toml, python -m wbj.experiments.ensemble)")  # fmt: skip
+    spec = ROBOT_SPEC if spec is None else Path(spec)
+    data = tomllib.loads(spec.read_text())
+    table = {**data["design"], "robot": robot, "engine": engine}
+    if variants:
+        table["models"] = list(ROBOT_MODELS)
+    if replicas is not None:
+        table["replicas"] = replicas
+    return study_from_mapping({**data, "design": table}, name=spec.stem)
+
+
+def robot_results(robot: str, engine: str, out: Path | None = None,
+                  root: Path = REPO_ROOT) -> Path:  # fmt: skip
+    """Where a robot's tables go (the folder ``reproduce --robot`` writes its claims to):
+    ``OUT/results/`` (PyBullet) or ``OUT/mujoco/results/`` (MuJoCo), ``OUT`` by default
+    ``root/results/robots/<the robot's name>``. Its store is ``ensemble/`` there."""
+    if out is None:
+        from wbj.robots import load_cached
+
+        out = Path(root) / "results" / "robots" / load_cached(robot).name
+    return Path(out) / ("mujoco/results" if engine == "mujoco" else "results")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the study (computing only what the store lacks), then write the tables."""
     parser = argparse.ArgumentParser(prog="python -m wbj.experiments.ensemble",
                                      description=__doc__.split("\n")[0])  # fmt: skip
-    where = "writes OUT/results/ (mujoco: OUT/results/mujoco/results/)"
-    parser.add_argument("--out", type=Path, default=REPO_ROOT, help=where)
+    where = (
+        "writes OUT/results/ (mujoco: OUT/results/mujoco/results/); with --robot "
+        "OUT/results/ (mujoco: OUT/mujoco/results/), OUT by default results/robots/NAME"
+    )
+    parser.add_argument("--out", type=Path, default=None, help=where)
     parser.add_argument("--engine", choices=sorted(SPECS), default="pybullet")
+    parser.add_argument("--robot", default="", metavar="NAME_OR_PATH",
+                        help="another robot's name (solo12, a1, ...) or URDF path: its ensemble "
+                        f"(studies/{ROBOT_SPEC.name}; default: LittleDog's)")  # fmt: skip
+    parser.add_argument("--variants", action="store_true",
+                        help="with --robot: the model variants of ENSEMBLE too (all but "
+                        "stiff-ball), not only the default robot's replicas")  # fmt: skip
+    parser.add_argument(
+        "--replicas",
+        type=int,
+        default=None,
+        help="with --robot: replicas per model (default: the spec's)",
+    )
     parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler")
     args = parser.parse_args(argv)
     from wbj.experiments.study import load_study, run_study
 
     t0 = time.perf_counter()
-    results = Path(args.out) / "results"
-    if args.engine == "mujoco":
-        results = results / "mujoco" / "results"
-    report = run_study(load_study(SPECS[args.engine]), results / "ensemble",
-                       scheduler=args.scheduler, workers=args.workers, progress=False)  # fmt: skip
+    robot = check_robot(args.robot)
+    if robot:
+        study = robot_study(robot, args.engine, variants=args.variants, replicas=args.replicas)
+        results = robot_results(robot, args.engine, args.out)
+    else:
+        if args.variants or args.replicas is not None:
+            parser.error("--variants and --replicas go with --robot (LittleDog's ensemble is "
+                         "its spec's)")  # fmt: skip
+        study = load_study(SPECS[args.engine])
+        results = Path(args.out or REPO_ROOT) / "results"
+        if args.engine == "mujoco":
+            results = results / "mujoco" / "results"
+    report = run_study(study, results / "ensemble", scheduler=args.scheduler,
+                       workers=args.workers, progress=False)  # fmt: skip
     print(report.line())
-    paths = write_tables(report.frame, results, args.engine, time.perf_counter() - t0)
+    paths = write_tables(report.frame, results, args.engine, time.perf_counter() - t0, robot)
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 

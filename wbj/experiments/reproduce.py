@@ -49,7 +49,14 @@ from wbj.cli.options import (
 )
 from wbj.controllers import ALL_CONTROLLERS, CONTROLLERS
 from wbj.controllers.tick import controller_name
-from wbj.experiments.ensemble import default_margins, load_ensemble
+from wbj.experiments.ensemble import (
+    DEFAULT_MEMBER,
+    ROBOT_SPEC,
+    default_margins,
+    ensemble_labels,
+    load_ensemble,
+    robot_results,
+)
 from wbj.experiments.study import paper_kind
 from wbj.experiments.study.driver import add_driver_options, run_complete
 from wbj.experiments.study.spec import Run, Study, check_robot
@@ -384,8 +391,8 @@ def _write_summary(
     write_text(results_dir / "summary.md", summary_markdown(table, mode))
     runs = {(_case_number(r), r.controller): r for r in [*results, *earlier]}
     if all((n, c) in runs for n in (1, 2, 3, 4) for c in CONTROLLERS):
-        own = model == "stiff" and not quick and not robot  # the ensemble's default robot
-        ensemble_dir = _ensemble_dir(results_dir, engine)
+        own = model == "stiff" and not quick  # the ensemble's default robot, any robot's
+        ensemble_dir = _ensemble_dir(results_dir, engine, robot)
         ensemble = load_ensemble(ensemble_dir) if own else None
         checks = claim_checks(runs, ensemble, _joint_limits(robot))
         write_frame(results_dir / "claims.csv", claims_table(checks))
@@ -393,30 +400,78 @@ def _write_summary(
             "# The paper's claims against this run\n\n"
             + mode
             + "\n\n"
-            + _evidence_note(ensemble, checks, ensemble_dir, engine)
+            + _evidence_note(ensemble, checks, ensemble_dir, engine, robot)
         )
         write_text(results_dir / "claims.md", header + claims_markdown(checks))
     return table
 
 
-def _ensemble_dir(results_dir: Path, engine: str) -> Path:
+def _ensemble_dir(results_dir: Path, engine: str, robot: str = "") -> Path:
     """Where the ensemble's evidence is read: ``results_dir`` if it holds an ``ensemble.csv``,
-    else the checkout's committed one for ``engine`` (``results/``, or
-    ``results/mujoco/results/``: the ensemble is of the default robot, whatever ``--out`` a run
-    writes to)."""
+    else the checkout's committed one for ``engine`` and ``robot``: LittleDog's
+    (``results/``, or ``results/mujoco/results/``: the ensemble is of the default robot,
+    whatever ``--out`` a run writes to), another robot's
+    (:func:`wbj.experiments.ensemble.robot_results`: ``results/robots/<name>/results/`` or
+    ``.../mujoco/results/``, there or not)."""
     own = Path(results_dir)
     if (own / "ensemble.csv").exists():
         return own
+    if robot:
+        return robot_results(robot, engine)
     return REPO_ROOT / "results" / ("mujoco/results" if engine == "mujoco" else "")
 
 
-def _evidence_note(ensemble, checks, results_dir: Path, engine: str) -> str:
-    """What the margin, low, high and condition columns are and where the evidence comes from."""
+def _shown(path: Path) -> str:
+    """``path`` relative to the checkout where it is inside it."""
+    path = Path(path)
+    return str(path.relative_to(REPO_ROOT)) if path.is_relative_to(REPO_ROOT) else str(path)
+
+
+def _robot_samples(results_dir: Path, robot: str, engine: str) -> str:
+    """Which samples another robot's ensemble holds, and the command that makes it, for the
+    evidence note."""
+    labels = ensemble_labels(results_dir)
+    members = list(dict.fromkeys(label.split("#")[0] for label in labels))
+    command = f"python -m wbj.experiments.ensemble --robot {robot}"
+    command += " --engine mujoco" if engine == "mujoco" else ""
+    n_rep = len(labels) // len(members)
+    what = ", ".join(f"`{m}`" for m in members)
+    text = (
+        f"low / high: the least and greatest margin over {1 + len(labels)} samples: this run "
+        f"and {robot}'s ensemble, {len(labels)} samples read from "
+        f"`{_shown(results_dir)}/ensemble.csv` and `ensemble_events.csv` ({what}"
+        f"{' (the default robot)' if members == [DEFAULT_MEMBER] else ''}, each run {n_rep} "
+        "times: as it is, replica 0, this run's twin, and from starts perturbed by ~1e-9 rad, "
+        "replicas 1+: round-off counted as uncertainty), all on the same window; condition: "
+        f"the rule's event on every sample (holds, fails, mixed). `{command}` regenerates them "
+        f"(`studies/{ROBOT_SPEC.name}` on the study engine; this command never runs it)"
+    )
+    if members == [DEFAULT_MEMBER]:
+        text += (
+            "; the model variants LittleDog's ensemble adds (ground spring ×0.5, ×3, ×10, servo "
+            f"bandwidth ×0.5, ×2, friction 0.5) were not run for this robot (`{command} "
+            "--variants` adds them)"
+        )
+    return text + ". "
+
+
+def _evidence_note(ensemble, checks, results_dir: Path, engine: str, robot: str = "") -> str:
+    """What the margin, low, high and condition columns are and where the evidence comes from
+    (``robot``: another robot's name or path, ``""`` LittleDog)."""
     rule = (
         "Margin: the default robot's difference between the controllers the rule compares, in "
         "the claim's unit (mm; rad for rotation and involvement), positive where the paper's "
         "ranking holds. "
     )
+    if ensemble is None and robot:
+        command = f"python -m wbj.experiments.ensemble --robot {robot}"
+        command += " --engine mujoco" if engine == "mujoco" else ""
+        return rule + (
+            f"No ensemble for this robot in `{_shown(results_dir)}` (`{command}` makes one, "
+            "for the full cases of the default model): the evidence is this run alone, low = "
+            "high = margin, and each verdict is that one sample's (`wbj.report`, the sign "
+            "rule).\n\n"
+        )
     if ensemble is None:
         return rule + (
             "No ensemble for this robot (the ensemble is made for `stiff` only, full cases): the "
@@ -426,21 +481,30 @@ def _evidence_note(ensemble, checks, results_dir: Path, engine: str) -> str:
     n = 1 + len(next(iter(ensemble.values())))
     spec = "ensemble_mujoco.toml" if engine == "mujoco" else "ensemble.toml"
     where = "results/mujoco/results" if engine == "mujoco" else "results"
-    note = rule + (
-        f"low / high: the least and greatest margin over {n} samples: this run and the ensemble "
-        "of plausible robots (ground spring ×0.5, ×3, ×10 with the damper ×√; servo bandwidth "
-        "×0.5, ×2; friction 0.5; 11 mm ball feet), each as it is and from starts perturbed by "
-        "~1e-9 rad (replicas: round-off counted as uncertainty), all on the same window; "
-        "condition: the rule's event on every sample (holds, fails, mixed). Read from "
-        f"`{where}/ensemble.csv` and `ensemble_events.csv`, which "
-        f"`python -m wbj.experiments.ensemble --engine {engine}` "
-        f"regenerates (`studies/{spec}` on the study engine; this command never runs it). "
-        "**reproduced**: the ranking holds on every sample (low > 0; >= 0 for a 'lowest' rule) "
-        "and the condition holds or there is none; **partly**: the ranking holds on every "
-        "sample but the condition fails on all; **not reproduced**: the ranking fails on every "
-        "sample (high < 0), or the condition fails and the ranking does not hold on every "
-        "sample; **indistinguishable**: otherwise. A claim over every case is decided case by "
-        "case: a robust loss in any case is **not reproduced**."
+    if robot:
+        samples = _robot_samples(results_dir, robot, engine)
+    else:
+        samples = (
+            f"low / high: the least and greatest margin over {n} samples: this run and the "
+            "ensemble of plausible robots (ground spring ×0.5, ×3, ×10 with the damper ×√; servo "
+            "bandwidth ×0.5, ×2; friction 0.5; 11 mm ball feet), each as it is and from starts "
+            "perturbed by ~1e-9 rad (replicas: round-off counted as uncertainty), all on the "
+            "same window; condition: the rule's event on every sample (holds, fails, mixed). "
+            f"Read from `{where}/ensemble.csv` and `ensemble_events.csv`, which "
+            f"`python -m wbj.experiments.ensemble --engine {engine}` "
+            f"regenerates (`studies/{spec}` on the study engine; this command never runs it). "
+        )
+    note = (
+        rule
+        + samples
+        + (
+            "**reproduced**: the ranking holds on every sample (low > 0; >= 0 for a 'lowest' rule) "
+            "and the condition holds or there is none; **partly**: the ranking holds on every "
+            "sample but the condition fails on all; **not reproduced**: the ranking fails on every "
+            "sample (high < 0), or the condition fails and the ranking does not hold on every "
+            "sample; **indistinguishable**: otherwise. A claim over every case is decided case by "
+            "case: a robust loss in any case is **not reproduced**."
+        )
     )
     default = default_margins(results_dir)
     moved = [c.claim_id for c in checks

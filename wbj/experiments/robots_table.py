@@ -72,7 +72,8 @@ def rms_rows(root: Path, robots: Sequence[str] = ROBOTS) -> pd.DataFrame:
 
 
 def claim_rows(root: Path, robots: Sequence[str] = ROBOTS) -> pd.DataFrame:
-    """One row per robot, engine and claim: the verdict and its margin (the claims' unit)."""
+    """One row per robot, engine and claim: the verdict, its margin (the claims' unit) and the
+    number of samples it was read over (``n_samples``: the run and its ensemble's)."""
     rows = []
     for robot in robots:
         for engine in ENGINES:
@@ -83,6 +84,7 @@ def claim_rows(root: Path, robots: Sequence[str] = ROBOTS) -> pd.DataFrame:
                 rows.append({
                     "robot": robot, "engine": engine, "claim_id": r.claim_id,
                     "verdict": r.verdict, "margin": r.margin, "unit": r.unit,
+                    "n_samples": getattr(r, "n_samples", 1),
                 })  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -121,10 +123,18 @@ def markdown(rms: pd.DataFrame, claims: pd.DataFrame) -> str:
         }
         cells = " | ".join(by.get(c, "—") for c in ("case1", "case2", "case3"))
         out.append(f"| {robot} | {engine} | {cells} |\n")
-    out += ["\n## The paper's claims: verdict (margin)\n\n"]
+    out += [
+        "\n## The paper's claims: verdict (margin)\n\n",
+        "Each verdict is read by the sign rule (`wbj.report`) over its samples: the run and its "
+        "ensemble's (`python -m wbj.experiments.ensemble [--robot NAME]`: LittleDog's plausible "
+        "robots and their replicas, another robot's replicas), the margin the default run's. "
+        "samples: how many (`n_samples` of `claims.csv`; 1: no ensemble).\n\n",
+    ]
     columns = [(r, e) for r, e in claims[["robot", "engine"]].drop_duplicates().itertuples(False)]
     out.append("| claim | " + " | ".join(f"{r} {e}" for r, e in columns) + " |\n")
     out.append("|---|" + "---|" * len(columns) + "\n")
+    samples = claims.groupby(["robot", "engine"], sort=False)["n_samples"].max()
+    out.append("| samples | " + " | ".join(str(int(samples[key])) for key in columns) + " |\n")
     for claim, group in claims.groupby("claim_id", sort=False):
         by = {(r.robot, r.engine): r for r in group.itertuples()}
         cells = []
