@@ -149,3 +149,23 @@ def test_littledogs_committed_tables_come_back_from_its_store(tmp_path, engine):
     frame = pd.read_parquet(results / "ensemble" / "runs.parquet")
     for path in ensemble.write_tables(frame, tmp_path, engine, wall):
         assert path.read_bytes() == (results / path.name).read_bytes(), path.name
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+@pytest.mark.parametrize("robot", ["solo12", "a1"])
+def test_the_committed_robot_claims_are_read_over_the_robots_ensemble(robot, engine):
+    """The committed claims of solo12 and A1 were read over their committed ensembles: every
+    claim over this run and all of the ensemble's samples, the note naming them, and the
+    ensemble's replica 0 giving the claims' own margins (it is the same run)."""
+    results = ensemble.robot_results(robot, engine)
+    labels = ensemble.ensemble_labels(results)
+    assert labels[0] == "stiff" and len(labels) >= 8
+    claims = pd.read_csv(results / "claims.csv").set_index("claim_id")
+    assert set(claims["n_samples"]) == {1 + len(labels)}
+    note = (results / "claims.md").read_text()
+    where = results.relative_to(REPO_ROOT)
+    assert f"{robot}'s ensemble, {len(labels)} samples read from `{where}/ensemble.csv`" in note
+    margins = pd.read_csv(results / "ensemble.csv").set_index("key")
+    for claim, row in claims.iterrows():
+        if math.isfinite(row["margin"]):
+            assert margins.loc[claim, "stiff"] == pytest.approx(row["margin"], rel=1e-5, abs=1e-6)
