@@ -120,7 +120,7 @@ def test_reproduce_reads_the_robots_ensemble_and_names_it(tmp_path):
         REPO_ROOT / "results" / "robots" / "solo12" / "results"
     )
     none = rep._evidence_note(None, [], tmp_path, "mujoco", "solo12")
-    assert "No ensemble for this robot" in none
+    assert "No ensemble read for this robot" in none
     assert "python -m wbj.experiments.ensemble --robot solo12 --engine mujoco" in none
     ensemble.write_tables(_frame(3), tmp_path, "pybullet", robot="solo12")
     assert rep._ensemble_dir(tmp_path, "pybullet", "solo12") == tmp_path

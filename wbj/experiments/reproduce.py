@@ -467,10 +467,10 @@ def _evidence_note(ensemble, checks, results_dir: Path, engine: str, robot: str 
         command = f"python -m wbj.experiments.ensemble --robot {robot}"
         command += " --engine mujoco" if engine == "mujoco" else ""
         return rule + (
-            f"No ensemble for this robot in `{_shown(results_dir)}` (`{command}` makes one, "
-            "for the full cases of the default model): the evidence is this run alone, low = "
-            "high = margin, and each verdict is that one sample's (`wbj.report`, the sign "
-            "rule).\n\n"
+            "No ensemble read for this robot (one is read for the full cases of the default "
+            f"model `stiff` only, from `{_shown(results_dir)}`, which `{command}` makes): the "
+            "evidence is this run alone, low = high = margin, and each verdict is that one "
+            "sample's (`wbj.report`, the sign rule).\n\n"
         )
     if ensemble is None:
         return rule + (
