@@ -304,7 +304,7 @@ def markdown_text(margins: pd.DataFrame, events: pd.DataFrame, engine: str,
             f"`{SPECS[engine].relative_to(REPO_ROOT)}`). {len(members)} robots "
             f"(`wbj.sim.config.ENSEMBLE`: " + ", ".join(f"`{m}`" for m in members) + f"), each "
             f"run {n_rep} times: as it is (replica 0) and from starts perturbed by ~1e-9 rad per "
-            "joint (replicas 1+, `Protocol.replica`), {len(labels)} samples in all. Margin: the "
+            f"joint (replicas 1+, `Protocol.replica`), {len(labels)} samples in all. Margin: the "
             "difference between the controllers the claim's rule compares (mm, or rad for rotation "
             "and involvement), positive where the paper's ranking holds, on the window "
             "`results/claims.csv` uses. low / high: the least and greatest margin over every "
