@@ -506,7 +506,7 @@ def claim_checks(runs: Runs, ensemble: Ensemble | None = None,
                 f"case {k}: {_pm(v, rule.unit)}" for k, v in d.per_case.items()
             )
         elif n > 1:
-            text += f"; on {n} robots and replicas: " + (
+            text += f"; over {n} samples: " + (
                 f"condition {d.condition}" if claim_id == "c4-joint-limits"
                 else _pm(SignVerdict(d.verdict, d.margin_low, d.margin_high, d.condition),
                          rule.unit)
