@@ -66,6 +66,8 @@ def test_littledogs_design_is_unchanged_by_the_robot_key():
         (lambda: ensemble.design({"models": ["stiff", "stiff-ball"], "robot": "solo12"}),
          "LittleDog's only"),
         (lambda: ensemble.main(["--robot", "no-such-robot"]), "unknown robot"),
+        (lambda: ensemble.design({"replicas": 2, "variant_replicas": 0}), "variant_replicas"),
+        (lambda: ensemble.robot_study("solo12", variant_replicas=1), "goes with variants"),
     ],
 )  # fmt: skip
 def test_a_bad_robot_is_refused(call, match):
@@ -169,3 +171,21 @@ def test_the_committed_robot_claims_are_read_over_the_robots_ensemble(robot, eng
     for claim, row in claims.iterrows():
         if math.isfinite(row["margin"]):
             assert margins.loc[claim, "stiff"] == pytest.approx(row["margin"], rel=1e-5, abs=1e-6)
+
+
+def test_the_variants_can_run_fewer_replicas_than_the_default():
+    """``variant_replicas``: the default robot keeps its replicas, each variant runs its own
+    count, every sample with all twelve runs; the tables' intro says both counts."""
+    study = ensemble.robot_study("a1", variants=True, variant_replicas=2)
+    samples = {}
+    for r in study.runs:
+        key = (r.model, dict(r.protocol).get("replica", 0))
+        samples[key] = samples.get(key, 0) + 1
+    assert set(samples.values()) == {12}
+    models = {m for m, _ in samples}
+    assert models == set(ensemble.ROBOT_MODELS)
+    assert sorted(k for m, k in samples if m == ensemble.DEFAULT_MEMBER) == list(range(8))
+    assert all(sorted(k for m, k in samples if m == v) == [0, 1]
+               for v in models - {ensemble.DEFAULT_MEMBER})  # fmt: skip
+    intro = ensemble._robot_intro("a1", "pybullet", list(ensemble.ROBOT_MODELS), 8, 20, 2)
+    assert "the default run 8 times, each variant 2 times" in intro[2]

@@ -95,13 +95,15 @@ damper and servo bandwidth by the robot's ratios (the default's ×0.5 is the rob
 def design(table: Mapping[str, Any]) -> list[Run]:
     """The ensemble's runs (the spec's ``[design]`` function): ``models`` (names of
     :data:`ENSEMBLE`, the default first), ``replicas`` (an int >= 1: replica 0 and that many
-    minus one perturbed ones), ``engine``, ``robot`` (a robot's name or URDF path, ``Run.robot``;
+    minus one perturbed ones), ``variant_replicas`` (the same for every model but the default;
+    default ``replicas``), ``engine``, ``robot`` (a robot's name or URDF path, ``Run.robot``;
     default ``""``, LittleDog's committed model, whose runs are those from before robots
     existed; another robot takes :data:`ROBOT_MODELS` only). Every paper case with every paper
     controller."""
     table = dict(table)
     models = table.pop("models", list(ENSEMBLE))
     replicas = table.pop("replicas", 1)
+    variant_replicas = table.pop("variant_replicas", replicas)
     engine = table.pop("engine", "pybullet")
     robot = check_robot(table.pop("robot", ""))  # ValueError naming a bad name or file
     if table:
@@ -115,12 +117,14 @@ def design(table: Mapping[str, Any]) -> list[Run]:
         bad = [m for m in models if m not in ROBOT_MODELS]
         raise ValueError(f"robot {robot!r}: models {bad} are LittleDog's only (its 11 mm ball "
                          f"feet); another robot takes {list(ROBOT_MODELS)}")  # fmt: skip
-    if isinstance(replicas, bool) or not isinstance(replicas, int) or replicas < 1:
-        raise ValueError(f"replicas must be an integer >= 1, got {replicas!r}")
+    for name, count in (("replicas", replicas), ("variant_replicas", variant_replicas)):
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {count!r}")
     return [
         Run(kind="ranked-case", target=n, controller=c, model=m, engine=engine,
             protocol={"replica": k} if k else (), robot=robot)
-        for m in models for k in range(replicas) for n in _CASES for c in PAPER_CONTROLLERS
+        for m in models for k in range(replicas if m == DEFAULT_MEMBER else variant_replicas)
+        for n in _CASES for c in PAPER_CONTROLLERS
     ]  # fmt: skip
 
 
@@ -255,8 +259,9 @@ def _fmt(value: float, unit: str) -> str:
 
 
 def _robot_intro(robot: str, engine: str, members: Sequence[str], n_rep: int,
-                 n_samples: int) -> list[str]:  # fmt: skip
-    """The heading and the first paragraph of another robot's ``ensemble.md``."""
+                 n_samples: int, n_variant_rep: int | None = None) -> list[str]:  # fmt: skip
+    """The heading and the first paragraph of another robot's ``ensemble.md`` (``n_rep`` the
+    default robot's runs, ``n_variant_rep`` each variant's, default ``n_rep``)."""
     command = f"python -m wbj.experiments.ensemble --robot {robot}"
     command += " --engine mujoco" if engine == "mujoco" else ""
     if len(members) == 1:
@@ -269,8 +274,10 @@ def _robot_intro(robot: str, engine: str, members: Sequence[str], n_rep: int,
         what = (
             f"{len(members)} robots (`wbj.sim.config.ENSEMBLE` scaled to {robot}: "
             + ", ".join(f"`{m}`" for m in members)
-            + f"), each run {n_rep} times"
-        )
+            + (f"), each run {n_rep} times" if n_variant_rep in (None, n_rep) else
+               f"), the default run {n_rep} times, each variant {n_variant_rep} "
+               f"time{'s' if n_variant_rep > 1 else ''}")
+        )  # fmt: skip
         variants = " LittleDog's 11 mm ball feet (`stiff-ball`) are not another robot's."
     return [
         f"# The ensemble of {robot}: every claim's evidence on its replicas",
@@ -295,7 +302,9 @@ def markdown_text(margins: pd.DataFrame, events: pd.DataFrame, engine: str,
     members = list(dict.fromkeys(label.split("#")[0] for label in labels))
     n_rep = len(labels) // len(members)
     if robot:
-        intro = _robot_intro(robot, engine, members, n_rep, len(labels))
+        runs = [sum(label.split("#")[0] == m for label in labels) for m in members]
+        intro = _robot_intro(robot, engine, members, runs[0], len(labels),
+                             runs[1] if len(runs) > 1 else None)  # fmt: skip
     else:
         intro = [
             "# The ensemble: every claim's evidence on plausible robots and their replicas",
@@ -348,10 +357,12 @@ def write_tables(frame: pd.DataFrame, results: Path, engine: str, wall: float | 
 
 
 def robot_study(robot: str, engine: str = "pybullet", *, variants: bool = False,
-                replicas: int | None = None, spec: Path | None = None):  # fmt: skip
+                replicas: int | None = None, spec: Path | None = None,
+                variant_replicas: int | None = None):  # fmt: skip
     """The ensemble of another robot (:data:`ROBOT_SPEC` with the design's ``robot`` and
     ``engine`` set): the default robot and its replicas; ``variants``: the models of
-    :data:`ROBOT_MODELS` too; ``replicas``: in place of the spec's; ``spec``: another copy of
+    :data:`ROBOT_MODELS` too; ``replicas``: in place of the spec's; ``variant_replicas``: each
+    variant's (default: as the default robot's); ``spec``: another copy of
     the spec (default :data:`ROBOT_SPEC`). ValueError for a bad robot name or path, engine or
     count."""
     import tomllib
@@ -370,6 +381,10 @@ def robot_study(robot: str, engine: str = "pybullet", *, variants: bool = False,
         table["models"] = list(ROBOT_MODELS)
     if replicas is not None:
         table["replicas"] = replicas
+    if variant_replicas is not None:
+        if not variants:
+            raise ValueError("variant_replicas goes with variants")
+        table["variant_replicas"] = variant_replicas
     return study_from_mapping({**data, "design": table}, name=spec.stem)
 
 
@@ -407,6 +422,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=None,
         help="with --robot: replicas per model (default: the spec's)",
     )
+    parser.add_argument(
+        "--variant-replicas",
+        type=int,
+        default=None,
+        metavar="N",
+        help="with --variants: each variant's replicas (default: as --replicas)",
+    )
     parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
     parser.add_argument("--scheduler", default=None, help="an existing Dask scheduler")
     args = parser.parse_args(argv)
@@ -415,10 +437,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     t0 = time.perf_counter()
     robot = check_robot(args.robot)
     if robot:
-        study = robot_study(robot, args.engine, variants=args.variants, replicas=args.replicas)
+        if args.variant_replicas is not None and not args.variants:
+            parser.error("--variant-replicas goes with --variants")
+        study = robot_study(robot, args.engine, variants=args.variants, replicas=args.replicas,
+                            variant_replicas=args.variant_replicas)  # fmt: skip
         results = robot_results(robot, args.engine, args.out)
     else:
-        if args.variants or args.replicas is not None:
+        if args.variants or args.replicas is not None or args.variant_replicas is not None:
             parser.error("--variants and --replicas go with --robot (LittleDog's ensemble is "
                          "its spec's)")  # fmt: skip
         study = load_study(SPECS[args.engine])
