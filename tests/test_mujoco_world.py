@@ -379,17 +379,23 @@ def _contacts_numpy(w: MujocoWorld) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return force, point, np.array([n > 0.0 for n in normal_sum]), non_foot
 
 
-def test_the_contact_read_in_floats_gives_the_bits_of_its_numpy_form() -> None:
-    """The state read's contacts in plain floats against the numpy form they replaced, bit for
-    bit, over feet loaded and lifted, on terrain boxes, and the body on the ground."""
+_CONTACT_TOL = 1e-12  # [N], [m] and relative: a few ulps of forces up to ~30 N, points ~1 m
+
+
+def test_the_contact_read_in_floats_matches_its_numpy_form() -> None:
+    """The state read's contacts in plain floats against the numpy form they replaced, over feet
+    loaded and lifted, on terrain boxes, and the body on the ground. Two code paths: on the
+    machine that wrote them they agree bit for bit (the committed MuJoCo tables came back
+    byte-identical), but numpy's ``f_local @ frame`` may take a BLAS kernel with fused
+    multiply-adds on another x86-64 CPU, so they are held to :data:`_CONTACT_TOL` here."""
     checked = 0
 
     def check(w: MujocoWorld) -> None:
         nonlocal checked
         s = w.state()
         force, point, in_contact, non_foot = _contacts_numpy(w)
-        assert np.array_equal(s.contact_force, force)
-        assert np.array_equal(s.contact_point, point)
+        np.testing.assert_allclose(s.contact_force, force, rtol=_CONTACT_TOL, atol=_CONTACT_TOL)
+        np.testing.assert_allclose(s.contact_point, point, rtol=_CONTACT_TOL, atol=_CONTACT_TOL)
         assert np.array_equal(s.in_contact, in_contact) and s.non_foot_contact == non_foot
         checked += w.mj_data.ncon
 
