@@ -12,7 +12,8 @@ nominal posture's (front knees negative, back knees positive).
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Protocol
+from collections.abc import Sequence
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -32,7 +33,15 @@ from wbj.model import (
 )
 from wbj.rotations import rot_x, rot_y
 
-__all__ = ["LITTLEDOG_LEGS", "LegGeometry", "LegPose", "LittleDogLegs", "leg_clearance", "leg_ik"]
+__all__ = [
+    "LITTLEDOG_LEGS",
+    "LegGeometry",
+    "LegPose",
+    "LittleDogLegs",
+    "leg_clearance",
+    "leg_ik",
+    "placed_clearance",
+]
 
 AXIS_SPACING = 0.004  # [m] the clearance is taken at points this far apart along each axis
 _AROUND = 8  # terrain heights taken on a circle of one radius around each such point
@@ -164,17 +173,26 @@ def leg_clearance(terrain, leg: str, q: np.ndarray, x_b: np.ndarray, R_b: np.nda
     cylinder would be inside the terrain. (The axis points and the circle are those of
     :data:`_SAMPLES`, computed once per cylinder.)
     """
+    frames = link_frames(leg, q)
+    return placed_clearance(terrain, [(*frames[s.link], s) for s in _SAMPLES[leg]], x_b, R_b)
+
+
+def placed_clearance(terrain, placed: Sequence[tuple[np.ndarray, np.ndarray, Any]],
+                     x_b: np.ndarray, R_b: np.ndarray) -> float:  # fmt: skip
+    """[m] :func:`leg_clearance`'s rule for shapes already placed on their links: ``placed`` is
+    ``(origin (3,) [m], rot (3, 3), samples)`` per shape, the link's frame in the body and the
+    shape's samples (``axis`` (n, 3) [m] in the link frame, ``radius`` [m], ``ring`` (k, 2) [m]);
+    body pose ``x_b`` (3,) [m], ``R_b`` (3, 3). Any robot's legs share it
+    (:meth:`wbj.locomotion.robot_leg.RobotLegs.clearance`)."""
     x_b = np.asarray(x_b, dtype=float)
     R_b = np.asarray(R_b, dtype=float)
-    frames = link_frames(leg, q)
-    bottoms, xs, ys = [], [], []  # per cylinder: its points' lowest rim height, the ring's x, y
-    for shape in _SAMPLES[leg]:
-        origin, rot = frames[shape.link]
+    bottoms, xs, ys = [], [], []  # per shape: its points' lowest rim height, the ring's x, y
+    for origin, rot, shape in placed:
         points = x_b + (origin + shape.axis @ rot.T) @ R_b.T  # (n, 3) world
         bottoms.append(points[:, 2] - shape.radius)
         xs.append(points[:, :1] + shape.ring[None, :, 0])
         ys.append(points[:, 1:2] + shape.ring[None, :, 1])
-    # the terrain under every cylinder's points in one look-up (point by point: no rounding
+    # the terrain under every shape's points in one look-up (point by point: no rounding
     # depends on how the points are grouped)
     tops = _heights(terrain, np.concatenate(xs), np.concatenate(ys)).max(axis=1)
     return float((np.concatenate(bottoms) - tops).min())

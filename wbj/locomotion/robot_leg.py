@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from wbj.locomotion.leg import _RING, AXIS_SPACING, LegPose, _heights, _wrap
+from wbj.locomotion.leg import _RING, AXIS_SPACING, LegPose, _wrap, placed_clearance
 from wbj.model import LEGS
 from wbj.rotations import rot_x, rot_y
 
@@ -188,15 +188,5 @@ class RobotLegs:
         shapes = self._chains[leg].shapes
         if not shapes:
             return math.inf
-        x_b = np.asarray(x_b, dtype=float)
-        R_b = np.asarray(R_b, dtype=float)
         frames = self.frames(leg, q)
-        bottoms, xs, ys = [], [], []
-        for shape in shapes:
-            origin, rot = frames[shape.joint]
-            points = x_b + (origin + shape.axis @ rot.T) @ R_b.T  # (n, 3) world
-            bottoms.append(points[:, 2] - shape.radius)
-            xs.append(points[:, :1] + shape.ring[None, :, 0])
-            ys.append(points[:, 1:2] + shape.ring[None, :, 1])
-        tops = _heights(terrain, np.concatenate(xs), np.concatenate(ys)).max(axis=1)
-        return float((np.concatenate(bottoms) - tops).min())
+        return placed_clearance(terrain, [(*frames[s.joint], s) for s in shapes], x_b, R_b)
