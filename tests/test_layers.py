@@ -17,7 +17,7 @@ import pytest
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "wbj"
 
 PARTS: dict[str, tuple[str, ...]] = {
-    "model": ("model", "io", "codegen_runtime", "validation", "rotations", "generated"),
+    "model": ("model", "io", "codegen_runtime", "native", "validation", "rotations", "generated"),
     "robots": ("robots",),
     "kinematics": ("kinematics", "jacobians", "constrained", "sampling"),
     "controllers": ("controllers",),

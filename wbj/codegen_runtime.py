@@ -321,24 +321,25 @@ def locked(path: Path):
         yield
 
 
-def library_for(source: bytes, stem: str) -> Path:
+def library_for(source: bytes, stem: str, flags: tuple[str, ...] = ()) -> Path:
     """Where the library of the C ``source`` is cached: ``<cache>/<stem>_<key>.so``, the key
-    the SHA-256 of the source and :data:`COMPILE_FLAGS` (a changed source, or other flags, gets
-    a new library)."""
+    the SHA-256 of the source, :data:`COMPILE_FLAGS` and any extra ``flags`` (a changed source,
+    or other flags, gets a new library)."""
     key = hashlib.sha256(source)
-    key.update(" ".join(COMPILE_FLAGS).encode())
+    key.update(" ".join(COMPILE_FLAGS + tuple(flags)).encode())
     return _cache_dir() / f"{stem}_{key.hexdigest()[:16]}.so"
 
 
-def build_library(source: bytes, stem: str) -> Path | None:
+def build_library(source: bytes, stem: str, flags: tuple[str, ...] = ()) -> Path | None:
     """The compiled library of the C ``source`` (:func:`library_for`), built now with
-    :data:`COMPILE_FLAGS` if it is not cached: atomically, under its lock file, so concurrent
-    processes build it once and never load a partial file. ``None`` when there is no compiler.
+    :data:`COMPILE_FLAGS` and the extra ``flags`` if it is not cached: atomically, under its
+    lock file, so concurrent processes build it once and never load a partial file. ``None``
+    when there is no compiler.
 
     Raises:
         CompileError: the compiler failed on the source.
     """
-    library = library_for(source, stem)
+    library = library_for(source, stem, flags)
     if library.exists():
         return library
     compiler = _compiler()
@@ -354,7 +355,7 @@ def build_library(source: bytes, stem: str) -> Path | None:
         os.close(fd)
         try:
             result = subprocess.run(
-                [compiler, *COMPILE_FLAGS, "-x", "c", "-o", so_tmp, c_path, "-lm"],
+                [compiler, *COMPILE_FLAGS, *flags, "-x", "c", "-o", so_tmp, c_path, "-lm"],
                 capture_output=True,
                 text=True,
             )

@@ -15,6 +15,7 @@ controller.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace
@@ -23,7 +24,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from wbj import kinematics, validation
+from wbj import kinematics, native, validation
 from wbj.cases import Case, time_scaled
 from wbj.codegen_runtime import FastFunction
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
@@ -221,6 +222,14 @@ def _svd_rotation(h: list[float]) -> list[float]:
 _kinematics: FastFunction | None = None
 
 
+def _littledog_kinematics() -> FastFunction:
+    """LittleDog's generated kinematics function (one per process)."""
+    global _kinematics
+    if _kinematics is None:
+        _kinematics = FastFunction("kinematics")
+    return _kinematics
+
+
 class _Reanchored(NamedTuple):
     """What :func:`_reanchored` computed, in floats."""
 
@@ -238,11 +247,8 @@ def _reanchored(
     four rows, ``q_cmd`` finite; ``start``: where the fit's rotation search starts
     (:func:`_kabsch_rotation`); ``kin``: the robot's kinematics function (its outputs laid out
     as LittleDog's; ``None``: LittleDog's)."""
-    global _kinematics
     if kin is None:
-        if _kinematics is None:
-            _kinematics = FastFunction("kinematics")
-        kin = _kinematics
+        kin = _littledog_kinematics()
     kin.inputs[0][:] = q_cmd
     kin()
     feet = kin.outputs[0].tolist()  # FP_L, rows of (4, 3)
@@ -352,12 +358,16 @@ class Drive:
     ``q_cmd += q'_a dt``, clipped to the joint limits and (``anti_windup``) to within
     :meth:`~wbj.sim.config.SimConfig.command_window` of the measured angle; with ``reanchor``,
     the stance legs' command is re-anchored to the measured stance feet each period
-    (:func:`reanchored_command`)."""
+    (:func:`reanchored_command`).
+
+    The command's arithmetic runs compiled where it can (``wbj/native/drive.c``,
+    :mod:`wbj.native`), bitwise the same as the Python form here (:meth:`_command_python`),
+    which runs where it cannot (no compiler, the pure backend, ``WBJ_NATIVE=0``)."""
 
     def __init__(self, world: World, q_cmd: np.ndarray, anti_windup: bool = True,
                  reanchor: bool = True) -> None:  # fmt: skip
         self.world = world
-        self.q_cmd = np.array(q_cmd, dtype=float)
+        self._q_cmd = np.array(q_cmd, dtype=float)
         self.dt = world.config.dt
         # [rad] how far the command may run ahead of the measured angle (SimConfig)
         sim = world.sim_robot
@@ -373,12 +383,99 @@ class Drive:
         # the stance and its feet's anchors, four [x, y, z] rows [m], world
         self._anchors: tuple[tuple[int, ...], list[list[float]]] | None = None
         self._rotation: list[float] | None = None  # the last period's fit rotation, row-major
+        self._native = native.drive()
+        if self._native is not None:
+            self._native_setup()
+
+    @property
+    def q_cmd(self) -> np.ndarray:
+        """(12,) [rad] the servo position command last sent (written in place each period)."""
+        return self._q_cmd
+
+    @q_cmd.setter
+    def q_cmd(self, value: np.ndarray) -> None:
+        self._q_cmd[:] = validation.as_array(value, (N_JOINTS,), "q_cmd")
+
+    def _native_setup(self) -> None:
+        """The compiled command's blocks (:data:`wbj.native.DRIVE`) and its pointer table."""
+        lay = native.DRIVE
+        d = self._d = np.zeros(lay.d_size)
+        n = self._n = np.zeros(lay.n_size, dtype=np.int64)
+        d[lay.max_error : lay.max_error + N_JOINTS] = self.max_error
+        d[lay.lower : lay.lower + N_JOINTS] = self._lower
+        d[lay.upper : lay.upper + N_JOINTS] = self._upper
+        d[lay.dt] = self.dt
+        d[lay.anchor_force] = self._anchor_force
+        n[lay.anti_windup] = self.anti_windup
+        n[lay.reanchor] = self.reanchor
+        self._qd = np.zeros(N_JOINTS)
+        self._q_a = d[lay.q_a : lay.q_a + N_JOINTS]
+        self._x_b = d[lay.x_b : lay.x_b + 3]
+        self._R_b = d[lay.R_b : lay.R_b + 9].reshape(3, 3)
+        self._feet = d[lay.feet : lay.feet + 12].reshape(4, 3)
+        self._fz = d[lay.fz : lay.fz + 4]
+        kin = self._kin or _littledog_kinematics()
+        self._kin_native = kin
+        slots = {lay.io_d: d, lay.io_n: n, lay.io_q_cmd: self._q_cmd, lay.io_qd: self._qd,
+                 lay.io_kin_q: kin.inputs[0], lay.io_kin_feet: kin.outputs[0],
+                 lay.io_kin_jac: kin.outputs[2]}  # fmt: skip
+        self._io_table = (ctypes.c_void_p * lay.io_size)(
+            *(slots[i].ctypes.data for i in range(lay.io_size))
+        )
+        self._io = ctypes.addressof(self._io_table)
+        self._native_stance: tuple[int, ...] | None = None
 
     def step(self, tick: Tick, state: MeasuredState, com_ref, swing_ref):
         if isinstance(tick, HqpTick):
-            tick.set_servo_command(self.q_cmd)
+            tick.set_servo_command(self._q_cmd)
         out = tick(state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
-        q_next = self.q_cmd + out.qd_a * self.dt
+        if self._native is None:
+            self._command_python(tick, state, out.qd_a)
+        else:
+            self._command_native(tick, state, out.qd_a)
+        self.world.step(self._q_cmd, out.qd_a)
+        return out
+
+    def _command_native(self, tick: Tick, state: MeasuredState, qd_a: np.ndarray) -> None:
+        """:meth:`_command_python` by ``wbj/native/drive.c``, bitwise the same."""
+        self._qd[:] = qd_a
+        self._q_a[:] = state.q_a
+        if self.reanchor:
+            stance = tick.stance_indices
+            if stance != self._native_stance:  # a new stance: the anchors latch
+                lay, n = native.DRIVE, self._n
+                n[lay.k] = len(stance)
+                n[lay.stance : lay.stance + len(stance)] = stance
+                n[lay.latch] = 1
+                self._native_stance = stance
+            self._x_b[:] = state.x_b
+            self._R_b[:] = state.R_b
+            self._feet[:] = state.foot_world
+            self._fz[:] = state.contact_force[:, 2]
+        if self._native.command(self._io):
+            self._kin_native()
+            if self._native.reanchor(self._io):
+                self._reanchor_python()
+
+    def _reanchor_python(self) -> None:
+        """The re-anchoring the compiled form left to Python (the SVD fallback of the fit, or
+        the singular leg's error), from the compiled form's blocks, as :meth:`_command_python`
+        does it."""
+        lay, d, n = native.DRIVE, self._d, self._n
+        q_next = d[lay.q_next : lay.q_next + N_JOINTS].copy()
+        start = d[lay.rotation : lay.rotation + 9].tolist() if n[lay.has_rotation] else None
+        anchors = d[lay.anchors : lay.anchors + 12].reshape(4, 3).tolist()
+        done = _reanchored(q_next, self._x_b.tolist(), self._R_b.ravel().tolist(),
+                           self._native_stance, anchors, start, self._kin)  # fmt: skip
+        q_next[:] = done.q_cmd
+        d[lay.rotation : lay.rotation + 9] = done.rotation
+        n[lay.has_rotation] = 1
+        np.minimum(np.maximum(q_next, self._lower, out=q_next), self._upper, out=self._q_cmd)
+
+    def _command_python(self, tick: Tick, state: MeasuredState, qd_a: np.ndarray) -> None:
+        """The period's command in Python: integrate ``qd_a``, clip to the window, re-anchor,
+        clip to the limits, into :attr:`q_cmd`."""
+        q_next = self._q_cmd + qd_a * self.dt
         if self.anti_windup:  # clip to the window (the ufuncs: numpy's clip wrapper costs ~3 us)
             np.maximum(q_next, state.q_a - self.max_error, out=q_next)
             np.minimum(q_next, state.q_a + self.max_error, out=q_next)
@@ -397,9 +494,7 @@ class Drive:
                                anchors, self._rotation, self._kin)  # fmt: skip
             q_next[:] = done.q_cmd
             self._rotation = done.rotation  # the next period's fit starts from it
-        np.minimum(np.maximum(q_next, self._lower, out=q_next), self._upper, out=self.q_cmd)
-        self.world.step(self.q_cmd, out.qd_a)
-        return out
+        np.minimum(np.maximum(q_next, self._lower, out=q_next), self._upper, out=self._q_cmd)
 
 
 def _blend(start: np.ndarray, goal: np.ndarray, t: float, duration: float) -> np.ndarray:

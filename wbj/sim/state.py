@@ -47,3 +47,13 @@ class MeasuredState:
         ):  # fmt: skip
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
+
+    @classmethod
+    def _of_read_only(cls, **fields) -> MeasuredState:
+        """The state of ``fields`` (every field, by name) without ``__init__``'s per-field
+        work (~1 µs where ``MeasuredState(...)`` takes ~10 µs): for an engine's compiled read
+        only, which guarantees that every array is read-only already (views of one read-only
+        block; tests/test_native_world.py checks the states it makes)."""
+        state = object.__new__(cls)
+        state.__dict__.update(fields)
+        return state

@@ -8,6 +8,7 @@ Conventions (SI units, world axes, z up): ``q_a`` and every ``(12,)`` array foll
 
 from __future__ import annotations
 
+import ctypes
 import math
 import tempfile
 from collections.abc import Sequence
@@ -18,7 +19,7 @@ from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
-from wbj import model
+from wbj import model, native
 from wbj.io import write_text
 from wbj.sim._pybullet import pybullet as pb
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
@@ -211,7 +212,33 @@ class World:
             link = shape[1]
             per_link[link] = per_link.get(link, -1) + 1
             self._visual_colours.append((link, per_link[link], tuple(shape[7])))
+        self._native = native.pybullet_state() if self._position_servo and not self._delay else None
+        self._native_fresh = False  # the native block holds the last step's reads
+        if self._native is not None:
+            self._native_setup()
         self.reset()
+
+    def _native_setup(self) -> None:
+        """The compiled state read's blocks (:data:`wbj.native.PYBULLET_STATE`)."""
+        lay = native.PYBULLET_STATE
+        self._s = np.zeros(lay.s_size)
+        c = self._c = np.zeros(lay.c_size)
+        c[lay.foot_point : lay.foot_point + 12] = np.ravel(self._foot_point_rows)
+        c[lay.reach2] = self._reach2
+        n_links = 2 + max(self._foot_link_to_leg)  # entries link + 1 (the base is -1)
+        link_leg = [-1] * n_links
+        for link, leg in self._foot_link_to_leg.items():
+            link_leg[link + 1] = leg
+        ground = sorted(self._ground)
+        self._m = np.array([model.N_JOINTS, n_links, len(ground), *link_leg, *ground],
+                           dtype=np.int64)  # fmt: skip
+        self._in_contact = np.zeros(4, dtype=bool)
+        blocks = {lay.io_s: self._s, lay.io_c: self._c, lay.io_m: self._m,
+                  lay.io_in_contact: self._in_contact}  # fmt: skip
+        self._io_table = (ctypes.c_void_p * lay.io_size)(
+            *(blocks[i].ctypes.data for i in range(lay.io_size))
+        )
+        self._io = ctypes.addressof(self._io_table)
 
     # ------------------------------------------------------------------ construction
     def _make_ground(self) -> int:
@@ -404,6 +431,7 @@ class World:
         # position servo's steps do not update it)
         self._foot_down = self._feet_touching(self._foot_centres(compute_fk=False))
         self._state: MeasuredState | None = None
+        self._native_fresh = False
         return self.state()
 
     def fix_base(self, height: float = 0.4) -> None:
@@ -420,6 +448,7 @@ class World:
         self._contacts = ()
         self._classified = None
         self._state = None
+        self._native_fresh = False
 
     # ------------------------------------------------------------------ state transfer
     def snapshot(self) -> WorldSnapshot:
@@ -458,6 +487,7 @@ class World:
         self._t = self._step_count * self.config.dt
         self._mass_cache = None
         self._state = None
+        self._native_fresh = False
         return self.state()
 
     def ground_height(self, x: float, y: float) -> float:
@@ -507,6 +537,7 @@ class World:
         pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
         pb.getBaseVelocity(robot, physicsClientId=cid)
         self._state = None
+        self._native_fresh = False
 
     def settle(self, duration: float, q_hold: np.ndarray | None = None) -> MeasuredState:
         """Run ``duration`` [s] with the servos holding ``q_hold`` (12,) [rad] at zero velocity
@@ -520,6 +551,10 @@ class World:
         return self.state()
 
     def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        if self._native is not None:
+            self._advance_native(q_cmd, qd_cmd)
+            return
+        self._native_fresh = False
         cid, robot, joints = self._client, self._robot, self._pb_joint
         n_sub = self.config.servo_substeps
         position = self._position_servo
@@ -552,6 +587,45 @@ class World:
         self._q_hold = q_cmd
         # the mean torque over the period (impulse / dt); x / 1 is x
         self._tau = tau_sum if n_sub == 1 else tau_sum / n_sub
+        self._state = None
+
+    def _advance_native(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        """:meth:`_advance` for the undelayed position servo with the reads assembled by
+        ``wbj/native/pybullet_state.c`` (bitwise the Python form's): the joints after every
+        physics step, the feet and contacts after the last (reading them is free of side
+        effects, and the state takes the last step's)."""
+        cid, robot, joints = self._client, self._robot, self._pb_joint
+        n_sub = self.config.servo_substeps
+        nat, io = self._native, self._io
+        self._position_targets(q_cmd.tolist(), qd_cmd.tolist())
+        for i in range(n_sub):
+            pb.stepSimulation(physicsClientId=cid)
+            self._substep_count += 1
+            nat.joints(pb.getJointStates(robot, joints, physicsClientId=cid), io, i == 0)
+        self._contacts = pb.getContactPoints(bodyA=robot, physicsClientId=cid)
+        links = pb.getLinkStates(robot, self._foot_link, computeForwardKinematics=False,
+                                 physicsClientId=cid)  # fmt: skip
+        nat.contacts(self._contacts, links, io)
+        self._classified = None  # _classify() recomputes it on demand
+        pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
+        lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
+        nat.base(pos, quat, lin, ang, io)
+        lay, b = native.PYBULLET_STATE, self._s.copy()  # this period's reads, read-only
+        b.setflags(write=False)
+        self._read = b
+        self._read_in_contact = self._in_contact.copy()
+        self._read_in_contact.setflags(write=False)
+        self._q = b[lay.q : lay.q + model.N_JOINTS]
+        self._qd = b[lay.qd : lay.qd + model.N_JOINTS]
+        tau = b[lay.tau : lay.tau + model.N_JOINTS]
+        if n_sub != 1:
+            tau = tau / n_sub
+            tau.setflags(write=False)
+        self._tau = tau
+        self._step_count += 1
+        self._t = self._step_count * self.config.dt
+        self._q_hold = q_cmd
+        self._native_fresh = True
         self._state = None
 
     def _position_targets(self, q_cmd: list[float], qd_cmd: list[float]) -> None:
@@ -703,9 +777,42 @@ class World:
         """(4, 3) [m] foot-sphere centres in the world, ``LEGS`` order."""
         return np.array(self._foot_rows(compute_fk))
 
+    def _read_state_native(self) -> MeasuredState:
+        """:meth:`_read_state` from the last step's reads, assembled by
+        ``wbj/native/pybullet_state.c`` (bitwise the same)."""
+        lay, b = native.PYBULLET_STATE, self._read
+        in_contact = self._read_in_contact
+        point = b[lay.point : lay.point + 12].reshape(4, 3)
+        if self.terrain is not None and not in_contact.all():  # airborne: over its ground
+            point = point.copy()
+            for leg in range(4):
+                if not in_contact[leg]:
+                    point[leg, 2] = self.ground_height(float(point[leg, 0]), float(point[leg, 1]))
+            point.setflags(write=False)
+        x, y, z = b[lay.x_b : lay.x_b + 3].tolist()
+        return MeasuredState._of_read_only(
+            t=self._t,
+            x_b=b[lay.x_b : lay.x_b + 3],
+            R_b=b[lay.R_b : lay.R_b + 9].reshape(3, 3),
+            v_b=b[lay.v_b : lay.v_b + 3],
+            omega_b=b[lay.omega_b : lay.omega_b + 3],
+            q_a=self._q,
+            qd_a=self._qd,
+            tau=self._tau,
+            foot_world=b[lay.feet : lay.feet + 12].reshape(4, 3),
+            contact_force=b[lay.force : lay.force + 12].reshape(4, 3),
+            contact_point=point,
+            in_contact=in_contact,
+            non_foot_contact=bool(b[lay.non_foot]),
+            body_height=z - self.ground_height(x, y),
+        )
+
     def _read_state(self) -> MeasuredState:
         """Read the state with plain Python arithmetic on PyBullet's tuples (numpy calls on
-        3-vectors dominate the cost otherwise); the contacts as :meth:`_classify` sorted them."""
+        3-vectors dominate the cost otherwise); the contacts as :meth:`_classify` sorted them.
+        Right after a step with the native reads: :meth:`_read_state_native`."""
+        if self._native_fresh:
+            return self._read_state_native()
         cid, robot = self._client, self._robot
         pos, quat = pb.getBasePositionAndOrientation(robot, physicsClientId=cid)
         lin, ang = pb.getBaseVelocity(robot, physicsClientId=cid)
