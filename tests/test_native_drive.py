@@ -152,3 +152,36 @@ def test_a_rough_walk_is_bitwise_the_same_with_the_compiled_loop():
     with native.disabled():
         slow = walk("rough", seed=1, steps=3)
     assert _same_result(fast, slow)
+
+
+@pytest.mark.parametrize("copy_native", [True, False], ids=["native-copy", "python-copy"])
+def test_a_copied_drive_goes_on_as_the_original(copy_native):
+    """``copy.deepcopy`` of a drive in the middle of a stance (the claim map's shared
+    preparation) carries its anchors and fit rotation, natively or into the Python form, and
+    never writes into the original's arrays."""
+    import copy
+
+    rng = np.random.default_rng(9)
+    world = _World()
+    drive = Drive(world, Q_NOMINAL)
+    stance = STANCES[1]
+    inputs = []
+    for _ in range(60):
+        q_a = drive.q_cmd + rng.uniform(-0.02, 0.02, 12)
+        inputs.append((_state(rng, q_a, kinematics.feet_body(q_a), False),
+                       rng.uniform(-2.0, 2.0, 12)))  # fmt: skip
+    for state, qd in inputs[:30]:
+        drive.step(_Tick(stance, qd), state, None, None)
+    if copy_native:
+        twin = copy.deepcopy(drive, memo={id(world): world})
+    else:
+        with native.disabled():
+            twin = copy.deepcopy(drive, memo={id(world): world})
+    assert (twin._native is not None) == copy_native
+    assert twin.q_cmd is not drive.q_cmd
+    for state, qd in inputs[30:]:
+        drive.step(_Tick(stance, qd), state, None, None)
+        mine = drive.q_cmd.copy()
+        twin.step(_Tick(stance, qd), state, None, None)
+        assert np.array_equal(twin.q_cmd, mine)
+        assert np.array_equal(drive.q_cmd, mine)  # the twin wrote into its own arrays

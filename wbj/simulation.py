@@ -387,6 +387,35 @@ class Drive:
         if self._native is not None:
             self._native_setup()
 
+    _NATIVE_ONLY = ("_native", "_kin", "_kin_native", "_io_table", "_io", "_d", "_n", "_qd",
+                    "_q_a", "_x_b", "_R_b", "_feet", "_fz", "_native_stance")  # fmt: skip
+
+    def __getstate__(self) -> dict:
+        """A copy's state (``copy.deepcopy`` of a prepared drive, the claim map's shared
+        preparation): the compiled form's pointers and kinematics function are not copied but
+        rebuilt on the copy's own arrays, with the drive's memory (anchors, fit rotation,
+        stance) carried over."""
+        state = {k: v for k, v in self.__dict__.items() if k not in self._NATIVE_ONLY}
+        if self._native is not None:
+            state["_native_memory"] = (self._d.copy(), self._n.copy(), self._native_stance)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        memory = state.pop("_native_memory", None)
+        self.__dict__.update(state)
+        self._kin = _kinematics_of(self.world.sim_robot)
+        self._native = native.drive() if memory is not None else None
+        if self._native is not None:
+            self._native_setup()
+            self._d[:], self._n[:], self._native_stance = memory
+        elif memory is not None and memory[2] is not None:  # the memory in the Python form's
+            d, n, stance = memory
+            lay = native.DRIVE
+            if not n[lay.latch]:
+                self._anchors = (stance, d[lay.anchors : lay.anchors + 12].reshape(4, 3).tolist())
+                rotation = d[lay.rotation : lay.rotation + 9].tolist()
+                self._rotation = rotation if n[lay.has_rotation] else None
+
     @property
     def q_cmd(self) -> np.ndarray:
         """(12,) [rad] the servo position command last sent (written in place each period)."""
