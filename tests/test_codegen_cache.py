@@ -166,3 +166,16 @@ def test_the_tests_optimisation_level_gives_the_defaults_outputs_bitwise(monkeyp
                 assert np.array_equal(x, y), f["name"]
                 compared += x.size
     assert compared > 1000
+
+
+def test_a_hand_written_librarys_key_holds_its_extra_flags(monkeypatch, tmp_path):
+    """``build_library``'s extra flags (the native forms' ``-ffp-contract=off``) are part of
+    the key: the same source built without them is another library, and both run."""
+    monkeypatch.setenv("WBJ_CACHE_DIR", str(tmp_path))
+    source = b"double wbj_test_fma(double a, double b, double c) { return a * b + c; }\n"
+    plain = codegen_runtime.build_library(source, "wbj_test")
+    strict = codegen_runtime.build_library(source, "wbj_test", ("-ffp-contract=off",))
+    assert plain is not None and strict is not None
+    assert plain != strict and plain.exists() and strict.exists()
+    assert strict == codegen_runtime.library_for(source, "wbj_test", ("-ffp-contract=off",))
+    assert strict == codegen_runtime.build_library(source, "wbj_test", ("-ffp-contract=off",))
