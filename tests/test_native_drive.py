@@ -14,11 +14,11 @@ import pickle
 
 import numpy as np
 import pytest
+from drive_fakes import FakeTick, FakeWorld
 from scipy.spatial.transform import Rotation
 
 from wbj import kinematics, native
 from wbj.cases import paper_case
-from wbj.controllers.tick import TickOutput
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL, STANCE_SETS
 from wbj.robots import load
 from wbj.sim.robot_model import sim_robot
@@ -28,35 +28,6 @@ from wbj.simulation import ANCHOR_FORCE, Drive, run
 pytestmark = pytest.mark.skipif(native.drive() is None, reason="no C compiler")
 
 STANCES = [tuple(LEGS.index(leg) for leg in s) for s in STANCE_SETS]
-
-
-class _World:
-    """The attributes a Drive reads, and the commands it sends."""
-
-    def __init__(self, robot=None) -> None:
-        self.sim_robot = sim_robot(robot)
-        self.sent: list[np.ndarray] = []
-
-    class config:
-        dt = 1e-3
-        servo = "position"
-        servo_bandwidth = 100.0  # [1/s]
-
-        @staticmethod
-        def command_window() -> float:
-            return 0.05
-
-    def step(self, q_cmd, qd_cmd) -> None:
-        self.sent.append(np.array(q_cmd))
-
-
-class _Tick:
-    def __init__(self, stance, qd) -> None:
-        self.stance_indices = tuple(stance)
-        self.qd = qd
-
-    def __call__(self, *args) -> TickOutput:
-        return TickOutput(self.qd, np.zeros(3), np.zeros(3))
 
 
 def _state(rng, q_a, feet_body, far: bool) -> MeasuredState:
@@ -89,7 +60,7 @@ def test_the_compiled_command_is_bitwise_the_python_command(robot, anti_windup, 
     rob = load(robot) if robot else None
     q_nominal = sim_robot(rob).q_nominal
     rng = np.random.default_rng(seed)
-    fast_world, slow_world = _World(rob), _World(rob)
+    fast_world, slow_world = FakeWorld(rob), FakeWorld(rob)
     fast = Drive(fast_world, q_nominal, anti_windup, reanchor)
     with native.disabled():
         slow = Drive(slow_world, q_nominal, anti_windup, reanchor)
@@ -102,8 +73,8 @@ def test_the_compiled_command_is_bitwise_the_python_command(robot, anti_windup, 
         far = k % 97 == 50
         state = _state(rng, q_a, feet_of(q_a), far)
         qd = rng.uniform(-2.0, 2.0, 12)
-        fast.step(_Tick(stance, qd), state, None, None)
-        slow.step(_Tick(stance, qd), state, None, None)
+        fast.step(FakeTick(stance, qd), state, None, None)
+        slow.step(FakeTick(stance, qd), state, None, None)
         a, b = fast_world.sent[-1], slow_world.sent[-1]
         assert np.array_equal(a, b), (k, np.abs(a - b).max())
         assert np.array_equal(fast.q_cmd, slow.q_cmd)
@@ -116,7 +87,7 @@ def test_the_compiled_command_is_bitwise_the_python_command(robot, anti_windup, 
 
 
 def test_q_cmd_is_written_in_place_and_checked():
-    world = _World()
+    world = FakeWorld()
     drive = Drive(world, Q_NOMINAL)
     before = drive.q_cmd
     drive.q_cmd = Q_NOMINAL + 0.01
@@ -162,7 +133,7 @@ def test_a_copied_drive_goes_on_as_the_original(copy_native):
     import copy
 
     rng = np.random.default_rng(9)
-    world = _World()
+    world = FakeWorld()
     drive = Drive(world, Q_NOMINAL)
     stance = STANCES[1]
     inputs = []
@@ -171,7 +142,7 @@ def test_a_copied_drive_goes_on_as_the_original(copy_native):
         inputs.append((_state(rng, q_a, kinematics.feet_body(q_a), False),
                        rng.uniform(-2.0, 2.0, 12)))  # fmt: skip
     for state, qd in inputs[:30]:
-        drive.step(_Tick(stance, qd), state, None, None)
+        drive.step(FakeTick(stance, qd), state, None, None)
     if copy_native:
         twin = copy.deepcopy(drive, memo={id(world): world})
     else:
@@ -180,8 +151,8 @@ def test_a_copied_drive_goes_on_as_the_original(copy_native):
     assert (twin._native is not None) == copy_native
     assert twin.q_cmd is not drive.q_cmd
     for state, qd in inputs[30:]:
-        drive.step(_Tick(stance, qd), state, None, None)
+        drive.step(FakeTick(stance, qd), state, None, None)
         mine = drive.q_cmd.copy()
-        twin.step(_Tick(stance, qd), state, None, None)
+        twin.step(FakeTick(stance, qd), state, None, None)
         assert np.array_equal(twin.q_cmd, mine)
         assert np.array_equal(drive.q_cmd, mine)  # the twin wrote into its own arrays

@@ -109,7 +109,7 @@ def test_the_rotation_is_pybullets():
                 quat /= np.linalg.norm(quat)
             quat = tuple(quat.tolist())
             world._native.base((0.0, 0.0, 0.0), quat, (0.0,) * 3, (0.0,) * 3, world._io)
-            r_b = world._s[lay.R_b : lay.R_b + 9]
+            r_b = world._s[lay.r_b : lay.r_b + 9]
             assert np.array_equal(r_b, pb.getMatrixFromQuaternion(quat)), quat
 
 

@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from drive_fakes import FakeTick, FakeWorld
 from scipy.spatial.transform import Rotation
 
 from wbj import kinematics
-from wbj.controllers.tick import TickOutput
 from wbj.model import JOINT_LOWER, JOINT_UPPER, LEGS, Q_NOMINAL, STANCE_SETS
-from wbj.sim.robot_model import sim_robot
 from wbj.sim.state import MeasuredState
 from wbj.simulation import ANCHOR_FORCE, Drive, _kabsch_rotation, reanchored_command
 
@@ -129,39 +128,12 @@ def test_bad_inputs_are_named():
 
 
 # ---------------------------------------------------------------------------- the drive's path
-class _World:
-    sim_robot = sim_robot(None)  # LittleDog's, as a World without robot= carries
-
-    class config:  # the attributes Drive reads
-        dt = 1e-3
-        servo = "position"
-
-        @staticmethod
-        def command_window() -> float:
-            return 0.05
-
-    def __init__(self) -> None:
-        self.sent: list[np.ndarray] = []
-
-    def step(self, q_cmd, qd_cmd) -> None:
-        self.sent.append(np.array(q_cmd))
-
-
-class _Tick:
-    def __init__(self, stance, qd) -> None:
-        self.stance_indices = tuple(stance)
-        self.qd = qd
-
-    def __call__(self, *args) -> TickOutput:
-        return TickOutput(self.qd, np.zeros(3), np.zeros(3))
-
-
 def test_the_drive_reanchors_as_the_numpy_form_with_latched_and_followed_anchors():
     """Ten periods of a drive, one stance change, feet that unload and reload: the commands sent
     equal the numpy form's, with anchors latched at the stance change and following only loaded
     feet (``ANCHOR_FORCE``)."""
     rng = np.random.default_rng(11)
-    world = _World()
+    world = FakeWorld()
     _, q0, _ = _seeded(5, 0.3, 0.0)
     drive = Drive(world, q0)
     q_ref = q0.copy()
@@ -174,7 +146,7 @@ def test_the_drive_reanchors_as_the_numpy_form_with_latched_and_followed_anchors
         forces[rng.integers(4), 2] = 0.5 * ANCHOR_FORCE  # one foot unloading
         state = _state(state.x_b, state.R_b, state.q_a, state.foot_world, forces)
         qd = rng.uniform(-1.0, 1.0, 12)
-        drive.step(_Tick(stance, qd), state, None, None)
+        drive.step(FakeTick(stance, qd), state, None, None)
         # the reference drive (e41def7)
         q_next = np.clip(q_ref + qd * 1e-3, state.q_a - 0.05, state.q_a + 0.05)
         if stance_ref != stance:

@@ -440,7 +440,7 @@ class Drive:
         self._qd = np.zeros(N_JOINTS)
         self._q_a = d[lay.q_a : lay.q_a + N_JOINTS]
         self._x_b = d[lay.x_b : lay.x_b + 3]
-        self._R_b = d[lay.R_b : lay.R_b + 9].reshape(3, 3)
+        self._R_b = d[lay.r_b : lay.r_b + 9].reshape(3, 3)
         self._feet = d[lay.feet : lay.feet + 12].reshape(4, 3)
         self._fz = d[lay.fz : lay.fz + 4]
         kin = self._kin or _littledog_kinematics()

@@ -23,8 +23,10 @@ from __future__ import annotations
 import ctypes
 import functools
 import os
+import re
 from contextlib import contextmanager
 from importlib import resources
+from types import SimpleNamespace
 from typing import NamedTuple
 
 FLAGS = ("-ffp-contract=off", "-fno-builtin")
@@ -37,83 +39,31 @@ twice), and no built-in maths (``sin`` and ``cos`` of one angle are not fused in
 _disabled = 0  # nesting depth of disabled()
 
 
-class DriveLayout(NamedTuple):
-    """Where :mod:`drive.c`'s arguments live (its ``WBJ_IO_*``, ``WBJ_D_*``, ``WBJ_N_*``)."""
+def _layout(name: str) -> SimpleNamespace:
+    """The offsets and sizes of ``name.c``'s blocks, read from its enums (the one place they
+    are written): ``WBJ_<BLOCK>_<FIELD> = n`` becomes ``<field>`` (lower case), ``<block>_size``
+    for ``SIZE``, and ``io_<field>`` for the pointer table's slots (block ``IO``).
 
-    # the pointer table's slots
-    io_d: int = 0
-    io_n: int = 1
-    io_q_cmd: int = 2
-    io_qd: int = 3
-    io_kin_q: int = 4
-    io_kin_feet: int = 5
-    io_kin_jac: int = 6
-    io_size: int = 7
-    # the double block's offsets
-    q_a: int = 0
-    max_error: int = 12
-    lower: int = 24
-    upper: int = 36
-    x_b: int = 48
-    R_b: int = 51
-    feet: int = 60
-    fz: int = 72
-    anchors: int = 76
-    rotation: int = 88
-    q_next: int = 97
-    dt: int = 109
-    anchor_force: int = 110
-    d_size: int = 111
-    # the int64 block's offsets
-    anti_windup: int = 0
-    reanchor: int = 1
-    latch: int = 2
-    has_rotation: int = 3
-    k: int = 4
-    stance: int = 5
-    n_size: int = 9
+    Raises:
+        ValueError: two enums give one name.
+    """
+    source = (resources.files("wbj") / "native" / f"{name}.c").read_text()
+    fields: dict[str, int] = {}
+    for block, field, value in re.findall(r"\bWBJ_([A-Z0-9]+)_([A-Z0-9_]+)\s*=\s*(\d+)", source):
+        key = f"{block}_{field}" if block == "IO" or field == "SIZE" else field
+        if key.lower() in fields:
+            raise ValueError(f"{name}.c: two enums give the name {key.lower()!r}")
+        fields[key.lower()] = int(value)
+    return SimpleNamespace(**fields)
 
 
-DRIVE = DriveLayout()
-"""The layout of ``drive.c``'s blocks (kept in step with its enums; tests check a run)."""
+DRIVE = _layout("drive")
+"""``drive.c``'s layout: the pointer table's slots ``io_*``, the double block's offsets, the
+int64 block's offsets (:func:`_layout`)."""
 
-
-class PybulletStateLayout(NamedTuple):
-    """Where :mod:`pybullet_state.c`'s arguments live (its ``WBJ_IO_*``, ``WBJ_S_*``,
-    ``WBJ_C_*``, ``WBJ_M_*``)."""
-
-    # the pointer table's slots
-    io_s: int = 0
-    io_c: int = 1
-    io_m: int = 2
-    io_in_contact: int = 3  # (4) bool
-    io_size: int = 4
-    # the state block's offsets
-    x_b: int = 0
-    R_b: int = 3
-    v_b: int = 12
-    omega_b: int = 15
-    q: int = 18
-    qd: int = 30
-    tau: int = 42
-    feet: int = 54
-    force: int = 66
-    point: int = 78
-    non_foot: int = 90
-    s_size: int = 91
-    # the constants' offsets
-    foot_point: int = 0
-    reach2: int = 12
-    c_size: int = 13
-    # the int64 maps' offsets: then n_links link entries, then n_ground body ids
-    n_joints: int = 0
-    n_links: int = 1
-    n_ground: int = 2
-    link_leg: int = 3
-
-
-PYBULLET_STATE = PybulletStateLayout()
-"""The layout of ``pybullet_state.c``'s blocks (kept in step with its enums)."""
+PYBULLET_STATE = _layout("pybullet_state")
+"""``pybullet_state.c``'s layout: the pointer table's slots ``io_*``, the state block's, the
+constants' and the int64 maps' offsets (:func:`_layout`)."""
 
 
 def enabled() -> bool:
@@ -159,18 +109,25 @@ class DriveFunctions(NamedTuple):
     reanchor: ctypes._CFuncPtr  # wbj_drive_reanchor(io) -> 0 done, 1 SVD needed, 2 singular
 
 
+def _functions(lib: ctypes.CDLL, signatures: dict[str, list]) -> list[ctypes._CFuncPtr]:
+    """The functions of ``lib`` named by ``signatures`` (name -> argument types), each
+    returning a C ``int``, in that order."""
+    functions = []
+    for name, argtypes in signatures.items():
+        f = getattr(lib, name)
+        f.argtypes = argtypes
+        f.restype = ctypes.c_int
+        functions.append(f)
+    return functions
+
+
 @functools.cache
 def _drive() -> DriveFunctions | None:
     lib = _library("drive")
     if lib is None:
         return None
-    functions = []
-    for name in ("wbj_drive_command", "wbj_drive_reanchor"):
-        f = getattr(lib, name)
-        f.argtypes = [ctypes.c_void_p]
-        f.restype = ctypes.c_int
-        functions.append(f)
-    return DriveFunctions(*functions)
+    ptr = [ctypes.c_void_p]
+    return DriveFunctions(*_functions(lib, {"wbj_drive_command": ptr, "wbj_drive_reanchor": ptr}))
 
 
 def drive() -> DriveFunctions | None:
@@ -199,13 +156,7 @@ def _pybullet_state() -> PybulletStateFunctions | None:
         "wbj_pb_contacts": [obj, obj, ptr],
         "wbj_pb_base": [obj, obj, obj, obj, ptr],
     }
-    functions = []
-    for name, argtypes in signatures.items():
-        f = getattr(lib, name)
-        f.argtypes = argtypes
-        f.restype = ctypes.c_int
-        functions.append(f)
-    return PybulletStateFunctions(*functions)
+    return PybulletStateFunctions(*_functions(lib, signatures))
 
 
 def pybullet_state() -> PybulletStateFunctions | None:

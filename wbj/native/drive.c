@@ -5,7 +5,7 @@
  * precision: compiled with -ffp-contract=off (no fused multiply-add) and -fno-builtin (sin and
  * cos stay the libm calls Python's math module makes, never fused into sincos), the results
  * are bitwise the Python form's (tests/test_native_drive.py checks that on seeded inputs and on
- * whole runs). wbj/native/__init__.py holds the layout of the blocks below.
+ * whole runs). The enums below are the blocks' layout; wbj/native/__init__.py reads it from them.
  *
  * Every pointer comes from one table, `io` (WBJ_IO_* below), set up once per drive; the
  * doubles of one period live in the drive's block `d` (WBJ_D_*), its integers in `n`
@@ -22,11 +22,12 @@ enum {
     WBJ_IO_KIN_Q = 4,  /* (12) the kinematics function's input */
     WBJ_IO_KIN_FEET = 5, /* (12) its feet, body frame, rows of (4, 3) */
     WBJ_IO_KIN_JAC = 6,  /* (36) its leg Jacobians, column-major, leg after leg */
+    WBJ_IO_SIZE = 7,
 };
 
 enum {
     WBJ_D_Q_A = 0,       /* (12) measured joint angles */
-    WBJ_D_MAX_ERR = 12,  /* (12) the anti-windup window */
+    WBJ_D_MAX_ERROR = 12,  /* (12) the anti-windup window */
     WBJ_D_LOWER = 24,    /* (12) joint limits */
     WBJ_D_UPPER = 36,    /* (12) */
     WBJ_D_X_B = 48,      /* (3) measured body position */
@@ -34,7 +35,7 @@ enum {
     WBJ_D_FEET = 60,     /* (12) measured feet, world, rows */
     WBJ_D_FZ = 72,       /* (4) each foot's vertical contact force */
     WBJ_D_ANCHORS = 76,  /* (12) the stance feet's anchors, world, rows (kept between periods) */
-    WBJ_D_ROT = 88,      /* (9) the last fit's rotation, row-major (kept between periods) */
+    WBJ_D_ROTATION = 88,      /* (9) the last fit's rotation, row-major (kept between periods) */
     WBJ_D_Q_NEXT = 97,   /* (12) the command before the limits' clip */
     WBJ_D_DT = 109,      /* the control period [s] */
     WBJ_D_ANCHOR_FORCE = 110, /* [N] */
@@ -45,7 +46,7 @@ enum {
     WBJ_N_ANTI_WINDUP = 0,
     WBJ_N_REANCHOR = 1,
     WBJ_N_LATCH = 2,    /* 1: a new stance, the anchors latch to the measured feet */
-    WBJ_N_HAS_ROT = 3,  /* 1: WBJ_D_ROT holds the last fit's rotation */
+    WBJ_N_HAS_ROTATION = 3,  /* 1: WBJ_D_ROTATION holds the last fit's rotation */
     WBJ_N_K = 4,        /* the number of stance legs */
     WBJ_N_STANCE = 5,   /* (4) their indices */
     WBJ_N_SIZE = 9,
@@ -82,9 +83,9 @@ int wbj_drive_command(void *const *io)
         q_next[i] = q_cmd[i] + qd[i] * dt;
     if (n[WBJ_N_ANTI_WINDUP]) {
         for (int i = 0; i < 12; i++)
-            q_next[i] = max2(q_next[i], d[WBJ_D_Q_A + i] - d[WBJ_D_MAX_ERR + i]);
+            q_next[i] = max2(q_next[i], d[WBJ_D_Q_A + i] - d[WBJ_D_MAX_ERROR + i]);
         for (int i = 0; i < 12; i++)
-            q_next[i] = min2(q_next[i], d[WBJ_D_Q_A + i] + d[WBJ_D_MAX_ERR + i]);
+            q_next[i] = min2(q_next[i], d[WBJ_D_Q_A + i] + d[WBJ_D_MAX_ERROR + i]);
     }
     if (!n[WBJ_N_REANCHOR]) {
         clip_limits(d, q_cmd);
@@ -93,7 +94,7 @@ int wbj_drive_command(void *const *io)
     memcpy(io[WBJ_IO_KIN_Q], q_next, 12 * sizeof(double));
     if (n[WBJ_N_LATCH]) {
         memcpy(d + WBJ_D_ANCHORS, d + WBJ_D_FEET, 12 * sizeof(double));
-        n[WBJ_N_HAS_ROT] = 0;
+        n[WBJ_N_HAS_ROTATION] = 0;
         n[WBJ_N_LATCH] = 0;
     }
     for (int i = 0; i < 4; i++)
@@ -216,7 +217,7 @@ int wbj_drive_reanchor(void *const *io)
         h[6] = h[6] + a2 * f0, h[7] = h[7] + a2 * f1, h[8] = h[8] + a2 * f2;
     }
     double q[9];
-    if (!kabsch_rotation(h, n[WBJ_N_HAS_ROT] ? d + WBJ_D_ROT : NULL, q))
+    if (!kabsch_rotation(h, n[WBJ_N_HAS_ROTATION] ? d + WBJ_D_ROTATION : NULL, q))
         return 1;
     const double P00 = R00 * R00 + R10 * R10, P11 = R01 * R01 + R11 * R11,
                  P22 = R02 * R02 + R12 * R12;
@@ -250,8 +251,8 @@ int wbj_drive_reanchor(void *const *io)
         out[3 * i + 2] = out[3 * i + 2] - (c20 * r0 + c21 * r1 + c22 * r2) / det;
     }
     memcpy(d + WBJ_D_Q_NEXT, out, sizeof out);
-    memcpy(d + WBJ_D_ROT, q, sizeof q);
-    n[WBJ_N_HAS_ROT] = 1;
+    memcpy(d + WBJ_D_ROTATION, q, sizeof q);
+    n[WBJ_N_HAS_ROTATION] = 1;
     clip_limits(d, io[WBJ_IO_Q_CMD]);
     return 0;
 }

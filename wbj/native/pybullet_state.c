@@ -9,9 +9,10 @@
  * interpreter), and a malformed tuple leaves a Python exception set, which ctypes raises.
  *
  * Every pointer comes from one table, `io` (WBJ_IO_* below), set up once per world; the
- * measured state is written into the block `s` (WBJ_S_*) and the feet's contact flags, the world's constants read from
- * `c` (WBJ_C_*) and the integer maps from `m` (WBJ_M_*). wbj/native/__init__.py holds the
- * layout. Units: m, rad, m/s, rad/s, N, N m.
+ * measured state is written into the block `s` (WBJ_S_*) and the feet's contact flags, the
+ * world's constants read from `c` (WBJ_C_*) and the integer maps from `m` (WBJ_M_*). The enums
+ * below are the layout; wbj/native/__init__.py reads it from them. Units: m, rad, m/s, rad/s,
+ * N, N m.
  */
 #include <stddef.h>
 
@@ -23,7 +24,7 @@ extern double PyFloat_AsDouble(PyObject *);
 extern long PyLong_AsLong(PyObject *);
 extern PyObject *PyErr_Occurred(void);
 
-enum { WBJ_IO_S = 0, WBJ_IO_C = 1, WBJ_IO_M = 2, WBJ_IO_IN_CONTACT = 3 /* (4) bool */ };
+enum { WBJ_IO_S = 0, WBJ_IO_C = 1, WBJ_IO_M = 2, WBJ_IO_IN_CONTACT = 3 /* (4) bool */, WBJ_IO_SIZE = 4 };
 
 enum {
     WBJ_S_X_B = 0,      /* (3) base position */

@@ -793,7 +793,7 @@ class World:
         return MeasuredState._of_read_only(
             t=self._t,
             x_b=b[lay.x_b : lay.x_b + 3],
-            R_b=b[lay.R_b : lay.R_b + 9].reshape(3, 3),
+            R_b=b[lay.r_b : lay.r_b + 9].reshape(3, 3),
             v_b=b[lay.v_b : lay.v_b + 3],
             omega_b=b[lay.omega_b : lay.omega_b + 3],
             q_a=self._q,
