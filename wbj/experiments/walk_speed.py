@@ -59,17 +59,20 @@ TERRAIN_LABELS = {"flat": "flat ground", "rough": "5 cm blocks"}
 
 
 def check_speed_run(run: Run) -> None:
-    """A known terrain, steps >= 1, a speed of the gait's range, a block height for rough."""
-    from wbj.locomotion.gait import MAX_SPEED
+    """A known terrain, steps >= 1, a speed of the gait's range (the run's robot's, scaled:
+    :attr:`wbj.locomotion.scale.CrawlScale.speeds`), a block height for rough (LittleDog's
+    10 cm at most; another robot's terrain checks its own limit)."""
+    from wbj.locomotion.scale import crawl_scale
 
     if run.target not in ("flat", "rough"):
         raise ValueError(f"unknown terrain {run.target!r} of a speed walk; 'flat' or 'rough'")
     if run.option("steps") < 1:
         raise ValueError(f"steps must be >= 1, got {run.option('steps')}")
     speed = run.option("speed")
-    if not (math.isfinite(speed) and 0 < speed <= MAX_SPEED):
-        raise ValueError(f"speed must be in (0, {MAX_SPEED}] m/s, got {speed}")
-    if not (0 <= run.option("max_height") <= 0.1):
+    max_speed = crawl_scale(run.robot_model()).speeds.max_speed  # [m/s]
+    if not (math.isfinite(speed) and 0 < speed <= max_speed):
+        raise ValueError(f"speed must be in (0, {max_speed:.4g}] m/s, got {speed}")
+    if not run.robot and not (0 <= run.option("max_height") <= 0.1):
         raise ValueError(f"max_height must be in [0, 0.1] m, got {run.option('max_height')}")
 
 
@@ -85,7 +88,8 @@ def run_speed_walk(run: Run) -> Outcome:
     height = run.option("max_height") if run.target == "rough" else None
     result = walk(run.target, run.seed, run.option("steps"), run.controller,
                   gains=run.controller_gains(), sim_config=run.sim_config(),
-                  speed=run.option("speed"), max_height=height)  # fmt: skip
+                  speed=run.option("speed"), max_height=height, engine=run.engine,
+                  robot=run.robot_model(), replica=run.run_protocol().replica)  # fmt: skip
     row = walk_row(result)
     landed = result.landed_loads()
     row["min_landed_load_n"] = float(landed.min()) if len(landed) else float("nan")
@@ -99,6 +103,7 @@ KIND = register_kind(
         options={"steps": STEPS, "speed": 0.01, "max_height": ROUGH_HEIGHT},
         check="wbj.experiments.walk_speed:check_speed_run",
         cost="wbj.experiments.walk_speed:speed_cost",
+        robots=True,  # another robot walks the crawl scaled to it, at its own speed
     )
 )
 

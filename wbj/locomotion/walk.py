@@ -25,6 +25,7 @@ from wbj.locomotion.measures import WalkMeasures, measure
 from wbj.locomotion.scale import AFTER_FALL, SETTLE_TIME, TIME_SLACK, CrawlScale, crawl_scale
 from wbj.locomotion.step import OPTIONS, StepOutcome, StepPlan, Walker, plan_step
 from wbj.model import LEGS, TOTAL_MASS
+from wbj.protocol import replica_offset
 from wbj.sim import make_world
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.engines import DEFAULT_ENGINE
@@ -124,6 +125,7 @@ def walk(
     max_height: float | None = None,
     engine: str = DEFAULT_ENGINE,
     robot: Robot | str | Path | None = None,
+    replica: int = 0,
 ) -> WalkResult:
     """Walk ``steps`` crawl steps on ``terrain`` (``"flat"``, ``"rough"`` of ``seed`` or
     ``"stairs"``, :func:`~wbj.locomotion.terrain.make_terrain`).
@@ -149,6 +151,9 @@ def walk(
             its leg length), and ``speed`` times its gait by its scaled stride table
             (:attr:`~wbj.locomotion.scale.CrawlScale.speeds`: the stride LittleDog walks at
             ``speed / (l/t)``, times ``l``).
+        replica: 0, the walk as it is; ``k > 0``, the same walk from joint angles moved by
+            :func:`wbj.protocol.replica_offset` (~1e-9 rad) at the reset, as a case's
+            ``Protocol.replica``: round-off's chaos counted as the uncertainty it is.
 
     A walk stops with cause ``"timeout"`` once its robot time passes :data:`TIME_BUDGET` times
     the gait's nominal duration plus :data:`TIME_SLACK` (every phase is bounded, so this is a
@@ -156,13 +161,15 @@ def walk(
 
     Raises:
         ValueError: unknown terrain, controller, option or robot, ``steps < 1``, a bad speed
-            (outside the robot's stride table) or height.
+            (outside the robot's stride table) or height, a negative or non-integer replica.
     """
     controller = controller_name(controller)  # any controller of wbj.controllers
     if option not in OPTIONS:
         raise ValueError(f"unknown option {option!r}; choose one of {OPTIONS}")
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a whole number >= 1, got {steps}")
+    if isinstance(replica, bool) or int(replica) != replica or replica < 0:
+        raise ValueError(f"replica must be a whole number >= 0, got {replica!r}")
     from wbj.robots import resolve
 
     robot = resolve(robot)  # a name or URDF path loaded; ValueError for anything else
@@ -180,7 +187,10 @@ def walk(
     with make_world(sim_config, engine, terrain=ground, robot=robot) as world:
         q_nominal = world.sim_robot.q_nominal  # (12,) [rad] LittleDog's: wbj.model.Q_NOMINAL
         points = world_points if robot is None else robot.kinematics.world_points
-        world.reset(q_nominal)
+        if replica:  # a replica starts from joint angles moved by ~1e-9 rad (issue 26)
+            world.reset(q_nominal + replica_offset(int(replica), len(q_nominal)))
+        else:
+            world.reset(q_nominal)
         state = world.settle(scale.settle_time)
         com0 = points(state.x_b, state.R_b, state.q_a).com_world  # as Walker.com
         com_height = float(com0[2] - np.mean(state.contact_point[:, 2]))

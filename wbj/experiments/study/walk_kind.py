@@ -2,9 +2,10 @@
 run's target (``"flat"``, or ``"rough"`` of the run's seed), by the run's robot (``Run.robot``,
 as a case run: ``""``, LittleDog's committed model, whose walks keep their keys; another robot
 walks the crawl scaled to it, :mod:`wbj.locomotion.scale`). Options: ``steps`` (crawl steps
-asked) and ``option`` (``plain``, ``feedforward``, ``potential``). The row holds the columns of
-``results/walk.csv`` (``steps_completed`` is that table's ``steps``) and ``fall_time_s`` (NaN
-without a fall)."""
+asked) and ``option`` (``plain``, ``feedforward``, ``potential``); ``protocol.replica`` starts
+the walk from perturbed joint angles (:func:`wbj.locomotion.walk.walk`'s ``replica``). The row
+holds the columns of ``results/walk.csv`` (``steps_completed`` is that table's ``steps``) and
+``fall_time_s`` (NaN without a fall)."""
 
 from __future__ import annotations
 
@@ -61,5 +62,6 @@ def run_walk(run: Run) -> Outcome:
     """Walk ``run`` (on its robot, :meth:`Run.robot_model`); its row."""
     result = walk(run.target, run.seed, run.option("steps"), run.controller, run.option("option"),
                   gains=run.controller_gains(), sim_config=run.sim_config(),
-                  engine=run.engine, robot=run.robot_model())  # fmt: skip
+                  engine=run.engine, robot=run.robot_model(),
+                  replica=run.run_protocol().replica)  # fmt: skip
     return Outcome(walk_row(result))
