@@ -133,3 +133,53 @@ def test_the_python_form_is_used_where_native_is_off(monkeypatch):
     with native.disabled():
         assert native.pybullet_state() is None
     assert native.pybullet_state() is not None
+
+
+# ---------------------------------------------------------------------------------- MuJoCo
+def _twin_mujoco(terrain=None, **params):
+    from wbj.sim import MujocoWorld
+    from wbj.sim.mujoco_params import DEFAULT_MUJOCO
+
+    mj = replace(DEFAULT_MUJOCO, **params)
+    fast = MujocoWorld(DEFAULT_CONFIG, terrain=terrain, params=mj)
+    with native.disabled():
+        slow = MujocoWorld(DEFAULT_CONFIG, terrain=terrain, params=mj)
+    return fast, slow
+
+
+@pytest.mark.skipif(native.mujoco_state() is None, reason="no C compiler or MuJoCo headers")
+@pytest.mark.parametrize(
+    ("terrain", "amplitude"), [(None, 0.3), ("rough", 0.6), (None, 1.2)],
+    ids=["flat", "rough", "fall"],
+)  # fmt: skip
+def test_native_mujoco_states_are_bitwise_the_python_states(terrain, amplitude):
+    ground = make_terrain("rough", 2, None) if terrain else None
+    fast, slow = _twin_mujoco(terrain=ground)
+    assert fast._native is not None and slow._native is None
+    seen_air = seen_non_foot = False
+    with fast, slow:
+        _assert_same_state(fast.reset(), slow.reset(), "reset")
+        zero = np.zeros(model.N_JOINTS)
+        for k, q in enumerate(_commands(600, 5, amplitude)):
+            fast.step(q, zero)
+            slow.step(q, zero)
+            a, b = fast.state(), slow.state()
+            _assert_same_state(a, b, f"step {k}")
+            seen_air |= not a.in_contact.all()
+            seen_non_foot |= a.non_foot_contact
+        fast.fix_base(0.4)  # a recompiled model: the compiled read follows the new data
+        slow.fix_base(0.4)
+        for q in _commands(50, 6, amplitude):
+            fast.step(q, zero)
+            slow.step(q, zero)
+            _assert_same_state(fast.state(), slow.state(), "fixed base")
+    assert seen_air
+    if amplitude > 1.0:
+        assert seen_non_foot
+
+
+@pytest.mark.skipif(native.mujoco_state() is None, reason="no C compiler or MuJoCo headers")
+def test_the_pyramidal_cone_keeps_the_python_read():
+    fast, slow = _twin_mujoco(cone="pyramidal")
+    with fast, slow:
+        assert fast._native is None

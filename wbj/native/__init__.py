@@ -16,6 +16,9 @@ or inside :func:`disabled`.
 - ``pybullet_state.c``: the PyBullet world's measured state from PyBullet's result tuples
   (:class:`wbj.sim.World`): the joints, the feet, the contacts' classification and sums, the
   base (:data:`PYBULLET_STATE`).
+- ``mujoco_state.c``: the MuJoCo world's measured state from its ``mjData``
+  (:class:`wbj.sim.MujocoWorld`, the elliptic cone), built against the installed mujoco
+  wheel's headers, its version in the cache key (:data:`MUJOCO_STATE`).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import os
 import re
 from contextlib import contextmanager
 from importlib import resources
+from pathlib import Path
 from types import SimpleNamespace
 from typing import NamedTuple
 
@@ -65,6 +69,10 @@ PYBULLET_STATE = _layout("pybullet_state")
 """``pybullet_state.c``'s layout: the pointer table's slots ``io_*``, the state block's, the
 constants' and the int64 maps' offsets (:func:`_layout`)."""
 
+MUJOCO_STATE = _layout("mujoco_state")
+"""``mujoco_state.c``'s layout: the pointer table's slots ``io_*``, the state block's and the
+int64 maps' offsets (:func:`_layout`)."""
+
 
 def enabled() -> bool:
     """Whether the native forms may be used: the compiled backend
@@ -89,14 +97,15 @@ def disabled():
 
 
 @functools.cache
-def _library(name: str, python: bool = False) -> ctypes.CDLL | None:
+def _library(name: str, python: bool = False,
+             extra: tuple[str, ...] = ()) -> ctypes.CDLL | None:  # fmt: skip
     """The compiled ``name.c`` (``python``: loaded as a :class:`ctypes.PyDLL`, its calls made
-    with the interpreter's lock held and an exception they set raised), ``None`` without a
-    compiler."""
+    with the interpreter's lock held and an exception they set raised; ``extra``: more compiler
+    flags, in the cache key), ``None`` without a compiler."""
     from wbj import codegen_runtime
 
     source = (resources.files("wbj") / "native" / f"{name}.c").read_bytes()
-    path = codegen_runtime.build_library(source, f"wbj_native_{name}", FLAGS)
+    path = codegen_runtime.build_library(source, f"wbj_native_{name}", FLAGS + extra)
     if path is None:
         return None
     return (ctypes.PyDLL if python else ctypes.CDLL)(str(path))
@@ -162,3 +171,27 @@ def _pybullet_state() -> PybulletStateFunctions | None:
 def pybullet_state() -> PybulletStateFunctions | None:
     """``pybullet_state.c``'s functions, or ``None`` where the Python form is to be used."""
     return _pybullet_state() if enabled() else None
+
+
+@functools.cache
+def _mujoco_state() -> ctypes._CFuncPtr | None:
+    import mujoco
+
+    include = Path(mujoco.__file__).parent / "include"
+    version = mujoco.__version__.replace(".", "_")
+    lib = _library("mujoco_state", extra=(f"-I{include}", f"-DWBJ_MUJOCO_VERSION_{version}"))
+    if lib is None:
+        return None
+    return _functions(lib, {"wbj_mj_state": [ctypes.c_void_p, ctypes.c_int]})[0]
+
+
+def mujoco_state() -> ctypes._CFuncPtr | None:
+    """``mujoco_state.c``'s ``wbj_mj_state(io, valid)``, or ``None`` where the Python form is
+    to be used (:func:`enabled`, no compiler, or no headers in the mujoco wheel)."""
+    if not enabled():
+        return None
+    import mujoco
+
+    if not (Path(mujoco.__file__).parent / "include" / "mujoco" / "mujoco.h").is_file():
+        return None
+    return _mujoco_state()

@@ -12,6 +12,7 @@ configuration drives both engines. Conventions as in :mod:`wbj.sim.world`.
 
 from __future__ import annotations
 
+import ctypes
 from importlib import resources
 from pathlib import Path
 from types import TracebackType
@@ -20,7 +21,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from wbj import model
+from wbj import model, native
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.mujoco_params import (
     DEFAULT_MUJOCO,
@@ -256,6 +257,28 @@ class MujocoWorld:
             np.array_equal(self._eq, np.arange(m.neq))
         )
         self._servo_reset = True  # ctrl and eq_active to be set (a retaken step changed them)
+        # the compiled state read (wbj/native/mujoco_state.c) on this model's data: the
+        # elliptic cone only (the pyramidal's contact forces take mj_contactForce)
+        self._native = native.mujoco_state() if self._elliptic else None
+        if self._native is not None:
+            self._native_setup()
+
+    def _native_setup(self) -> None:
+        """The compiled state read's blocks (:data:`wbj.native.MUJOCO_STATE`) on this data."""
+        lay, m = native.MUJOCO_STATE, self._model
+        self._s = np.zeros(lay.s_size)
+        geom_leg = [-1] * m.ngeom
+        for g, leg in self._foot_geom_to_leg.items():
+            geom_leg[g] = leg
+        ground = [int(g in self._ground_geoms) for g in range(m.ngeom)]
+        self._m = np.array([m.ngeom, self._body, int(self._fixed), *self._sites, *self._qadr,
+                            *self._vadr, *geom_leg, *ground], dtype=np.int64)  # fmt: skip
+        self._in_contact = np.zeros(4, dtype=bool)
+        slots = {lay.io_s: self._s.ctypes.data, lay.io_m: self._m.ctypes.data,
+                 lay.io_in_contact: self._in_contact.ctypes.data,
+                 lay.io_data: self._data._address}  # fmt: skip
+        self._io_table = (ctypes.c_void_p * lay.io_size)(*(slots[i] for i in range(lay.io_size)))
+        self._io = ctypes.addressof(self._io_table)
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -546,11 +569,52 @@ class MujocoWorld:
                 out.append(f6[:3].tolist())
         return out
 
+    def _read_state_native(self) -> MeasuredState:
+        """:meth:`_read_state` by ``wbj/native/mujoco_state.c`` (bitwise the same; the body's
+        angular velocity by the same numpy product)."""
+        self._native(self._io, self._contacts_valid)
+        lay, b = native.MUJOCO_STATE, self._s.copy()  # this read's values, read-only
+        b.setflags(write=False)
+        R = b[lay.r_b : lay.r_b + 9].reshape(3, 3)
+        omega = np.zeros(3) if self._fixed else R @ self._qvel[3:6]
+        omega.setflags(write=False)
+        in_contact = self._in_contact.copy()
+        in_contact.setflags(write=False)
+        point = b[lay.point : lay.point + 12].reshape(4, 3)
+        if self.terrain is not None and not in_contact.all():  # airborne: over its ground
+            point = point.copy()
+            for leg in range(4):
+                if not in_contact[leg]:
+                    point[leg, 2] = self.ground_height(float(point[leg, 0]), float(point[leg, 1]))
+            point.setflags(write=False)
+        tau = self._tau
+        tau.setflags(write=False)
+        x_b = b[lay.x_b : lay.x_b + 3]
+        return MeasuredState._of_read_only(
+            t=self._t,
+            x_b=x_b,
+            R_b=R,
+            v_b=b[lay.v_b : lay.v_b + 3],
+            omega_b=omega,
+            q_a=b[lay.q : lay.q + model.N_JOINTS],
+            qd_a=b[lay.qd : lay.qd + model.N_JOINTS],
+            tau=tau,
+            foot_world=b[lay.feet : lay.feet + 12].reshape(4, 3),
+            contact_force=b[lay.force : lay.force + 12].reshape(4, 3),
+            contact_point=point,
+            in_contact=in_contact,
+            non_foot_contact=bool(b[lay.non_foot]),
+            body_height=float(x_b[2] - self.ground_height(x_b[0], x_b[1])),
+        )
+
     def _read_state(self) -> MeasuredState:
         """Read the state; the contacts in plain Python floats over the few contacts, each
         contact array of MuJoCo read once (numpy calls on 3-vectors dominate the cost otherwise),
         in the operations and order of their numpy form (``f_world = f_local @ frame``: the
-        left-to-right sums of products, the same bits)."""
+        left-to-right sums of products, the same bits). With the compiled read:
+        :meth:`_read_state_native`."""
+        if self._native is not None:
+            return self._read_state_native()
         d = self._data
         body, qvel = self._body, self._qvel
         pos = self._xpos[body].copy()
