@@ -43,6 +43,22 @@ def _commands(n: int, seed: int, amplitude: float) -> list[np.ndarray]:
     return list(model.Q_NOMINAL + np.clip(walk, -amplitude, amplitude))
 
 
+def _step_twins(fast, slow, amplitude: float, n: int = 600, seed: int = 5) -> tuple[bool, bool]:
+    """Reset both worlds and step them with the same ``n`` commands, every state compared;
+    whether a foot was ever in the air, and whether a non-foot contact was ever seen."""
+    _assert_same_state(fast.reset(), slow.reset(), "reset")
+    seen_air = seen_non_foot = False
+    zero = np.zeros(model.N_JOINTS)
+    for k, q in enumerate(_commands(n, seed, amplitude)):
+        fast.step(q, zero)
+        slow.step(q, zero)
+        a, b = fast.state(), slow.state()
+        _assert_same_state(a, b, f"step {k}")
+        seen_air |= not a.in_contact.all()
+        seen_non_foot |= a.non_foot_contact
+    return seen_air, seen_non_foot
+
+
 def _twin_worlds(config=DEFAULT_CONFIG, terrain=None) -> tuple[World, World]:
     fast = World(config, terrain=terrain)
     with native.disabled():
@@ -60,17 +76,8 @@ def test_native_states_are_bitwise_the_python_states(terrain, amplitude, substep
     config = replace(DEFAULT_CONFIG, servo_substeps=substeps)
     ground = make_terrain("rough", 2, None) if terrain else None
     fast, slow = _twin_worlds(config, ground)
-    seen_air = seen_non_foot = False
     with fast, slow:
-        _assert_same_state(fast.reset(), slow.reset(), "reset")
-        zero = np.zeros(model.N_JOINTS)
-        for k, q in enumerate(_commands(600, 5, amplitude)):
-            fast.step(q, zero)
-            slow.step(q, zero)
-            a, b = fast.state(), slow.state()
-            _assert_same_state(a, b, f"step {k}")
-            seen_air |= not a.in_contact.all()
-            seen_non_foot |= a.non_foot_contact
+        seen_air, seen_non_foot = _step_twins(fast, slow, amplitude)
     assert seen_air  # a foot left the ground: the airborne point (and the terrain's height)
     if amplitude > 1.0:
         assert seen_non_foot  # the fall: other links on the ground
@@ -156,19 +163,11 @@ def test_native_mujoco_states_are_bitwise_the_python_states(terrain, amplitude):
     ground = make_terrain("rough", 2, None) if terrain else None
     fast, slow = _twin_mujoco(terrain=ground)
     assert fast._native is not None and slow._native is None
-    seen_air = seen_non_foot = False
     with fast, slow:
-        _assert_same_state(fast.reset(), slow.reset(), "reset")
-        zero = np.zeros(model.N_JOINTS)
-        for k, q in enumerate(_commands(600, 5, amplitude)):
-            fast.step(q, zero)
-            slow.step(q, zero)
-            a, b = fast.state(), slow.state()
-            _assert_same_state(a, b, f"step {k}")
-            seen_air |= not a.in_contact.all()
-            seen_non_foot |= a.non_foot_contact
+        seen_air, seen_non_foot = _step_twins(fast, slow, amplitude)
         fast.fix_base(0.4)  # a recompiled model: the compiled read follows the new data
         slow.fix_base(0.4)
+        zero = np.zeros(model.N_JOINTS)
         for q in _commands(50, 6, amplitude):
             fast.step(q, zero)
             slow.step(q, zero)

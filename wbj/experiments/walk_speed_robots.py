@@ -83,37 +83,19 @@ def design(table: Mapping[str, Any]) -> list[Run]:
     if any(not -0.1 < x < 0.1 or x == 0.0 for x in offsets) or len(set(offsets)) < len(offsets):
         raise ValueError("speed_offsets must be distinct, non-zero and within ±10 %, got "
                          f"{offsets}")  # fmt: skip
-    runs = []
-    for robot in robots:
-        for engine in engines:
-            for v in speeds:
-                base = robot_speed(robot, v)
-                for k in range(replicas):
-                    runs.append(
-                        Run(
-                            kind="walk-speed",
-                            target="flat",
-                            controller=controller,
-                            engine=engine,
-                            robot=robot,
-                            options={"steps": steps, "speed": base},
-                            protocol={"replica": k} if k else (),
-                            labels={"littledog_speed": v, "speed_offset": 0.0},
-                        )
-                    )
-                for x in offsets:
-                    runs.append(
-                        Run(
-                            kind="walk-speed",
-                            target="flat",
-                            controller=controller,
-                            engine=engine,
-                            robot=robot,
-                            options={"steps": steps, "speed": base * (1.0 + x)},
-                            labels={"littledog_speed": v, "speed_offset": x},
-                        )
-                    )
-    return runs
+
+    def run(robot: str, engine: str, v: float, offset: float, replica: int) -> Run:
+        speed = robot_speed(robot, v) * (1.0 + offset)  # [m/s]
+        return Run(kind="walk-speed", target="flat", controller=controller, engine=engine,
+                   robot=robot, options={"steps": steps, "speed": speed},
+                   protocol={"replica": replica} if replica else (),
+                   labels={"littledog_speed": v, "speed_offset": offset})  # fmt: skip
+
+    return [
+        r for robot in robots for engine in engines for v in speeds
+        for r in ([run(robot, engine, v, 0.0, k) for k in range(replicas)]
+                  + [run(robot, engine, v, x, 0) for x in offsets])
+    ]  # fmt: skip
 
 
 def study(quick: bool = False):
