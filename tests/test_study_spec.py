@@ -131,6 +131,15 @@ def test_the_code_digest_covers_the_kind_module():
     assert code_digest(["wbj.experiments.compare:com8_fast"]) != code_digest()
 
 
+def test_the_code_digest_covers_the_native_c():
+    """The C of wbj.native runs in every simulation: its sources are in every run's digest."""
+    from wbj.experiments.study import keys
+
+    files = keys._data_files()
+    native_c = {p.name for p in files if p.parent.name == "native"}
+    assert native_c == {"drive.c", "pybullet_state.c", "mujoco_state.c"}
+
+
 def _relative(files) -> set[str]:
     return {
         f.relative_to(keys_module.PACKAGE).as_posix()

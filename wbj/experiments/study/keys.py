@@ -50,7 +50,11 @@ def _version() -> str:
 
 
 def _data_files() -> list[Path]:
-    return [p for sub in ("generated", "assets") for p in (PACKAGE / sub).rglob("*") if p.is_file()]
+    """The files beside the modules that a run executes or reads: the generated code, the
+    robot assets, and the C of :mod:`wbj.native` (compiled at run time, so a changed C source
+    is a changed run)."""
+    data = [p for sub in ("generated", "assets") for p in (PACKAGE / sub).rglob("*") if p.is_file()]
+    return data + sorted((PACKAGE / "native").glob("*.c"))
 
 
 def _wbj_file(module: str) -> Path | None:
