@@ -31,7 +31,7 @@ from wbj.sim.mujoco_params import (
     servo_solref,
 )
 from wbj.sim.robot_model import SimRobot, robot_config, robot_params, sim_robot
-from wbj.sim.state import MeasuredState, touches
+from wbj.sim.state import MeasuredState, over_ground, touches
 from wbj.sim.world import Terrain, TerrainBox, World, WorldSnapshot
 
 if TYPE_CHECKING:
@@ -581,12 +581,8 @@ class MujocoWorld:
         in_contact = self._in_contact.copy()
         in_contact.setflags(write=False)
         point = b[lay.point : lay.point + 12].reshape(4, 3)
-        if self.terrain is not None and not in_contact.all():  # airborne: over its ground
-            point = point.copy()
-            for leg in range(4):
-                if not in_contact[leg]:
-                    point[leg, 2] = self.ground_height(float(point[leg, 0]), float(point[leg, 1]))
-            point.setflags(write=False)
+        if self.terrain is not None:  # airborne feet over their ground (the plane's is 0)
+            point = over_ground(point, in_contact, self.ground_height)
         tau = self._tau
         tau.setflags(write=False)
         x_b = b[lay.x_b : lay.x_b + 3]

@@ -16,6 +16,21 @@ def touches(distance: float, normal_force: float) -> bool:
     return distance <= 0.0 or normal_force > 0.0
 
 
+def over_ground(point: np.ndarray, in_contact: np.ndarray, ground_height) -> np.ndarray:
+    """The contact points (4, 3) [m] with each airborne foot's (``in_contact`` false) put on
+    its ground: ``z = ground_height(x, y)`` of its foot's ``x, y`` (the engines' compiled reads
+    leave ``z = 0``, the plane's); a read-only copy, or ``point`` itself when every foot is
+    down."""
+    if in_contact.all():
+        return point
+    point = point.copy()
+    for leg in range(4):
+        if not in_contact[leg]:
+            point[leg, 2] = ground_height(float(point[leg, 0]), float(point[leg, 1]))
+    point.setflags(write=False)
+    return point
+
+
 @dataclass(frozen=True)
 class MeasuredState:
     """Everything the simulation measures after a control period. SI units, world axes.

@@ -24,7 +24,7 @@ from wbj.io import write_text
 from wbj.sim._pybullet import pybullet as pb
 from wbj.sim.config import DEFAULT_CONFIG, SimConfig
 from wbj.sim.robot_model import SimRobot, robot_config, sim_robot
-from wbj.sim.state import MeasuredState, touches
+from wbj.sim.state import MeasuredState, over_ground, touches
 
 if TYPE_CHECKING:
     from wbj.robots import Robot
@@ -783,12 +783,8 @@ class World:
         lay, b = native.PYBULLET_STATE, self._read
         in_contact = self._read_in_contact
         point = b[lay.point : lay.point + 12].reshape(4, 3)
-        if self.terrain is not None and not in_contact.all():  # airborne: over its ground
-            point = point.copy()
-            for leg in range(4):
-                if not in_contact[leg]:
-                    point[leg, 2] = self.ground_height(float(point[leg, 0]), float(point[leg, 1]))
-            point.setflags(write=False)
+        if self.terrain is not None:  # airborne feet over their ground (the plane's is 0)
+            point = over_ground(point, in_contact, self.ground_height)
         x, y, z = b[lay.x_b : lay.x_b + 3].tolist()
         return MeasuredState._of_read_only(
             t=self._t,
