@@ -314,12 +314,17 @@ def _print_robot_periods(n_periods: int, quick: bool) -> None:
 
     robots, engines = (("solo12",), ("pybullet",)) if quick else (BENCH_ROBOTS, ENGINES)
     for r in period_rows(robots, engines, "hybrid", n_periods, rounds=1 if quick else 10):
+        if r["compiled"]:  # wbj.compiled_loop: the parts are not timed apart
+            parts = (f"the compiled loop; from Python: tick {r['tick_us']:.1f}, World.step "
+                     f"{r['world_step_us']:.1f} µs")  # fmt: skip
+        else:
+            parts = (f"state {r['state_us']:.1f}, tick {r['tick_us']:.1f}, drive's Python "
+                     f"{r['command_us']:.1f}, World.step {r['world_step_us']:.1f}, log and "
+                     f"fall test {r['log_us']:.1f} µs")  # fmt: skip
         print(f"control period per robot (hybrid, case 3, {r['robot']}, {r['engine']}): whole "
               f"{r['period_us']:.1f} µs vs bare step {r['bare_step_us']:.1f} µs "
-              f"({r['ratio']:.2f}x, target <= {PERIOD_RATIO:g}x; the engine's calls alone "
-              f"{r['bare_period_us']:.1f} µs): state {r['state_us']:.1f}, "
-              f"tick {r['tick_us']:.1f}, drive's Python {r['command_us']:.1f}, World.step "
-              f"{r['world_step_us']:.1f}, log and fall test {r['log_us']:.1f} µs")  # fmt: skip
+              f"({r['ratio']:.2f}x, target <= {PERIOD_RATIO:g}x; the engine's calls from "
+              f"Python alone {r['bare_period_us']:.1f} µs): {parts}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -274,8 +274,26 @@ def function(name: str) -> ca.Function:
     library, built on first use)."""
     unit = unit_of(name)
     if backend() == "compiled":
-        return ca.external(name, str(_library(unit)))
+        return external(name, _library(unit))
     return _serialised()[name]
+
+
+_EXTERNALS: dict[int, tuple[ca.Function, Path]] = {}  # id -> (the function, kept; its library)
+
+
+def external(name: str, library: Path) -> ca.Function:
+    """CasADi's ``external`` of the function ``name`` in the compiled ``library``, its library
+    remembered (:func:`library_of`: a compiled loop calls the same code without CasADi)."""
+    f = ca.external(name, str(library))
+    _EXTERNALS[id(f)] = (f, Path(library))
+    return f
+
+
+def library_of(f: ca.Function) -> Path | None:
+    """The compiled library ``f`` was loaded from by :func:`external`, else ``None`` (a function
+    in memory, under the pure backend)."""
+    entry = _EXTERNALS.get(id(f))
+    return entry[1] if entry is not None and entry[0] is f else None
 
 
 class FastFunction:
@@ -305,6 +323,11 @@ class FastFunction:
 
     def __call__(self) -> None:
         self._eval()
+
+    @property
+    def library(self) -> Path | None:
+        """The compiled library this function's code is in (:func:`library_of`), else ``None``."""
+        return library_of(self.function)
 
 
 def cache_dir() -> Path:
@@ -390,4 +413,4 @@ def compiled(f: ca.Function) -> ca.Function:
         cg.generate(tmp + os.sep)
         source = (Path(tmp) / name).read_bytes()
     library = build_library(source, f"wbj_rt_{f.name()}")
-    return f if library is None else ca.external(f.name(), str(library))
+    return f if library is None else external(f.name(), library)

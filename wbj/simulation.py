@@ -27,6 +27,13 @@ import numpy as np
 from wbj import kinematics, native, validation
 from wbj.cases import Case, time_scaled
 from wbj.codegen_runtime import FastFunction
+from wbj.compiled_loop import (
+    COMMAND_NOT_FINITE,
+    FALLEN,
+    REANCHOR_PYTHON,
+    TICK_NOT_FINITE,
+    compiled_loop,
+)
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
@@ -742,25 +749,52 @@ def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: C
     tracked_com = case.tracked == "com"
     rows = np.concatenate([refs.desired, refs.velocity], axis=1)
     min_height = world.sim_robot.scales.fall_height
-    for k in range(n):
+    hold = refs.swing_hold if tracked_com else refs.com_hold
+    loop = compiled_loop(world, drive, tick, rows, hold, log, tracked_com, _COS_MAX_TILT,
+                         min_height)  # fmt: skip
+    due = refs.t + 0.5 * dt  # [s] a snapshot at s is taken after the first period with s <= due
+
+    def python_period(k: int) -> bool:
+        """Period ``k`` in Python; whether its state is fallen."""
         state = world.state()
         if tracked_com:
-            com_ref, swing_ref = rows[k], refs.swing_hold
+            com_ref, swing_ref = rows[k], hold
         else:
-            com_ref, swing_ref = refs.com_hold, rows[k]
+            com_ref, swing_ref = hold, rows[k]
         out = drive.step(tick, state, com_ref, swing_ref)
         actual = out.com_world if tracked_com else out.swing_world
         log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
+        return is_fallen(state, min_height)
+
+    k = 0
+    while k < stop_at:
+        if loop is None or k == 0:  # the first tick latches its COB offset: Python's
+            fallen = python_period(k)
+        else:  # periods k, ... in C, up to the next snapshot's, a fall or the stop
+            end = stop_at
+            if pending:
+                end = min(end, max(k, int(np.searchsorted(due, pending[0]))) + 1)
+            code = loop.run(k, end, report_fall=stop_at == n)
+            if code == REANCHOR_PYTHON:
+                drive._reanchor_python()
+                code = loop.finish()
+            if code == TICK_NOT_FINITE:  # the Python tick raises its error on this period
+                python_period(loop.done)
+            if code == COMMAND_NOT_FINITE:  # World.step raises its error on this command
+                world.step(drive.q_cmd, loop.qd_cmd)
+            if code in (TICK_NOT_FINITE, COMMAND_NOT_FINITE):
+                raise RuntimeError(f"the compiled loop handed back period {loop.done} (code "
+                                   f"{code}), which Python then ran without an error")  # fmt: skip
+            k, fallen = loop.done - 1, code == FALLEN
         while pending and pending[0] <= refs.t[k] + 0.5 * dt:
             snapshots[pending.pop(0)] = world.render(*snapshot_size,
                                                      highlight_leg=case.swing_leg)  # fmt: skip
-        if is_fallen(state, min_height) and stop_at == n:
+        if fallen and stop_at == n:
             stop_at = min(n, k + 1 + round(protocol.stop_after_fall / dt))
             fall_t = float(refs.t[k])
             if snapshot_at_fall and fall_t not in snapshots:
                 snapshots[fall_t] = world.render(*snapshot_size, highlight_leg=case.swing_leg)
-        if k + 1 >= stop_at:
-            break
+        k += 1
     return CasePhase(log.result(case, controller, refs, min(stop_at, n)), snapshots, refs)
 
 

@@ -1,15 +1,16 @@
-"""What one 1 ms control period costs in wall time, against PyBullet's bare step.
+"""What one 1 ms control period costs in wall time, against the engine's bare step.
 
 :func:`measure_period` prepares the robot (LittleDog, or any robot: ``robot=``) for paper case 3
-(three feet, FR lifted), then times, period by period, (a) the bare engine step
-(``pybullet.stepSimulation`` or ``mujoco.mj_step``) and (b) a whole control period of
-:func:`wbj.simulation.run` (the body of :func:`wbj.simulation.case_phase`'s loop): read the
-measured state, take the period's references, one controller tick, integrate the servo command,
-send it and step, log the sample, test for a fall; and the parts of (b), and (c) the period's
-engine calls alone (``World.bare_period``: the floor of a loop with no Python around the engine).
-``python -m wbj bench`` prints (a) and (b); ``python -m wbj.timing`` prints the periods of
-several robots on both engines (:func:`main`).
-"""
+(three feet, FR lifted), then times (a) the bare engine step (``pybullet.stepSimulation`` or
+``mujoco.mj_step``) and (b) a whole control period of :func:`wbj.simulation.run` (the body of
+:func:`wbj.simulation.case_phase`'s loop): read the measured state, take the period's
+references, one controller tick, integrate the servo command, send it and step, log the
+sample, test for a fall. (b) is timed the way the runs make it: period by period, with its
+parts, in the Python loop (PyBullet); in chunks of :data:`CHUNK` periods of the compiled loop
+where the runs use it (:mod:`wbj.compiled_loop`, MuJoCo), whose parts are not timed apart.
+Beside them: the tick alone, ``World.step`` alone, and (c) the period's engine calls made from
+Python alone (``World.bare_period``). ``python -m wbj bench`` prints (a) and (b);
+``python -m wbj.timing`` prints the periods of several robots on both engines (:func:`main`)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 N_PERIODS = 2000  # [-] timed periods of each kind
+CHUNK = 10  # [-] periods per timed call of the compiled loop (its per-period cost: the mean)
 
 
 class PeriodTiming(NamedTuple):
@@ -34,6 +36,7 @@ class PeriodTiming(NamedTuple):
     tick_us: float = math.nan  # the controller's tick alone, on the period's last state
     world_step_us: float = math.nan  # World.step alone: the servo command and the engine's step
     bare_period_us: float = math.nan  # World.bare_period: the period's engine calls alone
+    compiled: bool = False  # the whole periods ran in the compiled loop (wbj.compiled_loop)
 
     @property
     def ratio(self) -> float:
@@ -60,7 +63,9 @@ def measure_period(
     alone, ``World.step`` alone, the bare step and ``World.bare_period``, on the same world), so
     that a change of the machine's load hits every kind alike."""
     from wbj.cases import paper_case
+    from wbj.compiled_loop import DONE, compiled_loop
     from wbj.controllers import DEFAULT_GAINS
+    from wbj.metrics.falls import MAX_TILT
     from wbj.protocol import DEFAULT_PROTOCOL
     from wbj.robots import resolve
     from wbj.sim import make_world
@@ -77,48 +82,67 @@ def measure_period(
     case = paper_case(3, robot=robot)
     protocol = robot_protocol(DEFAULT_PROTOCOL, robot)
     block = max(1, n // rounds)
-    samples: dict[str, list[float]] = {k: [] for k in PeriodTiming._fields}
+    samples: dict[str, list[float]] = {k: [] for k in PeriodTiming._fields if k != "compiled"}
     with make_world(engine=engine, robot=robot) as world:
         drive = prepare(world, case, protocol, DEFAULT_GAINS)
         refs = case_references(world, case, protocol)
         tick = world_tick(world, controller, case.stance, DEFAULT_GAINS, R_ref=refs.start.R_b,
                           q_0=refs.start.q_a)  # fmt: skip
-        log = RunLog(block * rounds, world.config.torque_limit)
+        log = RunLog(block * rounds + 1, world.config.torque_limit)
         # the references as case_phase takes them (its first row held: the world also takes the
         # other kinds' steps, so the run is no real trajectory)
         tracked_com = case.tracked == "com"
         rows = np.concatenate([refs.desired, refs.velocity], axis=1)
         min_height = world.sim_robot.scales.fall_height
+        hold = refs.swing_hold if tracked_com else refs.com_hold
+        com_ref, swing_ref = (rows[0], hold) if tracked_com else (hold, rows[0])
+        held = np.repeat(rows[:1], block * rounds + 1, axis=0)  # every period's row: the first
+        loop = compiled_loop(world, drive, tick, held, hold, log, tracked_com,
+                             math.cos(MAX_TILT), min_height)  # fmt: skip
         k = 0
+        if loop is not None:  # the first tick latches its COB offset: Python's, untimed
+            drive.step(tick, world.state(), com_ref, swing_ref)
+            k = 1
         for _ in range(rounds):
-            for _ in range(block):
-                t0 = time.perf_counter_ns()
-                state = world.state()
-                t1 = time.perf_counter_ns()
-                if tracked_com:
-                    com_ref, swing_ref = rows[0], refs.swing_hold
-                else:
-                    com_ref, swing_ref = refs.com_hold, rows[0]
-                t2 = time.perf_counter_ns()
-                out = drive.step(tick, state, com_ref, swing_ref)
-                t3 = time.perf_counter_ns()
-                actual = out.com_world if tracked_com else out.swing_world
-                log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
-                is_fallen(state, min_height)
-                t4 = time.perf_counter_ns()
-                k += 1
-                samples["period_us"].append(t4 - t0)
-                samples["state_us"].append(t1 - t0)
-                samples["drive_us"].append(t3 - t2)
-                samples["log_us"].append(t4 - t3)
+            if loop is not None:  # the compiled loop: chunks of periods, each chunk's mean
+                for _ in range(max(1, block // CHUNK)):
+                    t0 = time.perf_counter_ns()
+                    code = loop.run(k, k + CHUNK, report_fall=False)
+                    t1 = time.perf_counter_ns()
+                    if code != DONE:
+                        raise RuntimeError(f"the timed loop stopped at period {loop.done} "
+                                           f"(code {code})")  # fmt: skip
+                    k = loop.done
+                    samples["period_us"].append((t1 - t0) / CHUNK)
+                state, qd_a = world.state(), loop.qd_cmd.copy()
+            else:
+                for _ in range(block):
+                    t0 = time.perf_counter_ns()
+                    state = world.state()
+                    t1 = time.perf_counter_ns()
+                    t2 = time.perf_counter_ns()
+                    out = drive.step(tick, state, com_ref, swing_ref)
+                    t3 = time.perf_counter_ns()
+                    actual = out.com_world if tracked_com else out.swing_world
+                    log.put(k, state, actual, out.com_world, drive.q_cmd, out.qd_a)
+                    is_fallen(state, min_height)
+                    t4 = time.perf_counter_ns()
+                    k += 1
+                    samples["period_us"].append(t4 - t0)
+                    samples["state_us"].append(t1 - t0)
+                    samples["drive_us"].append(t3 - t2)
+                    samples["log_us"].append(t4 - t3)
+                qd_a = out.qd_a.copy()
             args = (state.x_b, state.R_b, state.q_a, com_ref, swing_ref)
             samples["tick_us"] += _timed(tick, block, *args)
-            command = (drive.q_cmd.copy(), out.qd_a.copy())
+            command = (drive.q_cmd.copy(), qd_a)
             samples["world_step_us"] += _timed(world.step, block, *command)
             samples["bare_step_us"] += _timed(world.bare_step, block)
-            lists = (drive.q_cmd.tolist(), out.qd_a.tolist())
+            lists = (drive.q_cmd.tolist(), qd_a.tolist())
             samples["bare_period_us"] += _timed(world.bare_period, block, *lists)
-    return PeriodTiming(**{k: float(np.median(v)) / 1e3 for k, v in samples.items()})
+        compiled = loop is not None
+    medians = {k: float(np.median(v)) / 1e3 if v else math.nan for k, v in samples.items()}
+    return PeriodTiming(**medians, compiled=compiled)
 
 
 def _timed(call, n: int, *args) -> list[float]:
@@ -149,17 +173,24 @@ def period_rows(robots=ROBOTS, engines=ENGINES, controller: str = "hybrid",
     return rows
 
 
+def _us(x: float) -> str:
+    """``x`` [µs] to one decimal, ``–`` where it was not measured (the compiled loop's parts)."""
+    return "–" if math.isnan(x) else f"{x:.1f}"
+
+
 def markdown(rows: list[dict]) -> str:
-    """The rows as a Markdown table (µs, the ratio to the bare step)."""
-    head = ("| robot | engine | bare step | whole period (ratio) | bare period (ratio) | "
+    """The rows as a Markdown table (µs, the ratio to the bare step; the loop: ``C`` for
+    :mod:`wbj.compiled_loop`, whose parts are not timed apart, else ``Python``)."""
+    head = ("| robot | engine | loop | bare step | whole period (ratio) | bare period (ratio) | "
             "state read | tick | drive's Python | World.step (servo + step) | log, fall test |\n"
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")  # fmt: skip
+            "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")  # fmt: skip
     lines = [
-        f"| {r['robot']} | {r['engine']} | {r['bare_step_us']:.1f} | {r['period_us']:.1f} "
+        f"| {r['robot']} | {r['engine']} | {'C' if r['compiled'] else 'Python'} | "
+        f"{r['bare_step_us']:.1f} | {r['period_us']:.1f} "
         f"({r['ratio']:.2f}×) | {r['bare_period_us']:.1f} "
-        f"({r['bare_period_us'] / r['bare_step_us']:.2f}×) | {r['state_us']:.1f} | "
-        f"{r['tick_us']:.1f} | {r['command_us']:.1f} | {r['world_step_us']:.1f} | "
-        f"{r['log_us']:.1f} |\n"
+        f"({r['bare_period_us'] / r['bare_step_us']:.2f}×) | {_us(r['state_us'])} | "
+        f"{r['tick_us']:.1f} | {_us(r['command_us'])} | {r['world_step_us']:.1f} | "
+        f"{_us(r['log_us'])} |\n"
         for r in rows
     ]
     return head + "".join(lines)

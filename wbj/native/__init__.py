@@ -19,6 +19,10 @@ or inside :func:`disabled`.
 - ``mujoco_state.c``: the MuJoCo world's measured state from its ``mjData``
   (:class:`wbj.sim.MujocoWorld`, the elliptic cone), built against the installed mujoco
   wheel's headers, its version in the cache key (:data:`MUJOCO_STATE`).
+- ``mujoco_loop.c``: whole control periods of a case on the MuJoCo world
+  (:mod:`wbj.compiled_loop`): the state read, the tick's and the kinematics' generated code, the
+  drive, the log, the fall test and the servo's steps with MuJoCo's C functions, in one call
+  (:data:`MUJOCO_LOOP`).
 """
 
 from __future__ import annotations
@@ -72,6 +76,11 @@ constants' and the int64 maps' offsets (:func:`_layout`)."""
 MUJOCO_STATE = _layout("mujoco_state")
 """``mujoco_state.c``'s layout: the pointer table's slots ``io_*``, the state block's and the
 int64 maps' offsets (:func:`_layout`)."""
+
+
+MUJOCO_LOOP = _layout("mujoco_loop")
+"""``mujoco_loop.c``'s layout: the pointer table's slots ``io_*``, the double block's and the
+int64 block's offsets (:func:`_layout`)."""
 
 
 def enabled() -> bool:
@@ -195,3 +204,75 @@ def mujoco_state() -> ctypes._CFuncPtr | None:
     if not (Path(mujoco.__file__).parent / "include" / "mujoco" / "mujoco.h").is_file():
         return None
     return _mujoco_state()
+
+
+class MujocoLoopFunctions(NamedTuple):
+    """``mujoco_loop.c``'s entry points, each taking the loop's pointer table."""
+
+    loop: ctypes._CFuncPtr  # wbj_mj_loop(io, k_end, report_fall) -> a WBJ_* code
+    finish: ctypes._CFuncPtr  # wbj_mj_finish(io) -> a WBJ_* code
+
+
+@functools.cache
+def _mujoco_loop() -> MujocoLoopFunctions | None:
+    import mujoco
+
+    include = Path(mujoco.__file__).parent / "include"
+    version = mujoco.__version__.replace(".", "_")
+    lib = _library("mujoco_loop", extra=(f"-I{include}", f"-DWBJ_MUJOCO_VERSION_{version}"))
+    if lib is None:
+        return None
+    ptr = ctypes.c_void_p
+    signatures = {"wbj_mj_loop": [ptr, ctypes.c_longlong, ctypes.c_int], "wbj_mj_finish": [ptr]}
+    return MujocoLoopFunctions(*_functions(lib, signatures))
+
+
+def mujoco_loop() -> MujocoLoopFunctions | None:
+    """``mujoco_loop.c``'s functions, or ``None`` where the Python loop is to be used (as
+    :func:`mujoco_state`)."""
+    return _mujoco_loop() if mujoco_state() is not None else None
+
+
+@functools.cache
+def mujoco_functions() -> dict[str, int] | None:
+    """The addresses of the MuJoCo C functions a compiled loop calls (``mj_step``,
+    ``mj_kinematics``, ``mj_comPos``, ``mj_getState``, ``mj_setState``), from the wheel's
+    ``libmujoco`` (the library its Python binding is linked to, already loaded: the same
+    copy), or ``None`` where the wheel has no such library."""
+    import mujoco
+
+    libraries = sorted(Path(mujoco.__file__).parent.glob("libmujoco.so*"))
+    if not libraries:
+        return None
+    lib = ctypes.CDLL(str(libraries[-1]))
+    names = ("mj_step", "mj_kinematics", "mj_comPos", "mj_getState", "mj_setState")
+    return {n: ctypes.cast(getattr(lib, n), ctypes.c_void_p).value for n in names}
+
+
+class GeneratedCall:
+    """A generated function's C entry point and its argument tables, to call it from C as
+    CasADi does (``f(arg, res, iw, w, 0)``): the same compiled code, on the
+    :class:`~wbj.codegen_runtime.FastFunction`'s own input and output arrays.
+
+    Raises:
+        ValueError: the function has no compiled library (:attr:`FastFunction.library`).
+    """
+
+    def __init__(self, fast) -> None:
+        library = fast.library
+        if library is None:
+            raise ValueError(f"{fast.name} has no compiled library")
+        lib = ctypes.CDLL(str(library))
+        name = fast.function.name()
+        self.address = ctypes.cast(getattr(lib, name), ctypes.c_void_p).value
+        sizes = [ctypes.c_longlong() for _ in range(4)]
+        work = getattr(lib, f"{name}_work")
+        work.restype = ctypes.c_int
+        if work(*(ctypes.byref(x) for x in sizes)):
+            raise ValueError(f"{name}_work failed")
+        n_arg, n_res, n_iw, n_w = (max(1, x.value) for x in sizes)
+        self.arg = (ctypes.c_void_p * n_arg)(*(a.ctypes.data for a in fast.inputs))
+        self.res = (ctypes.c_void_p * n_res)(*(r.ctypes.data for r in fast.outputs))
+        self.iw = (ctypes.c_longlong * n_iw)()
+        self.w = (ctypes.c_double * n_w)()
+        self.fast = fast  # its arrays live as long as these tables

@@ -155,5 +155,5 @@ def function(
     if codegen_runtime.backend() == "compiled":
         path = library(robot, unit)
         if path is not None:
-            return ca.external(name, str(path))
+            return codegen_runtime.external(name, path)
     return build()

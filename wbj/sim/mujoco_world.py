@@ -428,9 +428,10 @@ class MujocoWorld:
         position servo's constraint targets from ``q_cmd``, ``qd_cmd`` (12 floats each, [rad],
         [rad/s]), the state saved for the servo's active set, the engine step, and the
         kinematics at the new pose; nothing read back (a measured state's reads are MuJoCo's
-        arrays). The floor a period written natively around MuJoCo would reach
+        arrays): the floor of a period that makes MuJoCo's calls from Python
         (:func:`wbj.timing.measure_period`), as :meth:`wbj.sim.World.bare_period` is
-        PyBullet's.
+        PyBullet's. The case loop makes them from C (:mod:`wbj.compiled_loop`), and its whole
+        period costs less than these calls do from Python.
 
         The physics advances as under :meth:`step` with the same command while no joint's
         servo saturates (no step is retaken here), but the world's clock and measured state do
