@@ -26,7 +26,7 @@ PARTS: dict[str, tuple[str, ...]] = {
     "reference": ("reference", "peers"),
     "cases": ("cases", "protocol"),
     "results": ("results", "report"),
-    "simulation": ("simulation", "compliance", "timing"),
+    "simulation": ("simulation", "compiled_loop", "compliance", "timing"),
     "locomotion": ("locomotion",),
     "figures": ("figures",),
     "replay": ("replay",),

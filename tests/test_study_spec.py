@@ -137,7 +137,7 @@ def test_the_code_digest_covers_the_native_c():
 
     files = keys._data_files()
     native_c = {p.name for p in files if p.parent.name == "native"}
-    assert native_c == {"drive.c", "pybullet_state.c", "mujoco_state.c"}
+    assert native_c == {"drive.c", "pybullet_state.c", "mujoco_state.c", "mujoco_loop.c"}
 
 
 def _relative(files) -> set[str]:
@@ -155,6 +155,7 @@ def test_the_code_closure_is_what_a_run_can_execute():
     # loader, and the packages above each module; never the walk's planner, a figure, a driver
     for needed in (
         "simulation.py",
+        "compiled_loop.py",
         "sim/world.py",
         "sim/mujoco_world.py",
         "controllers/hqp.py",

@@ -30,7 +30,9 @@ from wbj.model import N_JOINTS
 
 if TYPE_CHECKING:
     from wbj.sim.mujoco_world import MujocoWorld
-    from wbj.simulation import Drive, RunLog
+
+# The loop's drive and log are wbj.simulation's Drive and RunLog (not imported: simulation, the
+# loop's one user, imports this module).
 
 _CODES = native.MUJOCO_LOOP
 DONE, FALLEN = _CODES.done, _CODES.fallen  # mujoco_loop.c's return codes (WBJ_CODE_*)
@@ -48,8 +50,8 @@ class CompiledLoop:
     torque, held command, the servo's reset flag) is handed to the C before and taken back
     after, so the world and the drive are, between calls, as the Python loop leaves them."""
 
-    def __init__(self, world: MujocoWorld, drive: Drive, tick: Tick, rows: np.ndarray,
-                 hold: np.ndarray, log: RunLog, tracked_com: bool, cos_max_tilt: float,
+    def __init__(self, world: MujocoWorld, drive, tick: Tick, rows: np.ndarray,
+                 hold: np.ndarray, log, tracked_com: bool, cos_max_tilt: float,
                  min_height: float) -> None:  # fmt: skip
         functions = native.mujoco_loop()
         mj = native.mujoco_functions()
@@ -176,11 +178,23 @@ class CompiledLoop:
         world._state = None
 
 
-def compiled_loop(world, drive: Drive, tick, rows: np.ndarray, hold: np.ndarray, log: RunLog,
+def compiled_loop(world, drive, tick, rows: np.ndarray, hold: np.ndarray, log,
                   tracked_com: bool, cos_max_tilt: float,
                   min_height: float) -> CompiledLoop | None:  # fmt: skip
     """A :class:`CompiledLoop` for this case phase, or ``None`` where a part has no compiled
-    form (the module's docstring) and the Python loop is to run."""
+    form (the module's docstring) and the Python loop is to run.
+
+    Args:
+        world: the case's world (any engine; a loop only for a :class:`MujocoWorld`).
+        drive: its :class:`wbj.simulation.Drive`, prepared.
+        tick: the case's controller tick (:func:`wbj.simulation.world_tick`).
+        rows: (n, 6) the tracked point's reference per sample, position [m] and velocity [m/s].
+        hold: (6,) the other task's held reference.
+        log: the :class:`wbj.simulation.RunLog` of ``n`` samples the loop writes.
+        tracked_com: the rows are the COM's (else the swing foot's).
+        cos_max_tilt: [-] the fall test's cos of the largest tilt.
+        min_height: [m] the fall test's lowest body height.
+    """
     if getattr(world, "engine", None) != "mujoco" or native.mujoco_loop() is None:
         return None
     if native.mujoco_functions() is None or world._native is None:
