@@ -64,13 +64,15 @@ def _same(a, b) -> bool:
 )  # fmt: skip
 def test_a_run_is_bitwise_the_python_loops(loops, robot, case, controller, saturates, falls):
     """The whole result (every logged array, the fall, the contact events) and the snapshots
-    (at given times and at the fall), with the compiled loop and with the Python loop; runs
-    whose servos saturate (the active set's retaken steps, in C) and that fall (the stop after
-    the fall)."""
+    (at given times and at the fall), with the compiled loop (the preparation's too) and with
+    the Python loop; runs whose servos saturate (the active set's retaken steps, in C) and that
+    fall (the stop after the fall)."""
     rob = load(robot) if robot else None
     the_case = paper_case(case, robot=rob)
     fast = run(the_case, controller, engine="mujoco", robot=rob, **SNAPSHOTS)
-    assert loops and loops[-1] is not None  # the compiled loop ran the case
+    # the compiled loop ran the case phase, and the preparation's shift and lift (three feet)
+    assert len(loops) == (1 if the_case.swing_leg is None else 3)
+    assert all(loop is not None for loop in loops)
     slow = _python_run(the_case, controller, engine="mujoco", robot=rob, **SNAPSHOTS)
     assert _same(fast.result, slow.result)
     assert fast.snapshots.keys() == slow.snapshots.keys()
@@ -119,9 +121,11 @@ def test_the_world_after_the_loop_is_the_python_loops():
         slow_world.close()
 
 
-def _patched_run(monkeypatch, before_first_run):
-    """Make every compiled loop call ``before_first_run(loop)`` before its first :meth:`run`."""
+def _patched_run(monkeypatch, before_first_run) -> list:
+    """Make every compiled loop call ``before_first_run(loop)`` before its first :meth:`run`;
+    the list the loops made are put in."""
     original = simulation.compiled_loop
+    made = []
 
     def patched(*args, **kwargs):
         loop = original(*args, **kwargs)
@@ -136,14 +140,17 @@ def _patched_run(monkeypatch, before_first_run):
             return first(k_start, k_end, report_fall)
 
         loop.run = run_once_patched
+        made.append(loop)
         return loop
 
     monkeypatch.setattr(simulation, "compiled_loop", patched)
+    return made
 
 
 def test_a_reanchoring_handed_to_python_gives_the_same_run(monkeypatch):
-    """The hand-back of the re-anchoring (as the SVD fallback does it): the C stops after the
-    kinematics, Python re-anchors, the C ends the period; the run is bitwise the Python loop's."""
+    """The hand-back of the re-anchoring (as the SVD fallback does it), in each of the run's
+    three loops: the C stops after the kinematics, Python re-anchors, the C ends the period;
+    the run is bitwise the Python loop's."""
     handed = []
     reanchor = simulation.Drive._reanchor_python
 
@@ -152,10 +159,10 @@ def test_a_reanchoring_handed_to_python_gives_the_same_run(monkeypatch):
         return reanchor(self)
 
     monkeypatch.setattr(simulation.Drive, "_reanchor_python", counted)
-    _patched_run(monkeypatch, lambda loop: loop.force_handoff(40))
+    made = _patched_run(monkeypatch, lambda loop: loop.force_handoff(40))
     the_case = paper_case(3)
     fast = run(the_case, "hybrid", engine="mujoco").result
-    assert handed == [1]
+    assert len(made) == 3 and handed == [1] * 3  # the shift's, the lift's, the case's
     monkeypatch.undo()
     slow = _python_run(the_case, "hybrid", engine="mujoco").result
     assert _same(fast, slow)

@@ -11,15 +11,18 @@ CasADi calls; MuJoCo's own C functions), so a run is bitwise the Python loop's
 
 What the Python loop still does: the first period (the tick latches its COB offset), the
 snapshots, a fall's bookkeeping, and the rare periods the C hands back (a non-finite tick or
-command, which raise as in Python; the re-anchoring's SVD fallback). A loop is made only where
-every part has its compiled form: MuJoCo with the compiled state read (the elliptic cone), the
-position servo without delay, flat ground (no terrain), a generated tick (not ``hqp``), the
-compiled drive; elsewhere :func:`compiled_loop` is ``None`` and the Python loop runs.
+command, which raise as in Python; the re-anchoring's SVD fallback). The preparation's COM shift
+and lift (:func:`wbj.simulation.prepare`) run through the same loop, their log a scratch one. A
+loop is made only where every part has its compiled form: MuJoCo with the compiled state read
+(the elliptic cone), the position servo without delay, flat ground (no terrain), a generated
+tick (not ``hqp``), the compiled drive; elsewhere :func:`compiled_loop` is ``None`` and the
+Python loop runs.
 """
 
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -154,6 +157,26 @@ class CompiledLoop:
         code = self._functions.finish(self._io)
         self._take(k)
         return code
+
+    def periods(self, k_start: int, k_end: int, report_fall: bool,
+                python_period: Callable[[int], object]) -> tuple[int, bool]:  # fmt: skip
+        """:meth:`run` with what the C hands back done as the Python loop does it: the
+        re-anchoring by the drive's Python and :meth:`finish`; a non-finite tick by
+        ``python_period(k)`` (the Python loop's period ``k``, whose tick raises its error), a
+        non-finite command by ``World.step`` (which raises its error). Returns the last period
+        run and whether it fell (with ``report_fall``)."""
+        code = self.run(k_start, k_end, report_fall)
+        if code == REANCHOR_PYTHON:
+            self.drive._reanchor_python()
+            code = self.finish()
+        if code == TICK_NOT_FINITE:  # the Python tick raises its error on this period
+            python_period(self.done)
+        if code == COMMAND_NOT_FINITE:  # World.step raises its error on this command
+            self.world.step(self.drive.q_cmd, self.qd_cmd)
+        if code in (TICK_NOT_FINITE, COMMAND_NOT_FINITE):
+            raise RuntimeError(f"the compiled loop handed back period {self.done} (code {code}), "
+                               "which Python then ran without an error")  # fmt: skip
+        return self.done - 1, code == FALLEN
 
     def _give(self, k: int) -> None:
         """The world's bookkeeping to the C, which starts at period ``k``."""

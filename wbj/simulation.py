@@ -27,13 +27,7 @@ import numpy as np
 from wbj import kinematics, native, validation
 from wbj.cases import Case, time_scaled
 from wbj.codegen_runtime import FastFunction
-from wbj.compiled_loop import (
-    COMMAND_NOT_FINITE,
-    FALLEN,
-    REANCHOR_PYTHON,
-    TICK_NOT_FINITE,
-    compiled_loop,
-)
+from wbj.compiled_loop import compiled_loop
 from wbj.controllers import DEFAULT_GAINS, ControllerGains, Tick, make_tick
 from wbj.controllers.hqp import HqpTick
 from wbj.controllers.tick import controller_name
@@ -565,18 +559,46 @@ def prepare(world: World, case: Case, protocol: Protocol, gains: ControllerGains
     centroid = state.foot_world[stance_idx, :2].mean(axis=0)
     com_goal = np.array([centroid[0], centroid[1], com_start[2]])
     four = world_tick(world, protocol.prep_controller, LEGS, gains, R_ref=level, q_0=q_nominal)
-    n_shift = round(protocol.shift_time / dt)
-    for k in range(n_shift + round(protocol.shift_hold / dt)):
-        drive.step(four, world.state(), _blend(com_start, com_goal, k * dt, protocol.shift_time),
-                   _ZERO6)  # fmt: skip
+    n_shift = round(protocol.shift_time / dt) + round(protocol.shift_hold / dt)
+    shift = [_blend(com_start, com_goal, k * dt, protocol.shift_time) for k in range(n_shift)]
+    _drive_periods(world, drive, four, shift, _ZERO6, tracked_com=True)
     three = world_tick(world, protocol.prep_controller, case.stance, gains, R_ref=level,
                        q_0=q_nominal)  # fmt: skip
     foot_start = world.state().foot_world[LEGS.index(swing)].copy()
     foot_goal = foot_start + np.array([0.0, 0.0, case.swing_lift])
-    for k in range(round(protocol.lift_time / dt) + round(protocol.lift_hold / dt)):
-        drive.step(three, world.state(), _hold(com_goal),
-                   _blend(foot_start, foot_goal, k * dt, protocol.lift_time))  # fmt: skip
+    n_lift = round(protocol.lift_time / dt) + round(protocol.lift_hold / dt)
+    lift = [_blend(foot_start, foot_goal, k * dt, protocol.lift_time) for k in range(n_lift)]
+    _drive_periods(world, drive, three, lift, _hold(com_goal), tracked_com=False)
     return drive
+
+
+def _drive_periods(world: World, drive: Drive, tick: Tick, rows: list[np.ndarray],
+                   hold: np.ndarray, tracked_com: bool) -> None:  # fmt: skip
+    """``drive.step(tick, world.state(), com_ref, swing_ref)`` for each of ``rows``, the
+    tracked task's (6,) references (the COM's with ``tracked_com``, else the swing foot's), the
+    other task held at ``hold``: in C where a compiled loop can be made (:mod:`wbj.compiled_loop`,
+    its log a scratch one, its fall test unread), else in Python."""
+    n = len(rows)
+    if n == 0:
+        return
+
+    def python_period(k: int) -> None:
+        com_ref, swing_ref = (rows[k], hold) if tracked_com else (hold, rows[k])
+        drive.step(tick, world.state(), com_ref, swing_ref)
+
+    python_period(0)  # the first tick latches its COB offset: Python's
+    if n == 1:
+        return
+    scratch = RunLog(n, world.config.torque_limit)
+    loop = compiled_loop(world, drive, tick, np.array(rows), hold, scratch, tracked_com,
+                         _COS_MAX_TILT, MIN_BODY_HEIGHT)  # fmt: skip
+    k = 1
+    while k < n:
+        if loop is None:
+            python_period(k)
+        else:
+            k, _ = loop.periods(k, n, False, python_period)
+        k += 1
 
 
 class CaseReferences(NamedTuple):
@@ -774,18 +796,7 @@ def case_phase(world: World, drive: Drive, case: Case, controller: str, gains: C
             end = stop_at
             if pending:
                 end = min(end, max(k, int(np.searchsorted(due, pending[0]))) + 1)
-            code = loop.run(k, end, report_fall=stop_at == n)
-            if code == REANCHOR_PYTHON:
-                drive._reanchor_python()
-                code = loop.finish()
-            if code == TICK_NOT_FINITE:  # the Python tick raises its error on this period
-                python_period(loop.done)
-            if code == COMMAND_NOT_FINITE:  # World.step raises its error on this command
-                world.step(drive.q_cmd, loop.qd_cmd)
-            if code in (TICK_NOT_FINITE, COMMAND_NOT_FINITE):
-                raise RuntimeError(f"the compiled loop handed back period {loop.done} (code "
-                                   f"{code}), which Python then ran without an error")  # fmt: skip
-            k, fallen = loop.done - 1, code == FALLEN
+            k, fallen = loop.periods(k, end, stop_at == n, python_period)
         while pending and pending[0] <= refs.t[k] + 0.5 * dt:
             snapshots[pending.pop(0)] = world.render(*snapshot_size,
                                                      highlight_leg=case.swing_leg)  # fmt: skip
