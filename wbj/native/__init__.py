@@ -209,8 +209,9 @@ def mujoco_state() -> ctypes._CFuncPtr | None:
 class MujocoLoopFunctions(NamedTuple):
     """``mujoco_loop.c``'s entry points, each taking the loop's pointer table."""
 
-    loop: ctypes._CFuncPtr  # wbj_mj_loop(io, k_end, report_fall) -> a WBJ_* code
-    finish: ctypes._CFuncPtr  # wbj_mj_finish(io) -> a WBJ_* code
+    loop: ctypes._CFuncPtr  # wbj_mj_loop(io, k_end, report_fall) -> a WBJ_CODE_*
+    finish: ctypes._CFuncPtr  # wbj_mj_finish(io) -> a WBJ_CODE_*
+    advance: ctypes._CFuncPtr  # wbj_mj_advance(io, q_cmd, qd_cmd) -> 0: the world's period
 
 
 @functools.cache
@@ -223,7 +224,8 @@ def _mujoco_loop() -> MujocoLoopFunctions | None:
     if lib is None:
         return None
     ptr = ctypes.c_void_p
-    signatures = {"wbj_mj_loop": [ptr, ctypes.c_longlong, ctypes.c_int], "wbj_mj_finish": [ptr]}
+    signatures = {"wbj_mj_loop": [ptr, ctypes.c_longlong, ctypes.c_int], "wbj_mj_finish": [ptr],
+                  "wbj_mj_advance": [ptr, ptr, ptr]}  # fmt: skip
     return MujocoLoopFunctions(*_functions(lib, signatures))
 
 

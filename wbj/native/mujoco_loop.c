@@ -318,6 +318,16 @@ int wbj_mj_finish(void *const *io)
     return fallen ? WBJ_CODE_FALLEN : WBJ_CODE_DONE;
 }
 
+/* One control period of the world alone (MujocoWorld._advance, the position servo without
+ * delay): the servo toward q_cmd, qd_cmd (12 each), the period's mean torque into D_TAU. Only the
+ * world's slots of `io` are read (the model, the data, D, N, the saved state, MuJoCo's
+ * functions). Returns 0. */
+int wbj_mj_advance(void *const *io, const double *q_cmd, const double *qd_cmd)
+{
+    advance(io, q_cmd, qd_cmd);
+    return WBJ_CODE_DONE;
+}
+
 /* Periods N_NEXT, ... up to k_end (excluded). Returns DONE at k_end; FALLEN after a period
  * that fell, with `report_fall`; or what is left to Python in period N_NEXT. */
 int wbj_mj_loop(void *const *io, long long k_end, int report_fall)

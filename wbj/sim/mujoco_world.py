@@ -262,6 +262,7 @@ class MujocoWorld:
         self._native = native.mujoco_state() if self._elliptic else None
         if self._native is not None:
             self._native_setup()
+        self._advance_setup()
 
     def _native_setup(self) -> None:
         """The compiled state read's blocks (:data:`wbj.native.MUJOCO_STATE`) on this data."""
@@ -279,6 +280,39 @@ class MujocoWorld:
                  lay.io_data: self._data._address}  # fmt: skip
         self._io_table = (ctypes.c_void_p * lay.io_size)(*(slots[i] for i in range(lay.io_size)))
         self._io = ctypes.addressof(self._io_table)
+
+    def _advance_setup(self) -> None:
+        """The compiled period (``wbj_mj_advance`` of ``wbj/native/mujoco_loop.c``, on the
+        world's slots of its layout :data:`wbj.native.MUJOCO_LOOP`) for the position servo
+        without delay; ``self._adv`` ``None`` where :meth:`_advance` stays Python."""
+        self._adv = None
+        functions, mj = native.mujoco_loop(), native.mujoco_functions()
+        if functions is None or mj is None or not self._velocity_servo or self._delay:
+            return
+        if self._model.neq != model.N_JOINTS:  # the servos are the only equalities
+            return
+        lay, n_j = native.MUJOCO_LOOP, model.N_JOINTS
+        D = self._adv_d = np.zeros(lay.d_size)
+        N = self._adv_n = np.zeros(lay.n_size, dtype=np.int64)
+        D[lay.bandwidth] = self._bandwidth
+        D[lay.tau_max : lay.tau_max + n_j] = self._tau_max
+        N[lay.n_sub] = self.config.servo_substeps
+        N[lay.eq : lay.eq + n_j] = self._eq
+        N[lay.act : lay.act + n_j] = self._act
+        N[lay.eq_to_joint : lay.eq_to_joint + n_j] = self._eq_to_joint
+        slots = {lay.io_model: self._model._address, lay.io_data: self._data._address,
+                 lay.io_d: D.ctypes.data, lay.io_n: N.ctypes.data,
+                 lay.io_saved: self._saved.ctypes.data, lay.io_mj_step: mj["mj_step"],
+                 lay.io_mj_kinematics: mj["mj_kinematics"], lay.io_mj_com_pos: mj["mj_comPos"],
+                 lay.io_mj_get_state: mj["mj_getState"],
+                 lay.io_mj_set_state: mj["mj_setState"]}  # fmt: skip
+        self._adv_table = (ctypes.c_void_p * lay.io_size)(
+            *(slots.get(i) for i in range(lay.io_size))
+        )
+        self._adv_io = ctypes.addressof(self._adv_table)
+        self._adv_tau = slice(lay.tau, lay.tau + n_j)
+        self._adv_reset = lay.servo_reset
+        self._adv = functions.advance
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -522,6 +556,9 @@ class MujocoWorld:
         return q + velocity / self._bandwidth
 
     def _advance(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        if self._adv is not None:
+            self._advance_native(q_cmd, qd_cmd)
+            return
         m, d = self._model, self._data
         n_sub = self.config.servo_substeps
         tau_sum = np.zeros(model.N_JOINTS)
@@ -545,6 +582,20 @@ class MujocoWorld:
         self._t = self._step_count * self.config.dt
         self._q_hold = q_cmd
         self._tau = tau_sum if n_sub == 1 else tau_sum / n_sub  # the period's mean; x / 1 is x
+        self._state = None
+
+    def _advance_native(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
+        """:meth:`_advance` by ``wbj_mj_advance`` (bitwise the same)."""
+        q = np.ascontiguousarray(q_cmd, dtype=float)
+        qd = np.ascontiguousarray(qd_cmd, dtype=float)
+        self._adv_n[self._adv_reset] = self._servo_reset
+        self._adv(self._adv_io, q.ctypes.data, qd.ctypes.data)
+        self._servo_reset = bool(self._adv_n[self._adv_reset])
+        self._contacts_valid = True
+        self._step_count += 1
+        self._t = self._step_count * self.config.dt
+        self._q_hold = q_cmd
+        self._tau = self._adv_d[self._adv_tau].copy()  # the period's mean
         self._state = None
 
     # ------------------------------------------------------------------ state
