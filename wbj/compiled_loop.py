@@ -57,25 +57,19 @@ class CompiledLoop:
                  hold: np.ndarray, log, tracked_com: bool, cos_max_tilt: float,
                  min_height: float) -> None:  # fmt: skip
         functions = native.mujoco_loop()
-        mj = native.mujoco_functions()
-        if functions is None or mj is None:
-            raise ValueError("no compiled loop here (no compiler or no MuJoCo library)")
+        if functions is None or getattr(world, "_adv", None) is None:
+            raise ValueError("no compiled loop here: the world's period is not compiled")
         self._functions = functions
         self.world, self.drive, self.log = world, drive, log
-        lay, m = native.MUJOCO_LOOP, world.mj_model
-        self._D = D = np.zeros(lay.d_size)
-        self._N = N = np.zeros(lay.n_size, dtype=np.int64)
-        D[lay.bandwidth] = world._bandwidth
+        lay = native.MUJOCO_LOOP
+        # the world's blocks (servo, torque limits, ids: MujocoWorld._advance_setup), copied
+        self._D = D = world._adv_d.copy()
+        self._N = N = world._adv_n.copy()
         D[lay.cos_max_tilt] = cos_max_tilt
         D[lay.min_height] = min_height
-        D[lay.tau_max : lay.tau_max + N_JOINTS] = world._tau_max
-        N[lay.n_sub] = world.config.servo_substeps
         N[lay.tracked_com] = tracked_com
         N[lay.reanchor] = drive.reanchor
         N[lay.force_handoff] = NO_PERIOD
-        N[lay.eq : lay.eq + N_JOINTS] = world._eq
-        N[lay.act : lay.act + N_JOINTS] = world._act
-        N[lay.eq_to_joint : lay.eq_to_joint + N_JOINTS] = world._eq_to_joint
         state, drive_lay = native.MUJOCO_STATE, native.DRIVE
         offsets = {"s_x_b": state.x_b, "s_r_b": state.r_b, "s_feet": state.feet,
                    "s_force": state.force, "s_point": state.point, "s_q": state.q,
@@ -93,12 +87,9 @@ class CompiledLoop:
         self._kin = native.GeneratedCall(drive._kin_native)
         drive_fns = native.drive()
         address = ctypes.addressof
-        slots = {
-            lay.io_model: m._address, lay.io_data: world.mj_data._address,
+        slots = dict(world._adv_slots)
+        slots.update({
             lay.io_d: D.ctypes.data, lay.io_n: N.ctypes.data, lay.io_saved: self._saved.ctypes.data,
-            lay.io_mj_step: mj["mj_step"], lay.io_mj_kinematics: mj["mj_kinematics"],
-            lay.io_mj_com_pos: mj["mj_comPos"], lay.io_mj_get_state: mj["mj_getState"],
-            lay.io_mj_set_state: mj["mj_setState"],
             lay.io_state: ctypes.cast(world._native, ctypes.c_void_p).value,
             lay.io_state_io: world._io, lay.io_state_s: world._s.ctypes.data,
             lay.io_command: ctypes.cast(drive_fns.command, ctypes.c_void_p).value,
@@ -112,7 +103,7 @@ class CompiledLoop:
             lay.io_tick_res: address(self._tick.res), lay.io_tick_iw: address(self._tick.iw),
             lay.io_tick_w: address(self._tick.w),
             lay.io_rows: self._rows.ctypes.data, lay.io_hold: self._hold.ctypes.data,
-        }  # fmt: skip
+        })  # fmt: skip
         for name in ("actual", "com", "q_a", "q_cmd", "qd_cmd", "tau", "x_b", "body_height",
                      "R_b", "contact_force", "contact_point", "non_foot_contact"):  # fmt: skip
             array = getattr(log, name)
@@ -220,11 +211,9 @@ def compiled_loop(world, drive, tick, rows: np.ndarray, hold: np.ndarray, log,
     """
     if getattr(world, "engine", None) != "mujoco" or native.mujoco_loop() is None:
         return None
-    if native.mujoco_functions() is None or world._native is None:
+    if world._adv is None or world._native is None:  # the world's period, its state read
         return None
-    if not world._velocity_servo or world._delay or world.terrain is not None:
-        return None
-    if world.mj_model.neq != N_JOINTS or type(tick) is not Tick or tick._f.library is None:
+    if world.terrain is not None or type(tick) is not Tick or tick._f.library is None:
         return None
     if drive._native is None or drive._kin_native.library is None:
         return None

@@ -300,14 +300,16 @@ class MujocoWorld:
         N[lay.eq : lay.eq + n_j] = self._eq
         N[lay.act : lay.act + n_j] = self._act
         N[lay.eq_to_joint : lay.eq_to_joint + n_j] = self._eq_to_joint
-        slots = {lay.io_model: self._model._address, lay.io_data: self._data._address,
-                 lay.io_d: D.ctypes.data, lay.io_n: N.ctypes.data,
-                 lay.io_saved: self._saved.ctypes.data, lay.io_mj_step: mj["mj_step"],
-                 lay.io_mj_kinematics: mj["mj_kinematics"], lay.io_mj_com_pos: mj["mj_comPos"],
-                 lay.io_mj_get_state: mj["mj_getState"],
-                 lay.io_mj_set_state: mj["mj_setState"]}  # fmt: skip
+        # the world's slots of the table (a compiled case loop starts its own from them)
+        self._adv_slots = {lay.io_model: self._model._address, lay.io_data: self._data._address,
+                           lay.io_d: D.ctypes.data, lay.io_n: N.ctypes.data,
+                           lay.io_saved: self._saved.ctypes.data, lay.io_mj_step: mj["mj_step"],
+                           lay.io_mj_kinematics: mj["mj_kinematics"],
+                           lay.io_mj_com_pos: mj["mj_comPos"],
+                           lay.io_mj_get_state: mj["mj_getState"],
+                           lay.io_mj_set_state: mj["mj_setState"]}  # fmt: skip
         self._adv_table = (ctypes.c_void_p * lay.io_size)(
-            *(slots.get(i) for i in range(lay.io_size))
+            *(self._adv_slots.get(i) for i in range(lay.io_size))
         )
         self._adv_io = ctypes.addressof(self._adv_table)
         self._adv_tau = slice(lay.tau, lay.tau + n_j)
