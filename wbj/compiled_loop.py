@@ -184,12 +184,8 @@ class CompiledLoop:
         world._servo_reset = bool(self._N[lay.servo_reset])
         if self.done == k:
             return
-        world._step_count = int(self._N[lay.step_count])
-        world._t = world._step_count * world.config.dt
-        world._q_hold = self.drive.q_cmd.copy()
-        world._tau = self._D[lay.tau : lay.tau + N_JOINTS].copy()
-        world._contacts_valid = True
-        world._state = None
+        world._periods_done(int(self._N[lay.step_count]), self.drive.q_cmd.copy(),
+                            self._D[lay.tau : lay.tau + N_JOINTS].copy())  # fmt: skip
 
 
 def compiled_loop(world, drive, tick, rows: np.ndarray, hold: np.ndarray, log,

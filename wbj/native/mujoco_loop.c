@@ -124,6 +124,17 @@ typedef int (*casadi_function)(const double **arg, double **res, long long *iw, 
 typedef int (*io_function)(void *const *io);
 typedef int (*state_function)(void *const *io, int valid);
 
+/* The torque (12) each servo constraint applied in the step just taken
+ * (MujocoWorld._servo_torque): the equality rows come first, one per servo on, and the torque
+ * of the row q - p is +force; a servo off applies none. */
+static void servo_torque(const mjData *d, const long long *to_joint, double *tau)
+{
+    for (int j = 0; j < 12; j++)
+        tau[j] = 0.0;
+    for (int r = 0; r < d->ne; r++)
+        tau[to_joint[d->efc_id[r]]] = d->efc_force[r];
+}
+
 /* One physics step of the stiff servo toward `target` (MujocoWorld._physics_step); the servo
  * torques into tau (12). */
 static void physics_step(void *const *io, const double *target, double *tau)
@@ -151,11 +162,7 @@ static void physics_step(void *const *io, const double *target, double *tau)
     step(m, d);
     int over[12], clamped[12], any = 0;
     double sign[12];
-    /* the equality rows come first, one per servo on: the torque of joint q - p is +force */
-    for (int j = 0; j < 12; j++)
-        tau[j] = 0.0;
-    for (int r = 0; r < d->ne; r++)
-        tau[to_joint[d->efc_id[r]]] = d->efc_force[r];
+    servo_torque(d, to_joint, tau);
     for (int j = 0; j < 12; j++) {
         over[j] = fabs(tau[j]) > tau_max[j];
         any |= over[j];
@@ -178,10 +185,7 @@ static void physics_step(void *const *io, const double *target, double *tau)
                 d->ctrl[act[j]] = sign[j] * tau_max[j];
             }
         step(m, d);
-        for (int j = 0; j < 12; j++)
-            tau[j] = 0.0;
-        for (int r = 0; r < d->ne; r++)
-            tau[to_joint[d->efc_id[r]]] = d->efc_force[r];
+        servo_torque(d, to_joint, tau);
         any = 0;
         for (int j = 0; j < 12; j++) {
             if (clamped[j])

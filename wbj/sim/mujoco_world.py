@@ -579,12 +579,8 @@ class MujocoWorld:
         # (the contacts and their forces stay those of the step just taken).
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
-        self._contacts_valid = True
-        self._step_count += 1
-        self._t = self._step_count * self.config.dt
-        self._q_hold = q_cmd
-        self._tau = tau_sum if n_sub == 1 else tau_sum / n_sub  # the period's mean; x / 1 is x
-        self._state = None
+        tau = tau_sum if n_sub == 1 else tau_sum / n_sub  # the period's mean; x / 1 is x
+        self._periods_done(self._step_count + 1, q_cmd, tau)
 
     def _advance_native(self, q_cmd: np.ndarray, qd_cmd: np.ndarray) -> None:
         """:meth:`_advance` by ``wbj_mj_advance`` (bitwise the same)."""
@@ -593,11 +589,18 @@ class MujocoWorld:
         self._adv_n[self._adv_reset] = self._servo_reset
         self._adv(self._adv_io, q.ctypes.data, qd.ctypes.data)
         self._servo_reset = bool(self._adv_n[self._adv_reset])
+        self._periods_done(self._step_count + 1, q_cmd, self._adv_d[self._adv_tau].copy())
+
+    def _periods_done(self, step_count: int, q_hold: np.ndarray, tau: np.ndarray) -> None:
+        """The bookkeeping after the world's periods up to ``step_count`` (one by
+        :meth:`_advance`, or many by :mod:`wbj.compiled_loop`): the clock, the held command
+        ``q_hold`` (12,) [rad], the last period's mean servo torque ``tau`` (12,) [N m], a fresh
+        array the states share read-only; the contacts' forces valid, the state to be read."""
         self._contacts_valid = True
-        self._step_count += 1
-        self._t = self._step_count * self.config.dt
-        self._q_hold = q_cmd
-        self._tau = self._adv_d[self._adv_tau].copy()  # the period's mean
+        self._step_count = step_count
+        self._t = step_count * self.config.dt
+        self._q_hold = q_hold
+        self._tau = tau
         self._state = None
 
     # ------------------------------------------------------------------ state
